@@ -1,0 +1,214 @@
+//! `portloss check FILE... [--stage vertex|fragment] [--tier min|desktop|mobile|FILE] [--ext NAME]...`:
+//! GLSL ES 1.00 validation as a WebGL 1 page sees it, one line per file.
+//!
+//! Each `--ext NAME` grants the extension on top of the tier *and* enables it, as a page calling
+//! `getExtension(NAME)` would. Extensions the tier grants but no `--ext` names are not enabled: a
+//! shader that needs one is rejected, as it is on a page that never asked for it.
+
+use crate::profile::{Extension, Tier};
+use crate::webgl1::angle::{self, ShaderError, Stage};
+use crate::webgl1::link;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `vertex` or `fragment` (also `vert`, `vs`, `frag`, `fs`).
+pub fn parse_stage(s: &str) -> anyhow::Result<Stage> {
+    Stage::parse(s).ok_or_else(|| anyhow::anyhow!("unknown stage '{s}': use vertex or fragment"))
+}
+
+/// An extension by the name a page passes to `getExtension`.
+pub fn parse_extension(s: &str) -> anyhow::Result<Extension> {
+    Extension::from_name(s).ok_or_else(|| {
+        let known: Vec<&str> = Extension::ALL.iter().map(|e| e.name()).collect();
+        anyhow::anyhow!("unknown extension '{s}': use one of {}", known.join(", "))
+    })
+}
+
+/// A built-in tier by name or a tier TOML file.
+pub fn parse_tier(s: &str) -> anyhow::Result<Tier> {
+    Tier::resolve(s)
+}
+
+/// The outcome for one file.
+#[derive(Debug)]
+pub enum FileOutcome {
+    Ok(Stage),
+    Rejected(ShaderError),
+    /// Not read or stage unknown: the reason.
+    Unusable(String),
+}
+
+fn stage_of(path: &Path, stage: Option<Stage>) -> Result<Stage, String> {
+    stage.or_else(|| Stage::from_path(path)).ok_or_else(|| {
+        "cannot infer the stage from the file name (use .vert or .frag, or --stage vertex|fragment)"
+            .to_string()
+    })
+}
+
+/// Check one file: read it, infer its stage, translate it. `tier` must already grant `exts`.
+pub fn check_file(path: &Path, stage: Option<Stage>, tier: &Tier, exts: &[Extension]) -> FileOutcome {
+    let stage = match stage_of(path, stage) {
+        Ok(s) => s,
+        Err(e) => return FileOutcome::Unusable(e),
+    };
+    let source = match std::fs::read_to_string(path) {
+        Ok(s) => s,
+        Err(e) => return FileOutcome::Unusable(format!("cannot read: {e}")),
+    };
+    let label = path.display().to_string();
+    match angle::translate(stage, &label, &source, tier, exts) {
+        Ok(_) => FileOutcome::Ok(stage),
+        Err(e) => FileOutcome::Rejected(e),
+    }
+}
+
+/// The text after `PATH: rejected: ` for a shader error: line, ANGLE's message and the rule.
+pub fn describe_error(e: &ShaderError) -> String {
+    let mut s = match e.line {
+        Some(l) => format!("line {l}: {}", e.message),
+        None => e.message.clone(),
+    };
+    if let Some(rule) = e.rule {
+        s.push_str(&format!(" [rule: {rule}]"));
+    }
+    s
+}
+
+/// Check each file and write one line per file to `out`: `PATH: ok (vertex, tier min)` or
+/// `PATH: rejected: <why>`. `stage` overrides the stage the file extension gives. Each of `exts`
+/// is granted on top of `tier` and enabled. Returns whether every file was accepted.
+pub fn check_files(
+    files: &[PathBuf],
+    stage: Option<Stage>,
+    tier: &Tier,
+    exts: &[Extension],
+    out: &mut impl Write,
+) -> anyhow::Result<bool> {
+    let tier = tier.clone().with_extensions(exts);
+    let mut all_ok = true;
+    for path in files {
+        let line = match check_file(path, stage, &tier, exts) {
+            FileOutcome::Ok(stage) => format!("{}: ok ({}, tier {})", path.display(), stage, tier.name),
+            FileOutcome::Rejected(e) => {
+                all_ok = false;
+                format!("{}: rejected: {}", path.display(), describe_error(&e))
+            }
+            FileOutcome::Unusable(why) => {
+                all_ok = false;
+                format!("{}: rejected: {why}", path.display())
+            }
+        };
+        writeln!(out, "{line}")?;
+    }
+    Ok(all_ok)
+}
+
+/// Check a vertex + fragment pair as one program: both shaders (as [`check_files`] would), then
+/// the link checks (varyings, varying packing, samplers, attributes). Writes one line:
+/// `VS + FS: link ok (...)` or `VS + FS: rejected: <why>`. Returns whether the program links.
+pub fn check_program(
+    vs: &Path,
+    fs: &Path,
+    tier: &Tier,
+    exts: &[Extension],
+    out: &mut impl Write,
+) -> anyhow::Result<bool> {
+    let tier = tier.clone().with_extensions(exts);
+    let both = format!("{} + {}", vs.display(), fs.display());
+    let mut sources = Vec::new();
+    for (path, stage) in [(vs, Stage::Vertex), (fs, Stage::Fragment)] {
+        match check_file(path, Some(stage), &tier, exts) {
+            FileOutcome::Ok(_) => sources.push(std::fs::read_to_string(path)?),
+            FileOutcome::Rejected(e) => {
+                writeln!(out, "{both}: rejected: {}: {}", path.display(), describe_error(&e))?;
+                return Ok(false);
+            }
+            FileOutcome::Unusable(why) => {
+                writeln!(out, "{both}: rejected: {}: {why}", path.display())?;
+                return Ok(false);
+            }
+        }
+    }
+    let vs_label = vs.display().to_string();
+    let fs_label = fs.display().to_string();
+    match link::check_link(&vs_label, &sources[0], &fs_label, &sources[1], &tier) {
+        Ok(info) => {
+            writeln!(
+                out,
+                "{both}: link ok (tier {}: {} of {} varying rows, samplers {} vertex + {} fragment, {} attribute slots)",
+                tier.name,
+                info.varying_rows,
+                tier.max_varying_vectors,
+                info.vertex_samplers,
+                info.fragment_samplers,
+                info.attribute_slots
+            )?;
+            Ok(true)
+        }
+        Err(e) => {
+            writeln!(out, "{both}: rejected: {e}")?;
+            Ok(false)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_line_per_file_with_reasons() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good.vert");
+        std::fs::write(&good, "attribute vec4 p;\nvoid main() { gl_Position = p; }\n").unwrap();
+        let bad = dir.path().join("bad.frag");
+        std::fs::write(
+            &bad,
+            "precision mediump float;\nvoid main() {\n  int i = 0;\n  while (i < 4) { i++; }\n  gl_FragColor = vec4(1.0);\n}\n",
+        )
+        .unwrap();
+        let odd = dir.path().join("odd.glsl");
+        std::fs::write(&odd, "void main() {}\n").unwrap();
+        let missing = dir.path().join("missing.frag");
+
+        let mut out = Vec::new();
+        let ok = check_files(
+            &[good.clone(), bad.clone(), odd.clone(), missing.clone()],
+            None,
+            &Tier::min(),
+            &[],
+            &mut out,
+        )
+        .unwrap();
+        assert!(!ok);
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 4, "{text}");
+        assert_eq!(lines[0], format!("{}: ok (vertex, tier min)", good.display()));
+        assert!(lines[1].starts_with(&format!("{}: rejected: line 4: 'while'", bad.display())), "{text}");
+        assert!(lines[1].contains("[rule: GLSL ES 1.00 Appendix A §4"), "{text}");
+        assert!(lines[2].contains("cannot infer the stage"), "{text}");
+        assert!(lines[3].contains("cannot read"), "{text}");
+
+        let mut out = Vec::new();
+        assert!(check_files(&[odd], Some(Stage::Vertex), &Tier::min(), &[], &mut out).unwrap());
+    }
+
+    #[test]
+    fn ext_grants_and_enables() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("d.frag");
+        std::fs::write(
+            &f,
+            "#extension GL_OES_standard_derivatives : require\nprecision mediump float;\nvarying vec2 v;\nvoid main() { gl_FragColor = vec4(dFdx(v), 0.0, 1.0); }\n",
+        )
+        .unwrap();
+        let mut out = Vec::new();
+        assert!(!check_files(&[f.clone()], None, &Tier::min(), &[], &mut out).unwrap());
+        let ext = parse_extension("OES_standard_derivatives").unwrap();
+        let mut out = Vec::new();
+        assert!(check_files(&[f], None, &Tier::min(), &[ext], &mut out).unwrap());
+        assert!(parse_extension("GL_nope").is_err());
+        assert_eq!(parse_stage("fragment").unwrap(), Stage::Fragment);
+    }
+}

@@ -1,0 +1,152 @@
+//! Headless GL contexts through glutin's EGL device platform (no window, no surface).
+//!
+//! One process holds both profiles' contexts on one EGL display; [`Headless::make_current`]
+//! switches between them. On Mesa the GLES request for 2.0 is answered with a 3.2 context: the
+//! WebGL 1 gate, not the context, hides everything above 2.0.
+
+use crate::profile::ProfileKind;
+use anyhow::{anyhow, Context as _, Result};
+use glutin::api::egl::{
+    context::PossiblyCurrentContext, device::Device, display::Display,
+};
+use glutin::config::{Api, ConfigSurfaceTypes, ConfigTemplateBuilder};
+use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
+use glutin::prelude::*;
+use std::ffi::CString;
+use std::sync::Arc;
+
+/// What to install when EGL or a driver is missing (Debian names).
+const INSTALL_HINT: &str = "install Mesa's EGL and GL drivers: \
+     apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri libgles2";
+
+/// One live headless context with its glow function table.
+pub struct GlContext {
+    pub profile: ProfileKind,
+    pub gl: Arc<glow::Context>,
+    egl_context: PossiblyCurrentContext,
+    /// GL_VERSION, GL_RENDERER and GL_VENDOR as the driver reports them.
+    pub version: String,
+    pub renderer: String,
+    pub vendor: String,
+}
+
+impl GlContext {
+    /// Make this context current on the calling thread.
+    pub fn make_current(&self) -> Result<()> {
+        self.egl_context
+            .make_current_surfaceless()
+            .map_err(|e| anyhow!("eglMakeCurrent for the {} context failed: {e}", self.profile.name()))
+    }
+
+    /// A one-line description for the run record.
+    pub fn describe(&self) -> String {
+        format!("{} | {} | {}", self.version, self.renderer, self.vendor)
+    }
+}
+
+/// The EGL display all contexts of a run share.
+pub struct Headless {
+    display: Display,
+    pub device_name: String,
+}
+
+impl Headless {
+    /// Open the first EGL device that can create contexts.
+    pub fn open() -> Result<Headless> {
+        let devices: Vec<Device> = Device::query_devices()
+            .map_err(|e| anyhow!("no EGL device platform ({e}); {INSTALL_HINT}"))?
+            .collect();
+        if devices.is_empty() {
+            anyhow::bail!("EGL lists no devices; {INSTALL_HINT}");
+        }
+        let mut last_error = None;
+        for device in &devices {
+            // SAFETY: no DRM handle is passed; glutin opens the device display itself.
+            match unsafe { Display::with_device(device, None) } {
+                Ok(display) => {
+                    let device_name = device
+                        .name()
+                        .or(device.vendor())
+                        .unwrap_or("unnamed EGL device")
+                        .to_string();
+                    return Ok(Headless { display, device_name });
+                }
+                Err(e) => last_error = Some(e),
+            }
+        }
+        Err(anyhow!(
+            "no EGL device gave a display (last error: {}); {INSTALL_HINT}",
+            last_error.map(|e| e.to_string()).unwrap_or_default()
+        ))
+    }
+
+    /// Create the context a profile needs: OpenGL 4.5 core for `gl4`, OpenGL ES 2.0 for `webgl1`.
+    pub fn create(&self, profile: ProfileKind) -> Result<GlContext> {
+        let (api_bit, context_api, gl_profile) = match profile {
+            ProfileKind::Gl4 => (
+                Api::OPENGL,
+                ContextApi::OpenGl(Some(Version::new(4, 5))),
+                Some(GlProfile::Core),
+            ),
+            ProfileKind::Webgl1 => (Api::GLES2, ContextApi::Gles(Some(Version::new(2, 0))), None),
+        };
+        let template = ConfigTemplateBuilder::new()
+            .with_api(api_bit)
+            .with_surface_type(ConfigSurfaceTypes::empty())
+            .build();
+        // SAFETY: the template is plain data; the display stays alive as long as `self`.
+        let config = unsafe { self.display.find_configs(template) }
+            .map_err(|e| anyhow!("eglChooseConfig failed for {}: {e}", profile.name()))?
+            .next()
+            .ok_or_else(|| {
+                anyhow!(
+                    "EGL has no config for {} on {}; {INSTALL_HINT}",
+                    profile.name(),
+                    self.device_name
+                )
+            })?;
+        let mut attributes = ContextAttributesBuilder::new().with_context_api(context_api);
+        if let Some(p) = gl_profile {
+            attributes = attributes.with_profile(p);
+        }
+        // SAFETY: config comes from this display.
+        let not_current = unsafe { self.display.create_context(&config, &attributes.build(None)) }
+            .map_err(|e| {
+                anyhow!(
+                    "cannot create the {} context ({}) on {}: {e}; the driver may lack it — {INSTALL_HINT}",
+                    profile.name(),
+                    match profile {
+                        ProfileKind::Gl4 => "OpenGL 4.5 core",
+                        ProfileKind::Webgl1 => "OpenGL ES 2.0",
+                    },
+                    self.device_name
+                )
+            })?;
+        let egl_context = not_current
+            .make_current_surfaceless()
+            .with_context(|| format!("surfaceless eglMakeCurrent for {}", profile.name()))?;
+        // SAFETY: the context is current; EGL's proc addresses are valid for it.
+        let gl = unsafe {
+            glow::Context::from_loader_function(|name| {
+                let name = CString::new(name).expect("GL names have no NUL");
+                self.display.get_proc_address(&name)
+            })
+        };
+        use glow::HasContext;
+        // SAFETY: plain queries on the current context.
+        let (version, renderer, vendor) = unsafe {
+            (
+                gl.get_parameter_string(glow::VERSION),
+                gl.get_parameter_string(glow::RENDERER),
+                gl.get_parameter_string(glow::VENDOR),
+            )
+        };
+        if profile == ProfileKind::Gl4 {
+            let v = gl.version();
+            if (v.major, v.minor) < (4, 5) {
+                anyhow::bail!("the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core");
+            }
+        }
+        Ok(GlContext { profile, gl: Arc::new(gl), egl_context, version, renderer, vendor })
+    }
+}

@@ -1,0 +1,4 @@
+//! Measuring: pass timing and image comparison.
+
+pub mod image_diff;
+pub mod timing;

@@ -1,0 +1,151 @@
+//! Outputs: written into a staging directory and swapped in whole, so a failed run leaves the
+//! previous output intact (never a half-written report over a good one).
+
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// A staging directory beside `final_dir`; [`StagedDir::commit`] replaces `final_dir` with it.
+/// Dropped without commit, it is removed and `final_dir` is untouched.
+pub struct StagedDir {
+    staging: PathBuf,
+    final_dir: PathBuf,
+    committed: bool,
+}
+
+impl StagedDir {
+    pub fn new(final_dir: &Path) -> Result<StagedDir> {
+        let parent = match final_dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent)
+            .with_context(|| format!("cannot create the output's parent folder {}", parent.display()))?;
+        let name = final_dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "portloss-out".into());
+        let staging = parent.join(format!(".{name}.staging-{}", std::process::id()));
+        if staging.exists() {
+            std::fs::remove_dir_all(&staging).ok();
+        }
+        std::fs::create_dir_all(&staging)
+            .with_context(|| format!("cannot create the staging folder {}", staging.display()))?;
+        Ok(StagedDir { staging, final_dir: final_dir.to_path_buf(), committed: false })
+    }
+
+    /// Where a file of the output goes while staged (`rel` may contain sub-folders).
+    pub fn path(&self, rel: &str) -> Result<PathBuf> {
+        let p = self.staging.join(rel);
+        if let Some(dir) = p.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+        Ok(p)
+    }
+
+    pub fn write(&self, rel: &str, bytes: &[u8]) -> Result<()> {
+        let p = self.path(rel)?;
+        std::fs::write(&p, bytes).with_context(|| format!("cannot write {}", p.display()))
+    }
+
+    /// Replace the final folder with the staged one: old folder moved aside, new one renamed in,
+    /// old one removed. Both renames are within one parent folder.
+    pub fn commit(mut self) -> Result<PathBuf> {
+        let aside = self.staging.with_extension("previous");
+        if self.final_dir.exists() {
+            if aside.exists() {
+                std::fs::remove_dir_all(&aside).ok();
+            }
+            std::fs::rename(&self.final_dir, &aside).with_context(|| {
+                format!("cannot move the previous output {} aside", self.final_dir.display())
+            })?;
+        }
+        if let Err(e) = std::fs::rename(&self.staging, &self.final_dir) {
+            // Put the previous output back before reporting.
+            if aside.exists() {
+                std::fs::rename(&aside, &self.final_dir).ok();
+            }
+            return Err(e).with_context(|| format!("cannot move the new output to {}", self.final_dir.display()));
+        }
+        if aside.exists() {
+            std::fs::remove_dir_all(&aside).ok();
+        }
+        self.committed = true;
+        Ok(self.final_dir.clone())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            std::fs::remove_dir_all(&self.staging).ok();
+        }
+    }
+}
+
+/// Encode RGBA8 (rows top-down) as PNG bytes.
+pub fn png_bytes(width: u32, height: u32, rgba: &[u8]) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+        .context("PNG encoding failed")?;
+    Ok(out)
+}
+
+use image::ImageEncoder as _;
+
+/// Images side by side with a 4-pixel gap, left to right; all must share one height.
+pub fn side_by_side(images: &[(u32, u32, &[u8])]) -> (u32, u32, Vec<u8>) {
+    const GAP: u32 = 4;
+    let height = images.iter().map(|i| i.1).max().unwrap_or(0);
+    let width = images.iter().map(|i| i.0).sum::<u32>() + GAP * images.len().saturating_sub(1) as u32;
+    let mut out = vec![255u8; width as usize * height as usize * 4];
+    let mut x0 = 0usize;
+    for &(w, h, px) in images {
+        for y in 0..h as usize {
+            let src = &px[y * w as usize * 4..(y + 1) * w as usize * 4];
+            let dst = (y * width as usize + x0) * 4;
+            out[dst..dst + src.len()].copy_from_slice(src);
+        }
+        x0 += (w + GAP) as usize;
+    }
+    (width, height, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_run_leaves_previous_output_and_commit_replaces_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("run.json"), "old").unwrap();
+
+        {
+            let staged = StagedDir::new(&out).unwrap();
+            staged.write("run.json", b"half").unwrap();
+            // dropped: the run failed
+        }
+        assert_eq!(std::fs::read_to_string(out.join("run.json")).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "staging folder left behind");
+
+        let staged = StagedDir::new(&out).unwrap();
+        staged.write("gl4/final.png", b"png").unwrap();
+        staged.write("run.json", b"new").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(out.join("run.json")).unwrap(), "new");
+        assert!(out.join("gl4/final.png").exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn side_by_side_places_images_left_to_right() {
+        let red = [255u8, 0, 0, 255];
+        let blue = [0u8, 0, 255, 255];
+        let (w, h, px) = side_by_side(&[(1, 1, &red), (1, 1, &blue)]);
+        assert_eq!((w, h), (6, 1));
+        assert_eq!(&px[0..4], &red);
+        assert_eq!(&px[20..24], &blue);
+    }
+}

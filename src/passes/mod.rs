@@ -1,0 +1,120 @@
+//! The pass list, built from what a scene needs and nothing more (DESIGN.md §2), and the passes.
+//!
+//! Each pass is written once against [`crate::render::Gpu`]; where a profile lacks a feature the
+//! pass picks its documented fallback and says so in [`PassRecord::fallback`].
+
+pub mod geometry;
+pub mod shade;
+
+use glam::{Mat3, Mat4};
+use serde::Serialize;
+
+/// Every pass portloss knows, in pipeline order.
+pub const ALL_PASSES: [&str; 9] =
+    ["tessellate", "geometry", "linearize-depth", "ssao", "hbao", "hbao+", "blur", "composite", "shade"];
+
+/// What the scene asks for, as far as the pass list is concerned.
+#[derive(Debug, Clone, Default)]
+pub struct PassNeeds {
+    /// Tessellation levels the scene asks for (empty: none).
+    pub tessellation_levels: Vec<i32>,
+    /// AO methods by name ("ssao", "hbao", "hbao+").
+    pub ao: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LeftOut {
+    pub pass: &'static str,
+    pub reason: String,
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PassPlan {
+    pub run: Vec<&'static str>,
+    pub left_out: Vec<LeftOut>,
+}
+
+/// Passes this build can run. Tessellation and AO arrive with their own issues; until then a
+/// scene that asks for them gets them listed as left out with that reason, never faked.
+fn implemented(pass: &str) -> bool {
+    matches!(pass, "geometry" | "shade")
+}
+
+/// Build the pass list from the scene's needs.
+pub fn plan(needs: &PassNeeds) -> PassPlan {
+    let mut run = Vec::new();
+    let mut left_out = Vec::new();
+    let wants_ao = !needs.ao.is_empty();
+    for pass in ALL_PASSES {
+        let needed: Result<(), String> = match pass {
+            "tessellate" if needs.tessellation_levels.is_empty() => {
+                Err("the scene asks for no tessellation".into())
+            }
+            "linearize-depth" | "blur" | "composite" if !wants_ao => {
+                Err("only AO passes read it and the scene asks for no AO".into())
+            }
+            "ssao" | "hbao" | "hbao+" if !needs.ao.iter().any(|m| m == pass) => {
+                Err(format!("the scene does not ask for {pass}"))
+            }
+            "shade" if wants_ao && implemented("composite") => {
+                Err("AO scenes end in the composite pass".into())
+            }
+            _ => Ok(()),
+        };
+        match needed {
+            Err(reason) => left_out.push(LeftOut { pass, reason }),
+            Ok(()) if !implemented(pass) => left_out.push(LeftOut {
+                pass,
+                reason: "the scene asks for it but this build of portloss does not implement it yet"
+                    .into(),
+            }),
+            Ok(()) => run.push(pass),
+        }
+    }
+    PassPlan { run, left_out }
+}
+
+/// One frame's camera and target size, shared by every pass.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameParams {
+    pub model_view: Mat4,
+    pub projection: Mat4,
+    pub normal_matrix: Mat3,
+    pub near: f32,
+    pub far: f32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// What ran in a pass, for the run record.
+#[derive(Debug, Clone, Serialize)]
+pub struct PassRecord {
+    pub pass: &'static str,
+    /// The fallback this profile needed, and why; None when the pass ran as designed.
+    pub fallback: Option<String>,
+    pub params: serde_json::Value,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_scene_runs_geometry_and_shade_and_says_why_the_rest_is_out() {
+        let p = plan(&PassNeeds::default());
+        assert_eq!(p.run, vec!["geometry", "shade"]);
+        assert_eq!(p.left_out.len(), ALL_PASSES.len() - 2);
+        let tess = p.left_out.iter().find(|l| l.pass == "tessellate").unwrap();
+        assert!(tess.reason.contains("no tessellation"));
+    }
+
+    #[test]
+    fn needs_that_are_not_built_yet_are_left_out_with_that_reason() {
+        let p = plan(&PassNeeds { tessellation_levels: vec![2], ao: vec!["hbao".into()] });
+        assert_eq!(p.run, vec!["geometry", "shade"]);
+        let hbao = p.left_out.iter().find(|l| l.pass == "hbao").unwrap();
+        assert!(hbao.reason.contains("does not implement"));
+        let ssao = p.left_out.iter().find(|l| l.pass == "ssao").unwrap();
+        assert!(ssao.reason.contains("does not ask for ssao"));
+    }
+}

@@ -1,0 +1,302 @@
+//! The gl4 backend: desktop OpenGL 4.5 core through glow, no restrictions beyond the driver's.
+
+use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, Program, Target, Uniform};
+use crate::profile::ProfileKind;
+use crate::scene::Mesh;
+use anyhow::{anyhow, bail, Result};
+use glow::HasContext;
+use std::sync::Arc;
+
+pub struct Gl4Gpu {
+    gl: Arc<glow::Context>,
+    /// Core profile needs a bound VAO; one serves every draw (freed with the context).
+    _vao: glow::NativeVertexArray,
+}
+
+impl Gl4Gpu {
+    pub fn new(gl: Arc<glow::Context>) -> Result<Gl4Gpu> {
+        let vao = unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
+        unsafe { gl.bind_vertex_array(Some(vao)) };
+        Ok(Gl4Gpu { gl, _vao: vao })
+    }
+
+    /// The raw context, for gl4-only passes (tessellation, texture arrays, transform feedback).
+    pub fn gl(&self) -> &glow::Context {
+        &self.gl
+    }
+
+    fn compile(&self, kind: u32, label: &str, source: &str) -> Result<glow::NativeShader> {
+        unsafe {
+            let shader = self.gl.create_shader(kind).map_err(|e| anyhow!("{label}: {e}"))?;
+            self.gl.shader_source(shader, source);
+            self.gl.compile_shader(shader);
+            if !self.gl.get_shader_compile_status(shader) {
+                let log = self.gl.get_shader_info_log(shader);
+                self.gl.delete_shader(shader);
+                bail!("{label}: the driver rejected it:\n{}", with_file_label(label, &log));
+            }
+            Ok(shader)
+        }
+    }
+
+    /// Link shaders given as (GL stage, file name) from `glsl_gl4/`.
+    pub fn program_from_files(&mut self, files: &[(u32, &str)], attributes: &[&str]) -> Result<Program> {
+        unsafe {
+            let program = self.gl.create_program().map_err(|e| anyhow!("glCreateProgram: {e}"))?;
+            let mut labels = Vec::new();
+            for &(kind, file) in files {
+                let (label, source) = shaders::source(ProfileKind::Gl4, file)
+                    .ok_or_else(|| anyhow!("glsl_gl4/{file}: no such shader"))?;
+                let shader = self.compile(kind, label, source)?;
+                self.gl.attach_shader(program, shader);
+                self.gl.delete_shader(shader);
+                labels.push(label);
+            }
+            for (i, name) in attributes.iter().enumerate() {
+                self.gl.bind_attrib_location(program, i as u32, name);
+            }
+            self.gl.link_program(program);
+            if !self.gl.get_program_link_status(program) {
+                bail!("{}: link failed:\n{}", labels.join(" + "), self.gl.get_program_info_log(program));
+            }
+            Ok(Program { raw: program })
+        }
+    }
+}
+
+/// Driver logs say `0:LINE(COL)`; put the file name in front so the line can be found.
+fn with_file_label(label: &str, log: &str) -> String {
+    log.lines().map(|l| format!("{label}: {l}")).collect::<Vec<_>>().join("\n")
+}
+
+impl Gpu for Gl4Gpu {
+    fn profile(&self) -> ProfileKind {
+        ProfileKind::Gl4
+    }
+
+    fn program(&mut self, vertex: &str, fragment: &str, attributes: &[&str]) -> Result<Program> {
+        self.program_from_files(
+            &[(glow::VERTEX_SHADER, vertex), (glow::FRAGMENT_SHADER, fragment)],
+            attributes,
+        )
+    }
+
+    fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
+        let index_type = if mesh.positions.len() <= 65536 { IndexType::U16 } else { IndexType::U32 };
+        unsafe {
+            let vertices = self.gl.create_buffer().map_err(|e| anyhow!("glGenBuffers: {e}"))?;
+            self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(vertices));
+            self.gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, &super::interleave(mesh), glow::STATIC_DRAW);
+            let indices = self.gl.create_buffer().map_err(|e| anyhow!("glGenBuffers: {e}"))?;
+            self.gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
+            self.gl.buffer_data_u8_slice(
+                glow::ELEMENT_ARRAY_BUFFER,
+                &super::index_bytes(&mesh.indices, index_type),
+                glow::STATIC_DRAW,
+            );
+            Ok(GpuMesh { vertices, indices, index_count: mesh.indices.len() as u32, index_type })
+        }
+    }
+
+    fn create_target(&mut self, width: u32, height: u32, colors: &[ColorFormat], depth: bool) -> Result<Target> {
+        let max = unsafe { self.gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
+        if width == 0 || height == 0 || width > max || height > max {
+            bail!("gl4: a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+        }
+        unsafe {
+            let framebuffer = self.gl.create_framebuffer().map_err(|e| anyhow!("glGenFramebuffers: {e}"))?;
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
+            let mut textures = Vec::new();
+            let mut draw_buffers = Vec::new();
+            for (i, &format) in colors.iter().enumerate() {
+                let texture = self.gl.create_texture().map_err(|e| anyhow!("glGenTextures: {e}"))?;
+                self.gl.bind_texture(glow::TEXTURE_2D, Some(texture));
+                let internal = match format {
+                    ColorFormat::Rgba8 => glow::RGBA8,
+                    ColorFormat::RgbaF32 => glow::RGBA32F,
+                };
+                self.gl.tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
+                for (p, v) in [
+                    (glow::TEXTURE_MIN_FILTER, glow::NEAREST),
+                    (glow::TEXTURE_MAG_FILTER, glow::NEAREST),
+                    (glow::TEXTURE_WRAP_S, glow::CLAMP_TO_EDGE),
+                    (glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE),
+                ] {
+                    self.gl.tex_parameter_i32(glow::TEXTURE_2D, p, v as i32);
+                }
+                let attachment = glow::COLOR_ATTACHMENT0 + i as u32;
+                self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, glow::TEXTURE_2D, Some(texture), 0);
+                textures.push((texture, format));
+                draw_buffers.push(attachment);
+            }
+            self.gl.draw_buffers(&draw_buffers);
+            let depth_rb = if depth {
+                let rb = self.gl.create_renderbuffer().map_err(|e| anyhow!("glGenRenderbuffers: {e}"))?;
+                self.gl.bind_renderbuffer(glow::RENDERBUFFER, Some(rb));
+                // 24-bit, as the webgl1 profile's DEPTH_STENCIL renderbuffer: same depth test.
+                self.gl.renderbuffer_storage(glow::RENDERBUFFER, glow::DEPTH24_STENCIL8, width as i32, height as i32);
+                self.gl.framebuffer_renderbuffer(glow::FRAMEBUFFER, glow::DEPTH_STENCIL_ATTACHMENT, glow::RENDERBUFFER, Some(rb));
+                Some(rb)
+            } else {
+                None
+            };
+            let status = self.gl.check_framebuffer_status(glow::FRAMEBUFFER);
+            if status != glow::FRAMEBUFFER_COMPLETE {
+                bail!("gl4: framebuffer incomplete (status 0x{status:04X})");
+            }
+            Ok(Target { framebuffer, colors: textures, depth: depth_rb, width, height })
+        }
+    }
+
+    fn bind_target(&mut self, target: &Target) -> Result<()> {
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl.viewport(0, 0, target.width as i32, target.height as i32);
+        }
+        Ok(())
+    }
+
+    fn clear(&mut self, color: [f32; 4]) -> Result<()> {
+        unsafe {
+            self.gl.clear_color(color[0], color[1], color[2], color[3]);
+            self.gl.clear_depth_f64(1.0);
+            self.gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+        }
+        Ok(())
+    }
+
+    fn set_depth_test(&mut self, on: bool) -> Result<()> {
+        unsafe {
+            if on {
+                self.gl.enable(glow::DEPTH_TEST);
+                self.gl.depth_func(glow::LESS);
+            } else {
+                self.gl.disable(glow::DEPTH_TEST);
+            }
+        }
+        Ok(())
+    }
+
+    fn use_program(&mut self, program: &Program) {
+        unsafe { self.gl.use_program(Some(program.raw)) };
+    }
+
+    fn set_uniform(&mut self, program: &Program, name: &str, value: Uniform) -> Result<()> {
+        unsafe {
+            let loc = self.gl.get_uniform_location(program.raw, name);
+            if loc.is_none() {
+                bail!("gl4: uniform `{name}` is not active in the program");
+            }
+            let loc = loc.as_ref();
+            match value {
+                Uniform::Int(v) => self.gl.uniform_1_i32(loc, v),
+                Uniform::Float(v) => self.gl.uniform_1_f32(loc, v),
+                Uniform::Vec2(v) => self.gl.uniform_2_f32(loc, v[0], v[1]),
+                Uniform::Vec3(v) => self.gl.uniform_3_f32(loc, v[0], v[1], v[2]),
+                Uniform::Vec4(v) => self.gl.uniform_4_f32(loc, v[0], v[1], v[2], v[3]),
+                Uniform::Mat3(m) => self.gl.uniform_matrix_3_f32_slice(loc, false, &m),
+                Uniform::Mat4(m) => self.gl.uniform_matrix_4_f32_slice(loc, false, &m),
+            }
+        }
+        Ok(())
+    }
+
+    fn bind_texture(&mut self, unit: u32, texture: glow::NativeTexture) -> Result<()> {
+        unsafe {
+            self.gl.active_texture(glow::TEXTURE0 + unit);
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(texture));
+        }
+        Ok(())
+    }
+
+    fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
+        unsafe {
+            self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(mesh.vertices));
+            self.gl.enable_vertex_attrib_array(0);
+            self.gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
+            self.gl.enable_vertex_attrib_array(1);
+            self.gl.vertex_attrib_pointer_f32(1, 3, glow::FLOAT, false, 24, 12);
+            self.gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(mesh.indices));
+            let ty = match mesh.index_type {
+                IndexType::U16 => glow::UNSIGNED_SHORT,
+                IndexType::U32 => glow::UNSIGNED_INT,
+            };
+            self.gl.draw_elements(glow::TRIANGLES, mesh.index_count as i32, ty, 0);
+            self.gl.disable_vertex_attrib_array(1);
+        }
+        Ok(())
+    }
+
+    fn draw_fullscreen(&mut self) -> Result<()> {
+        // glsl_gl4/fullscreen.vert builds the triangle from gl_VertexID: no attributes.
+        unsafe {
+            self.gl.disable_vertex_attrib_array(0);
+            self.gl.draw_arrays(glow::TRIANGLES, 0, 3);
+        }
+        Ok(())
+    }
+
+    fn read_rgba8(&mut self, target: &Target) -> Result<Vec<u8>> {
+        let mut out = vec![0u8; target.width as usize * target.height as usize * 4];
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
+            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+            self.gl.read_pixels(
+                0,
+                0,
+                target.width as i32,
+                target.height as i32,
+                glow::RGBA,
+                glow::UNSIGNED_BYTE,
+                glow::PixelPackData::Slice(Some(&mut out)),
+            );
+        }
+        Ok(out)
+    }
+
+    fn read_rgba_f32(&mut self, target: &Target) -> Result<Vec<f32>> {
+        let mut out = vec![0f32; target.width as usize * target.height as usize * 4];
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
+            self.gl.read_pixels(
+                0,
+                0,
+                target.width as i32,
+                target.height as i32,
+                glow::RGBA,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(Some(crate::webgl1::gate::bytemuck_f32(&mut out))),
+            );
+        }
+        Ok(out)
+    }
+
+    fn float_targets(&self) -> bool {
+        true
+    }
+
+    fn finish(&mut self) {
+        unsafe { self.gl.finish() };
+    }
+
+    fn delete_target(&mut self, target: Target) {
+        unsafe {
+            for (t, _) in target.colors {
+                self.gl.delete_texture(t);
+            }
+            if let Some(rb) = target.depth {
+                self.gl.delete_renderbuffer(rb);
+            }
+            self.gl.delete_framebuffer(target.framebuffer);
+        }
+    }
+
+    fn delete_mesh(&mut self, mesh: GpuMesh) {
+        unsafe {
+            self.gl.delete_buffer(mesh.vertices);
+            self.gl.delete_buffer(mesh.indices);
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! The webgl1 backend: every GL call goes through the WebGL 1 gate.
+//!
+//! Fallbacks are chosen here from what the tier grants, never silently: the caller asks
+//! [`Webgl1Gpu::float_targets`] and picks its documented fallback, and the run record says which
+//! ran.
+
+use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, Program, Target, Uniform};
+use crate::profile::{Extension, ProfileKind, Tier};
+use crate::scene::Mesh;
+use crate::webgl1::gate::{Gate, ShaderFile};
+use anyhow::{anyhow, bail, Result};
+use std::sync::Arc;
+
+pub struct Webgl1Gpu {
+    gate: Gate,
+    fullscreen: glow::NativeBuffer,
+    float_color: bool,
+}
+
+impl Webgl1Gpu {
+    /// Ask for the extensions the pipeline can use, as a page would at start-up; the tier
+    /// decides which it gets.
+    pub fn new(gl: Arc<glow::Context>, tier: Tier) -> Result<Webgl1Gpu> {
+        let mut gate = Gate::new(gl, tier);
+        for ext in [
+            Extension::OES_element_index_uint,
+            Extension::OES_texture_float,
+            Extension::WEBGL_color_buffer_float,
+            Extension::WEBGL_draw_buffers,
+            Extension::WEBGL_depth_texture,
+            Extension::OES_standard_derivatives,
+            Extension::ANGLE_instanced_arrays,
+        ] {
+            gate.get_extension(ext);
+        }
+        let enabled = gate.enabled_extensions();
+        let float_color = enabled.contains(&Extension::OES_texture_float)
+            && enabled.contains(&Extension::WEBGL_color_buffer_float);
+        let fullscreen = gate.create_buffer()?;
+        gate.bind_buffer(glow::ARRAY_BUFFER, Some(fullscreen))?;
+        gate.buffer_data(glow::ARRAY_BUFFER, &super::f32_bytes(&super::FULLSCREEN_TRIANGLE), glow::STATIC_DRAW)?;
+        Ok(Webgl1Gpu { gate, fullscreen, float_color })
+    }
+
+    pub fn gate(&mut self) -> &mut Gate {
+        &mut self.gate
+    }
+
+    pub fn tier(&self) -> &Tier {
+        self.gate.tier()
+    }
+}
+
+impl Gpu for Webgl1Gpu {
+    fn profile(&self) -> ProfileKind {
+        ProfileKind::Webgl1
+    }
+
+    fn program(&mut self, vertex: &str, fragment: &str, attributes: &[&str]) -> Result<Program> {
+        let (vl, vs) = shaders::source(ProfileKind::Webgl1, vertex)
+            .ok_or_else(|| anyhow!("glsl_es2/{vertex}: no such shader"))?;
+        let (fl, fs) = shaders::source(ProfileKind::Webgl1, fragment)
+            .ok_or_else(|| anyhow!("glsl_es2/{fragment}: no such shader"))?;
+        let raw = self.gate.create_program(
+            ShaderFile { label: vl, source: vs },
+            ShaderFile { label: fl, source: fs },
+            attributes,
+        )?;
+        Ok(Program { raw })
+    }
+
+    fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
+        let index_type = if mesh.positions.len() <= 65536 {
+            IndexType::U16
+        } else if self.gate.enabled_extensions().contains(&Extension::OES_element_index_uint) {
+            IndexType::U32
+        } else {
+            bail!(
+                "webgl1 (tier `{}`): the mesh has {} vertices, more than 16-bit indices reach, and the tier \
+                 lacks OES_element_index_uint (split draws come with the tessellation work)",
+                self.gate.tier().name,
+                mesh.positions.len()
+            );
+        };
+        let vertices = self.gate.create_buffer()?;
+        self.gate.bind_buffer(glow::ARRAY_BUFFER, Some(vertices))?;
+        self.gate.buffer_data(glow::ARRAY_BUFFER, &super::interleave(mesh), glow::STATIC_DRAW)?;
+        let indices = self.gate.create_buffer()?;
+        self.gate.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices))?;
+        self.gate.buffer_data(
+            glow::ELEMENT_ARRAY_BUFFER,
+            &super::index_bytes(&mesh.indices, index_type),
+            glow::STATIC_DRAW,
+        )?;
+        Ok(GpuMesh { vertices, indices, index_count: mesh.indices.len() as u32, index_type })
+    }
+
+    fn create_target(&mut self, width: u32, height: u32, colors: &[ColorFormat], depth: bool) -> Result<Target> {
+        let gate = &mut self.gate;
+        if width == 0 || height == 0 {
+            bail!("webgl1: a {width}x{height} target is empty");
+        }
+        let framebuffer = gate.create_framebuffer()?;
+        gate.bind_framebuffer(Some(framebuffer));
+        let mut textures = Vec::new();
+        let mut draw_buffers = Vec::new();
+        for (i, &format) in colors.iter().enumerate() {
+            let texture = gate.create_texture()?;
+            gate.active_texture(0)?;
+            gate.bind_texture(glow::TEXTURE_2D, Some(texture))?;
+            let ty = match format {
+                ColorFormat::Rgba8 => glow::UNSIGNED_BYTE,
+                ColorFormat::RgbaF32 => glow::FLOAT,
+            };
+            gate.tex_image_2d(glow::TEXTURE_2D, 0, glow::RGBA, width, height, glow::RGBA, ty, None)?;
+            // NPOT-safe and exact: every pass reads texel centres.
+            gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, glow::NEAREST)?;
+            gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_MAG_FILTER, glow::NEAREST)?;
+            gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, glow::CLAMP_TO_EDGE)?;
+            gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE)?;
+            let attachment = glow::COLOR_ATTACHMENT0 + i as u32;
+            gate.framebuffer_texture_2d(attachment, Some(texture))?;
+            textures.push((texture, format));
+            draw_buffers.push(attachment);
+        }
+        if colors.len() > 1 {
+            gate.draw_buffers_webgl(&draw_buffers)?;
+        }
+        let depth_rb = if depth {
+            let rb = gate.create_renderbuffer()?;
+            gate.bind_renderbuffer(Some(rb));
+            // WebGL's DEPTH_STENCIL renderbuffer: 24-bit depth in practice, like gl4's.
+            gate.renderbuffer_storage(glow::DEPTH_STENCIL, width, height)?;
+            gate.framebuffer_renderbuffer(glow::DEPTH_STENCIL_ATTACHMENT, Some(rb))?;
+            Some(rb)
+        } else {
+            None
+        };
+        gate.check_framebuffer_status()?;
+        Ok(Target { framebuffer, colors: textures, depth: depth_rb, width, height })
+    }
+
+    fn bind_target(&mut self, target: &Target) -> Result<()> {
+        self.gate.bind_framebuffer(Some(target.framebuffer));
+        self.gate.viewport(0, 0, target.width as i32, target.height as i32)?;
+        Ok(())
+    }
+
+    fn clear(&mut self, color: [f32; 4]) -> Result<()> {
+        self.gate.clear_color(color[0], color[1], color[2], color[3]);
+        self.gate.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT)?;
+        Ok(())
+    }
+
+    fn set_depth_test(&mut self, on: bool) -> Result<()> {
+        if on {
+            self.gate.enable(glow::DEPTH_TEST)?;
+            self.gate.depth_func(glow::LESS);
+        } else {
+            self.gate.disable(glow::DEPTH_TEST)?;
+        }
+        Ok(())
+    }
+
+    fn use_program(&mut self, program: &Program) {
+        self.gate.use_program(Some(program.raw));
+    }
+
+    fn set_uniform(&mut self, program: &Program, name: &str, value: Uniform) -> Result<()> {
+        let loc = self
+            .gate
+            .get_uniform_location(program.raw, name)
+            .ok_or_else(|| anyhow!("webgl1: uniform `{name}` is not active in the program"))?;
+        let loc = Some(&loc);
+        match value {
+            Uniform::Int(v) => self.gate.uniform_1_i(loc, v)?,
+            Uniform::Float(v) => self.gate.uniform_1_f(loc, v),
+            Uniform::Vec2(v) => self.gate.uniform_2_f(loc, v),
+            Uniform::Vec3(v) => self.gate.uniform_3_f(loc, v),
+            Uniform::Vec4(v) => self.gate.uniform_4_f(loc, v),
+            Uniform::Mat3(m) => self.gate.uniform_matrix_3_fv(loc, &m),
+            Uniform::Mat4(m) => self.gate.uniform_matrix_4_fv(loc, &m),
+        }
+        Ok(())
+    }
+
+    fn bind_texture(&mut self, unit: u32, texture: glow::NativeTexture) -> Result<()> {
+        self.gate.active_texture(unit)?;
+        self.gate.bind_texture(glow::TEXTURE_2D, Some(texture))?;
+        Ok(())
+    }
+
+    fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
+        let g = &mut self.gate;
+        g.bind_buffer(glow::ARRAY_BUFFER, Some(mesh.vertices))?;
+        g.enable_vertex_attrib_array(0)?;
+        g.vertex_attrib_pointer(0, 3, glow::FLOAT, false, 24, 0)?;
+        g.enable_vertex_attrib_array(1)?;
+        g.vertex_attrib_pointer(1, 3, glow::FLOAT, false, 24, 12)?;
+        g.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(mesh.indices))?;
+        let ty = match mesh.index_type {
+            IndexType::U16 => glow::UNSIGNED_SHORT,
+            IndexType::U32 => glow::UNSIGNED_INT,
+        };
+        g.draw_elements(glow::TRIANGLES, mesh.index_count as i32, ty, 0)?;
+        g.disable_vertex_attrib_array(1);
+        Ok(())
+    }
+
+    fn draw_fullscreen(&mut self) -> Result<()> {
+        let g = &mut self.gate;
+        g.bind_buffer(glow::ARRAY_BUFFER, Some(self.fullscreen))?;
+        g.enable_vertex_attrib_array(0)?;
+        g.vertex_attrib_pointer(0, 2, glow::FLOAT, false, 8, 0)?;
+        g.draw_arrays(glow::TRIANGLES, 0, 3)?;
+        Ok(())
+    }
+
+    fn read_rgba8(&mut self, target: &Target) -> Result<Vec<u8>> {
+        self.gate.bind_framebuffer(Some(target.framebuffer));
+        Ok(self.gate.read_pixels_rgba8(0, 0, target.width, target.height)?)
+    }
+
+    fn read_rgba_f32(&mut self, target: &Target) -> Result<Vec<f32>> {
+        self.gate.bind_framebuffer(Some(target.framebuffer));
+        Ok(self.gate.read_pixels_rgba_f32(0, 0, target.width, target.height)?)
+    }
+
+    fn float_targets(&self) -> bool {
+        self.float_color
+    }
+
+    fn finish(&mut self) {
+        self.gate.finish();
+    }
+
+    fn delete_target(&mut self, _target: Target) {
+        // Targets live for the run; the context's end frees them.
+    }
+
+    fn delete_mesh(&mut self, mesh: GpuMesh) {
+        self.gate.delete_buffer(mesh.vertices);
+        self.gate.delete_buffer(mesh.indices);
+    }
+}

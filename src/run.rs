@@ -1,0 +1,315 @@
+//! `portloss run`: one scene through the same pipeline under each profile, then the difference.
+
+use crate::context::{GlContext, Headless};
+use crate::measure::image_diff::{self, Image, ImageDiff};
+use crate::measure::timing::{self, PassTime, PassTimer};
+use crate::output::{self, StagedDir};
+use crate::passes::geometry::{self, GBufferData, GBufferDiff, GeometryPass};
+use crate::passes::shade::ShadePass;
+use crate::passes::{self, FrameParams, PassNeeds, PassPlan, PassRecord};
+use crate::profile::{Extension, ProfileKind, Tier};
+use crate::render::gl4::Gl4Gpu;
+use crate::render::webgl1::Webgl1Gpu;
+use crate::render::Gpu;
+use crate::scene::{CameraDesc, NormalSource, PreparedMesh, Scene};
+use anyhow::{bail, Context, Result};
+use glam::Mat3;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// The built-in scene `portloss run` renders without `--scene`.
+pub const DEFAULT_SCENE: &str = "blob";
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// A built-in scene name or a scene TOML file.
+    pub scene: String,
+    pub profiles: Vec<ProfileKind>,
+    /// A built-in tier name or a tier TOML file (webgl1 only).
+    pub tier: String,
+    pub size: Option<(u32, u32)>,
+    pub out: PathBuf,
+    pub warmup_frames: usize,
+    pub frames: usize,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            scene: DEFAULT_SCENE.into(),
+            profiles: vec![ProfileKind::Gl4, ProfileKind::Webgl1],
+            tier: "desktop".into(),
+            size: None,
+            out: PathBuf::from("portloss-out"),
+            warmup_frames: 2,
+            frames: 5,
+            progress: true,
+        }
+    }
+}
+
+/// What one profile rendered and measured.
+pub struct ProfileRun {
+    pub profile: ProfileKind,
+    pub context: String,
+    pub tier: Option<Tier>,
+    pub extensions_enabled: Vec<Extension>,
+    pub passes: Vec<PassRecord>,
+    pub times: Vec<PassTime>,
+    pub final_image: Image,
+    pub gbuffer: GBufferData,
+}
+
+#[derive(Serialize)]
+struct ProfileRecord<'a> {
+    profile: &'static str,
+    context: &'a str,
+    tier: Option<&'a Tier>,
+    extensions_enabled: Vec<&'static str>,
+    passes_run: &'a [PassRecord],
+    times: &'a [PassTime],
+    frame_median_ms: f64,
+    images: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct SceneRecord<'a> {
+    name: &'a str,
+    description_file: Option<String>,
+    mesh: &'a str,
+    triangles: usize,
+    vertices: usize,
+    normals: NormalSource,
+    warnings: &'a [String],
+    camera: CameraDesc,
+    size: [u32; 2],
+}
+
+#[derive(Serialize)]
+struct DiffRecord {
+    reference: &'static str,
+    compared: &'static str,
+    /// Final image, RGB.
+    #[serde(rename = "final")]
+    final_image: ImageDiff,
+    /// The geometry pass's G-buffer.
+    geometry: GBufferDiff,
+    heat_map: &'static str,
+    heat_map_full_scale: f32,
+}
+
+#[derive(Serialize)]
+struct RunRecord<'a> {
+    portloss_version: &'static str,
+    scene: SceneRecord<'a>,
+    timing: serde_json::Value,
+    pass_plan: &'a PassPlan,
+    profiles: Vec<ProfileRecord<'a>>,
+    difference: Option<DiffRecord>,
+}
+
+/// What a finished run hands back to the CLI.
+pub struct RunSummary {
+    pub out: PathBuf,
+    pub profiles: Vec<ProfileRun>,
+    pub final_diff: Option<ImageDiff>,
+}
+
+/// Full scale of the heat maps: a difference of 1/8 (32 steps of 8 bits) or more is white.
+const HEAT_FULL_SCALE: f32 = 0.125;
+
+pub fn run(opts: &RunOptions) -> Result<RunSummary> {
+    if opts.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let mut scene = Scene::resolve(&opts.scene)?;
+    if let Some(size) = opts.size {
+        scene.size = size;
+    }
+    let (width, height) = scene.size;
+    if width == 0 || height == 0 {
+        bail!("--size {width}x{height}: width and height must be at least 1");
+    }
+    let tier = Tier::resolve(&opts.tier)?;
+    let prepared = scene.load_mesh()?;
+    let needs = PassNeeds {
+        tessellation_levels: scene.needs.tessellation.as_ref().map(|t| t.levels.clone()).unwrap_or_default(),
+        ao: scene.needs.ao.iter().map(|m| m.name().to_string()).collect(),
+    };
+    let plan = passes::plan(&needs);
+    let say = |msg: String| {
+        if opts.progress {
+            eprintln!("portloss: {msg}");
+        }
+    };
+    say(format!(
+        "scene `{}`: {} triangles, {}x{}, profiles {}",
+        scene.name,
+        prepared.mesh.triangle_count(),
+        width,
+        height,
+        opts.profiles.iter().map(|p| p.name()).collect::<Vec<_>>().join(" + ")
+    ));
+
+    // One process, one EGL display, every profile's context created up front.
+    let headless = Headless::open()?;
+    let contexts: Vec<GlContext> =
+        opts.profiles.iter().map(|&p| headless.create(p)).collect::<Result<_>>()?;
+
+    let mut runs = Vec::new();
+    for ctx in &contexts {
+        ctx.make_current()?;
+        say(format!("{}: {}", ctx.profile.name(), ctx.describe()));
+        let run = match ctx.profile {
+            ProfileKind::Gl4 => {
+                let mut gpu = Gl4Gpu::new(ctx.gl.clone())?;
+                render_profile(&mut gpu, ctx, None, &prepared, &scene, opts, &say)?
+            }
+            ProfileKind::Webgl1 => {
+                let mut gpu = Webgl1Gpu::new(ctx.gl.clone(), tier.clone())?;
+                let mut run = render_profile(&mut gpu, ctx, Some(&tier), &prepared, &scene, opts, &say)
+                    .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
+                run.extensions_enabled = gpu.gate().enabled_extensions();
+                run
+            }
+        };
+        runs.push(run);
+    }
+
+    let diff = match (runs.iter().find(|r| r.profile == ProfileKind::Gl4), runs.iter().find(|r| r.profile == ProfileKind::Webgl1)) {
+        (Some(a), Some(b)) => Some(DiffRecord {
+            reference: "gl4",
+            compared: "webgl1",
+            final_image: image_diff::diff(&a.final_image, &b.final_image)?,
+            geometry: geometry::compare(&a.gbuffer, &b.gbuffer),
+            heat_map: "diff/final-heat.png",
+            heat_map_full_scale: HEAT_FULL_SCALE,
+        }),
+        _ => None,
+    };
+
+    say(format!("writing {}", opts.out.display()));
+    let staged = StagedDir::new(&opts.out)?;
+    let depth_range = runs.first().map(|r| r.gbuffer.depth_range()).unwrap_or((0.0, 1.0));
+    let mut profile_records = Vec::new();
+    for r in &runs {
+        let dir = r.profile.name();
+        let mut images = Vec::new();
+        for (name, img) in [
+            ("final.png", &r.final_image),
+            ("normals.png", &r.gbuffer.normal_image()),
+            ("depth.png", &r.gbuffer.depth_image(depth_range)),
+        ] {
+            let rel = format!("{dir}/{name}");
+            staged.write(&rel, &output::png_bytes(img.width, img.height, &img.to_rgba8())?)?;
+            images.push(rel);
+        }
+        let frame_median_ms = frame_median(&r.times);
+        profile_records.push(ProfileRecord {
+            profile: r.profile.name(),
+            context: &r.context,
+            tier: r.tier.as_ref(),
+            extensions_enabled: r.extensions_enabled.iter().map(|e| e.name()).collect(),
+            passes_run: &r.passes,
+            times: &r.times,
+            frame_median_ms,
+            images,
+        });
+    }
+    if let (Some(a), Some(b)) = (runs.first(), runs.get(1)) {
+        let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
+        staged.write("diff/final-heat.png", &output::png_bytes(width, height, &heat)?)?;
+        let (pa, pb) = (a.final_image.to_rgba8(), b.final_image.to_rgba8());
+        let (w, h, sbs) = output::side_by_side(&[(width, height, &pa), (width, height, &pb), (width, height, &heat)]);
+        staged.write("side-by-side.png", &output::png_bytes(w, h, &sbs)?)?;
+    }
+    let record = RunRecord {
+        portloss_version: env!("CARGO_PKG_VERSION"),
+        scene: SceneRecord {
+            name: &scene.name,
+            description_file: scene.file.as_ref().map(|p| p.display().to_string()),
+            mesh: &prepared.source,
+            triangles: prepared.mesh.triangle_count(),
+            vertices: prepared.mesh.vertex_count(),
+            normals: prepared.normals,
+            warnings: &prepared.warnings,
+            camera: prepared.camera,
+            size: [width, height],
+        },
+        timing: serde_json::json!({
+            "clock": timing::CLOCK,
+            "warmup_frames": opts.warmup_frames,
+            "measured_frames": opts.frames,
+            "statistic": "median over measured frames",
+        }),
+        pass_plan: &plan,
+        profiles: profile_records,
+        difference: diff,
+    };
+    let json = serde_json::to_string_pretty(&record).context("cannot serialize run.json")?;
+    staged.write("run.json", json.as_bytes())?;
+    let out = staged.commit()?;
+    let final_diff = record.difference.as_ref().map(|d| d.final_image.clone());
+    Ok(RunSummary { out, profiles: runs, final_diff })
+}
+
+fn frame_median(times: &[PassTime]) -> f64 {
+    let frames = times.first().map(|t| t.samples_ms.len()).unwrap_or(0);
+    let per_frame: Vec<f64> = (0..frames).map(|i| times.iter().map(|t| t.samples_ms[i]).sum()).collect();
+    timing::median(&per_frame)
+}
+
+/// Render the scene's frames under one profile and read the results back.
+fn render_profile(
+    gpu: &mut dyn Gpu,
+    ctx: &GlContext,
+    tier: Option<&Tier>,
+    prepared: &PreparedMesh,
+    scene: &Scene,
+    opts: &RunOptions,
+    say: &dyn Fn(String),
+) -> Result<ProfileRun> {
+    let (width, height) = scene.size;
+    let camera = prepared.camera;
+    let view = camera.view_matrix();
+    let frame = FrameParams {
+        model_view: view,
+        projection: camera.projection_matrix(width as f32 / height as f32),
+        normal_matrix: Mat3::from_mat4(view).inverse().transpose(),
+        near: camera.near,
+        far: camera.far,
+        width,
+        height,
+    };
+    let geometry_pass = GeometryPass::new(gpu, width, height)?;
+    let shade_pass = ShadePass::new(gpu, width, height)?;
+    let mesh = gpu.upload_mesh(&prepared.mesh)?;
+
+    let mut timer = PassTimer::new();
+    let total = opts.warmup_frames + opts.frames;
+    for i in 0..total {
+        timer.recording = i >= opts.warmup_frames;
+        timer.time(gpu, "geometry", |g| geometry_pass.draw(g, &mesh, &frame))?;
+        timer.time(gpu, "shade", |g| shade_pass.draw(g, &geometry_pass))?;
+        if total > 3 {
+            say(format!("{}: frame {}/{total}{}", ctx.profile.name(), i + 1, if timer.recording { "" } else { " (warm-up)" }));
+        }
+    }
+    let final_bytes = gpu.read_rgba8(&shade_pass.output)?;
+    let final_image = Image::from_gl_rgba8(width, height, &final_bytes);
+    let gbuffer = geometry_pass.read(gpu, frame.far)?;
+    let passes = vec![geometry_pass.record(gpu), shade_pass.record()];
+    gpu.delete_mesh(mesh);
+    Ok(ProfileRun {
+        profile: ctx.profile,
+        context: ctx.describe(),
+        tier: tier.cloned(),
+        extensions_enabled: vec![],
+        passes,
+        times: timer.summary(),
+        final_image,
+        gbuffer,
+    })
+}

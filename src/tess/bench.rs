@@ -1,0 +1,215 @@
+//! `portloss bench tess`: CPU tessellation throughput against a memory-write floor.
+//!
+//! For every (mesh, level, thread count) the row reports, as medians over `runs` timed runs after
+//! `warmup` untimed ones (CPU clock, `std::time::Instant`):
+//! - `time_ms`: the whole job from the input [`Mesh`] — validation, normal sanitizing, edge
+//!   table ([`Tessellator::new`]) plus evaluation — into a reused output [`TessMesh`];
+//! - `eval_ms`: evaluation only, on a prepared [`Tessellator`] (what a level change costs);
+//! - `floor_ms`: the time to write the same number of output bytes (positions + normals +
+//!   32-bit indices) with a plain `fill` into a preallocated buffer, with the same number of
+//!   threads, measured in the same run;
+//! - `ratio = time_ms / floor_ms` (1 would mean tessellation is as fast as writing its output).
+//!
+//! Output buffers are reused across runs in both the tessellation and the floor, so neither pays
+//! for page faults of fresh allocations.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::cpu::resolve_threads;
+use super::{tessellate_into, TessError, TessMesh, TessMode, TessOptions, Tessellator};
+use crate::scene::Mesh;
+
+/// What to measure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchConfig {
+    pub levels: Vec<u32>,
+    /// Thread counts; 0 means all cores. Default `[1, 0]`.
+    pub threads: Vec<usize>,
+    pub runs: usize,
+    pub warmup: usize,
+    pub mode: TessMode,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            levels: vec![1, 2, 3],
+            threads: vec![1, 0],
+            runs: 15,
+            warmup: 3,
+            mode: TessMode::OneShot,
+        }
+    }
+}
+
+/// One measured configuration. Times in milliseconds (medians).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchRow {
+    pub mesh: String,
+    pub input_triangles: usize,
+    pub level: u32,
+    pub mode: TessMode,
+    /// Actual thread count (0 resolved to the core count).
+    pub threads: usize,
+    pub output_vertices: usize,
+    pub output_triangles: usize,
+    pub output_bytes: usize,
+    pub time_ms: f64,
+    /// Evaluation only (prepared mesh); equals `time_ms` for the recursive mode, which must
+    /// re-prepare every level.
+    pub eval_ms: f64,
+    /// Output triangles per second over `time_ms`.
+    pub triangles_per_s: f64,
+    pub floor_ms: f64,
+    pub ratio: f64,
+    pub runs: usize,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+fn time_runs(runs: usize, warmup: usize, mut f: impl FnMut()) -> f64 {
+    for _ in 0..warmup {
+        f();
+    }
+    let times = (0..runs.max(1))
+        .map(|_| {
+            let t0 = Instant::now();
+            f();
+            t0.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    median(times)
+}
+
+/// Median time of filling `buf` (`threads` threads, each its own contiguous chunk).
+fn floor_ms(buf: &mut [u64], threads: usize, runs: usize, warmup: usize) -> f64 {
+    let mut round = 0u64;
+    time_runs(runs, warmup, || {
+        round = round.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let val = round;
+        if threads <= 1 {
+            buf.fill(val);
+        } else {
+            let chunk = buf.len().div_ceil(threads).max(1);
+            std::thread::scope(|s| {
+                for c in buf.chunks_mut(chunk) {
+                    s.spawn(move || c.fill(val));
+                }
+            });
+        }
+        std::hint::black_box(&mut *buf);
+    })
+}
+
+/// Runs the benchmark over `meshes` (label, mesh) as `cfg` says.
+pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<BenchRow>, TessError> {
+    let mut rows = Vec::new();
+    for &(label, mesh) in meshes {
+        for &level in &cfg.levels {
+            for &threads in &cfg.threads {
+                let threads = resolve_threads(threads);
+                let opts = TessOptions {
+                    level,
+                    mode: cfg.mode,
+                    threads,
+                };
+                let mut out = TessMesh::default();
+                tessellate_into(mesh, &opts, &mut out)?;
+                let mut err = None;
+                let time = time_runs(cfg.runs, cfg.warmup, || {
+                    if let Err(e) = tessellate_into(mesh, &opts, &mut out) {
+                        err = Some(e);
+                    }
+                    std::hint::black_box(&out);
+                });
+                if let Some(e) = err {
+                    return Err(e);
+                }
+                let eval = match cfg.mode {
+                    TessMode::OneShot => {
+                        let tess = Tessellator::new(mesh)?;
+                        time_runs(cfg.runs, cfg.warmup, || {
+                            tess.run_into(level, threads, &mut out)
+                                .expect("same mesh and level succeeded above");
+                            std::hint::black_box(&out);
+                        })
+                    }
+                    TessMode::Recursive => time,
+                };
+                let bytes = out.vertex_count() * 24 + out.indices.len() * 4;
+                let mut buf = vec![1u64; bytes.div_ceil(8)];
+                let floor = floor_ms(&mut buf, threads, cfg.runs, cfg.warmup);
+                drop(buf);
+                rows.push(BenchRow {
+                    mesh: label.to_string(),
+                    input_triangles: mesh.indices.len() / 3,
+                    level,
+                    mode: cfg.mode,
+                    threads,
+                    output_vertices: out.vertex_count(),
+                    output_triangles: out.triangle_count(),
+                    output_bytes: bytes,
+                    time_ms: time,
+                    eval_ms: eval,
+                    triangles_per_s: out.triangle_count() as f64 / (time * 1e-3),
+                    floor_ms: floor,
+                    ratio: time / floor,
+                    runs: cfg.runs.max(1),
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The rows as a fixed-width text table.
+pub fn format_bench_table(rows: &[BenchRow]) -> String {
+    let mut s = format!(
+        "{:<12} {:>7} {:>2} {:<9} {:>3} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6}\n",
+        "mesh",
+        "in_tris",
+        "L",
+        "mode",
+        "thr",
+        "out_verts",
+        "out_tris",
+        "out_MB",
+        "time_ms",
+        "eval_ms",
+        "Mtri/s",
+        "floor_ms",
+        "ratio"
+    );
+    for r in rows {
+        s += &format!(
+            "{:<12} {:>7} {:>2} {:<9} {:>3} {:>9} {:>9} {:>8.2} {:>9.3} {:>9.3} {:>9.1} {:>9.3} {:>6.1}\n",
+            r.mesh,
+            r.input_triangles,
+            r.level,
+            r.mode.name(),
+            r.threads,
+            r.output_vertices,
+            r.output_triangles,
+            r.output_bytes as f64 / 1e6,
+            r.time_ms,
+            r.eval_ms,
+            r.triangles_per_s / 1e6,
+            r.floor_ms,
+            r.ratio
+        );
+    }
+    s
+}

@@ -1,0 +1,533 @@
+//! The CPU tessellator: topology (edge table) once per mesh, lattice tables once per level,
+//! then a flat, allocation-free evaluation loop, optionally split across threads.
+//!
+//! Cost model: per output vertex one PN evaluation from precomputed weights (corner vertices are
+//! copied, edge vertices use the 4-term edge curve, interior vertices the 10-term patch); per
+//! output triangle three index look-ups in a small per-patch table. The mesh's edges are found
+//! with a counting sort by lower vertex index (linear time, no hashing). Threads get contiguous
+//! ranges of edges and patches and write disjoint slices of the output, so the result does not
+//! depend on the thread count.
+
+use std::ops::Range;
+
+use glam::Vec3;
+
+use super::{TessCounts, TessError, TessMesh, TessMode, TessOptions, MAX_LEVEL};
+use crate::pn::{safe_normalize, EdgeBasis, PnBasis, PnEdge, PnPatch, FALLBACK_NORMAL};
+use crate::scene::Mesh;
+
+/// Lattice tables of one level: which local lattice point is a corner, an edge point or an
+/// interior point, the basis weights of the edge and interior points, and the sub-triangles.
+///
+/// Local point ids number the lattice points `(i, j)` (`k = n - i - j`) row by row: `i` from 0 to
+/// `n`, then `j` from 0 to `n - i`.
+#[derive(Debug, Clone)]
+pub struct Lattice {
+    pub level: u32,
+    /// Segments per edge, `2^level`.
+    pub n: u32,
+    /// Number of lattice points, `(n+1)(n+2)/2`.
+    pub points: usize,
+    /// Local ids of corners 0, 1, 2: `(n, 0)`, `(0, n)`, `(0, 0)`.
+    pub corner_ids: [u32; 3],
+    /// For patch edge `e` (0: corner 0→1, 1: 1→2, 2: 2→0), the local ids of its points at steps
+    /// `s = 1..n-1` from its first corner.
+    pub edge_ids: [Vec<u32>; 3],
+    /// Edge-curve weights at `t = s/n`, `s = 1..n-1`.
+    pub edge_basis: Vec<EdgeBasis>,
+    /// Interior points (`i, j, k ≥ 1`), `i` ascending then `j` ascending: their `(i, j)`.
+    pub interior: Vec<(u32, u32)>,
+    /// Local ids of the interior points, same order.
+    pub interior_ids: Vec<u32>,
+    /// PN basis at the interior points, same order (`u = i/n, v = j/n, w = k/n`, exact).
+    pub interior_basis: Vec<PnBasis>,
+    /// The `n²` sub-triangles as local ids, counter-clockwise like the patch, in the order
+    /// given at [`Lattice::new`].
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Lattice {
+    /// Tables for `level` (≤ [`MAX_LEVEL`]). Sub-triangles: for each row `i = 1..=n`, the
+    /// "up" triangles `(i,j), (i-1,j+1), (i-1,j)` for `j = 0..=n-i`, then (for `i ≥ 2`) the
+    /// "down" triangles `(i-1,j+1), (i-2,j+1), (i-1,j)`.
+    pub fn new(level: u32) -> Lattice {
+        assert!(level <= MAX_LEVEL);
+        let n = 1u32 << level;
+        let w = (n + 1) as usize;
+        let mut id = vec![u32::MAX; w * w];
+        let mut points = 0u32;
+        for i in 0..=n {
+            for j in 0..=n - i {
+                id[i as usize * w + j as usize] = points;
+                points += 1;
+            }
+        }
+        let pid = |i: u32, j: u32| id[i as usize * w + j as usize];
+        let steps = 1..n;
+        let edge_ids = [
+            steps.clone().map(|s| pid(n - s, s)).collect(),
+            steps.clone().map(|s| pid(0, n - s)).collect(),
+            steps.clone().map(|s| pid(s, 0)).collect(),
+        ];
+        let nf = n as f32;
+        let edge_basis = steps
+            .map(|s| EdgeBasis::new((n - s) as f32 / nf, s as f32 / nf))
+            .collect();
+        let mut interior = Vec::new();
+        for i in 1..n {
+            for j in 1..n - i {
+                interior.push((i, j));
+            }
+        }
+        let interior_ids = interior.iter().map(|&(i, j)| pid(i, j)).collect();
+        let interior_basis = interior
+            .iter()
+            .map(|&(i, j)| PnBasis::new(i as f32 / nf, j as f32 / nf, (n - i - j) as f32 / nf))
+            .collect();
+        let mut triangles = Vec::with_capacity((n * n) as usize);
+        for i in 1..=n {
+            for j in 0..=n - i {
+                triangles.push([pid(i, j), pid(i - 1, j + 1), pid(i - 1, j)]);
+            }
+            if i >= 2 {
+                for j in 0..=n - i {
+                    triangles.push([pid(i - 1, j + 1), pid(i - 2, j + 1), pid(i - 1, j)]);
+                }
+            }
+        }
+        debug_assert_eq!(triangles.len(), (n * n) as usize);
+        Lattice {
+            level,
+            n,
+            points: points as usize,
+            corner_ids: [pid(n, 0), pid(0, n), pid(0, 0)],
+            edge_ids,
+            edge_basis,
+            interior,
+            interior_ids,
+            interior_basis,
+            triangles,
+        }
+    }
+
+    /// Interior points per patch, `(n-1)(n-2)/2`.
+    pub fn interior_count(&self) -> usize {
+        self.interior_ids.len()
+    }
+}
+
+/// A mesh prepared for tessellation at any level: validated, normals sanitized
+/// ([`super::sanitize_vertex_normals`]), undirected edges numbered. Build once, run at several
+/// levels (the webgl1 profile re-tessellates when the level changes).
+#[derive(Debug, Clone)]
+pub struct Tessellator<'a> {
+    positions: &'a [Vec3],
+    indices: &'a [u32],
+    normals: Vec<Vec3>,
+    /// Undirected edges `[lo, hi]`, `lo <= hi`, sorted by `(lo, hi)`.
+    edges: Vec<[u32; 2]>,
+    /// Edge id of half-edge `3t + e` (from corner `e` to corner `(e+1) % 3` of triangle `t`).
+    edge_of_halfedge: Vec<u32>,
+}
+
+impl<'a> Tessellator<'a> {
+    /// Prepares `mesh`. Errors: a partial triangle, an index out of range, a non-finite position.
+    pub fn new(mesh: &'a Mesh) -> Result<Self, TessError> {
+        Self::from_parts(&mesh.positions, &mesh.normals, &mesh.indices)
+    }
+
+    /// As [`new`](Self::new), from the three arrays (`normals` may be shorter than
+    /// `positions`: missing normals count as zero and get the face-based fallback).
+    pub fn from_parts(
+        positions: &'a [Vec3],
+        normals: &[Vec3],
+        indices: &'a [u32],
+    ) -> Result<Self, TessError> {
+        if indices.len() % 3 != 0 {
+            return Err(TessError::PartialTriangle(indices.len()));
+        }
+        let nv = positions.len();
+        if let Some((k, &index)) = indices.iter().enumerate().find(|(_, &i)| i as usize >= nv) {
+            return Err(TessError::IndexOutOfRange {
+                triangle: k / 3,
+                index,
+                vertices: nv,
+            });
+        }
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(TessError::NonFinitePosition(i));
+        }
+        let normals = super::sanitize_normals_slices(positions, normals, indices);
+        let (edges, edge_of_halfedge) = build_edges(nv, indices);
+        Ok(Tessellator {
+            positions,
+            indices,
+            normals,
+            edges,
+            edge_of_halfedge,
+        })
+    }
+
+    /// The sanitized unit normals the patches are built from (upload these on the GL path).
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// The undirected edges `[lo, hi]` in output order.
+    pub fn edges(&self) -> &[[u32; 2]] {
+        &self.edges
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Output sizes of a one-shot tessellation at `level`, or [`TessError::TooLarge`].
+    pub fn counts(&self, level: u32) -> Result<TessCounts, TessError> {
+        if level > MAX_LEVEL {
+            return Err(TessError::LevelTooHigh(level));
+        }
+        let n = 1u64 << level;
+        let nv = self.positions.len() as u64;
+        let ne = self.edges.len() as u64;
+        let nt = self.triangle_count() as u64;
+        let per_edge = n - 1;
+        let per_patch = if n >= 2 { (n - 1) * (n - 2) / 2 } else { 0 };
+        let vertices = nv + ne * per_edge + nt * per_patch;
+        let triangles = nt * n * n;
+        if vertices > u32::MAX as u64 || triangles * 3 > i32::MAX as u64 {
+            return Err(TessError::TooLarge {
+                level,
+                vertices,
+                triangles,
+            });
+        }
+        Ok(TessCounts {
+            input_vertices: nv as usize,
+            input_triangles: nt as usize,
+            edges: ne as usize,
+            corner_vertices: nv as usize,
+            edge_vertices: (ne * per_edge) as usize,
+            interior_vertices: (nt * per_patch) as usize,
+            vertices: vertices as usize,
+            triangles: triangles as usize,
+        })
+    }
+
+    /// One-shot tessellation at `level` into `out`, reusing its allocations (a buffer that
+    /// already has the right length is not touched before being overwritten).
+    /// `threads`: 1 = this thread only, 0 = all cores; the output is the same for any value.
+    pub fn run_into(&self, level: u32, threads: usize, out: &mut TessMesh) -> Result<(), TessError> {
+        let counts = self.counts(level)?;
+        out.level = level;
+        out.mode = TessMode::OneShot;
+        out.counts = counts;
+        out.positions.resize(counts.vertices, Vec3::ZERO);
+        out.normals.resize(counts.vertices, Vec3::ZERO);
+        out.indices.resize(counts.triangles * 3, 0);
+        let nv = self.positions.len();
+
+        if level == 0 {
+            out.positions.copy_from_slice(self.positions);
+            for (o, &n) in out.normals.iter_mut().zip(&self.normals) {
+                *o = safe_normalize(n, FALLBACK_NORMAL);
+            }
+            out.indices.copy_from_slice(self.indices);
+            return Ok(());
+        }
+
+        let lat = Lattice::new(level);
+        let per_edge = lat.n as usize - 1;
+        let per_patch = lat.interior_count();
+        let tris_per_patch = lat.triangles.len();
+        let ne = self.edges.len();
+        let nt = self.triangle_count();
+
+        let (pos_c, pos_rest) = out.positions.split_at_mut(nv);
+        let (pos_e, pos_i) = pos_rest.split_at_mut(ne * per_edge);
+        let (nrm_c, nrm_rest) = out.normals.split_at_mut(nv);
+        let (nrm_e, nrm_i) = nrm_rest.split_at_mut(ne * per_edge);
+
+        // Corners: input positions bit for bit; the normal the patches use (step 4 of pn docs).
+        pos_c.copy_from_slice(self.positions);
+        for (o, &n) in nrm_c.iter_mut().zip(&self.normals) {
+            *o = safe_normalize(n, FALLBACK_NORMAL);
+        }
+
+        let threads = resolve_threads(threads).min(nt.max(1)).min(ne.max(1));
+        let ctx = Ctx {
+            t: self,
+            lat: &lat,
+            edge_base: nv as u32,
+            interior_base: (nv + ne * per_edge) as u32,
+        };
+        if threads <= 1 {
+            let mut local = vec![0u32; lat.points];
+            ctx.edges(0..ne, pos_e, nrm_e);
+            ctx.patches(0..nt, pos_i, nrm_i, &mut out.indices, &mut local);
+            return Ok(());
+        }
+        let eb: Vec<usize> = (0..=threads).map(|r| ne * r / threads).collect();
+        let tb: Vec<usize> = (0..=threads).map(|r| nt * r / threads).collect();
+        let pe = split_parts(pos_e, &eb, per_edge);
+        let ne_ = split_parts(nrm_e, &eb, per_edge);
+        let pi = split_parts(pos_i, &tb, per_patch);
+        let ni = split_parts(nrm_i, &tb, per_patch);
+        let ix = split_parts(&mut out.indices, &tb, 3 * tris_per_patch);
+        let ctx = &ctx;
+        std::thread::scope(|s| {
+            let parts = pe.into_iter().zip(ne_).zip(pi).zip(ni).zip(ix).enumerate();
+            for (r, ((((pe, ne_), pi), ni), ix)) in parts {
+                let (er, tr) = (eb[r]..eb[r + 1], tb[r]..tb[r + 1]);
+                s.spawn(move || {
+                    let mut local = vec![0u32; ctx.lat.points];
+                    ctx.edges(er, pe, ne_);
+                    ctx.patches(tr, pi, ni, ix, &mut local);
+                });
+            }
+        });
+        Ok(())
+    }
+
+    /// One-shot tessellation at `level` into a new mesh.
+    pub fn run(&self, level: u32, threads: usize) -> Result<TessMesh, TessError> {
+        let mut out = TessMesh::default();
+        self.run_into(level, threads, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// What the per-thread loops need.
+struct Ctx<'c, 'a> {
+    t: &'c Tessellator<'a>,
+    lat: &'c Lattice,
+    edge_base: u32,
+    interior_base: u32,
+}
+
+impl Ctx<'_, '_> {
+    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges).
+    fn edges(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        let per_edge = self.lat.edge_basis.len();
+        let p = self.t.positions;
+        let n = &self.t.normals;
+        let mut o = 0;
+        for &[lo, hi] in &self.t.edges[range] {
+            let (lo, hi) = (lo as usize, hi as usize);
+            let e = PnEdge::new(p[lo], n[lo], p[hi], n[hi]);
+            let (pos, nrm) = (&mut pos[o..o + per_edge], &mut nrm[o..o + per_edge]);
+            for ((k, op), on) in self.lat.edge_basis.iter().zip(pos).zip(nrm) {
+                let (q, m) = e.eval_basis(k);
+                *op = q;
+                *on = m;
+            }
+            o += per_edge;
+        }
+    }
+
+    /// Interior points and triangles of patches `range` into their blocks.
+    fn patches(
+        &self,
+        range: Range<usize>,
+        pos: &mut [Vec3],
+        nrm: &mut [Vec3],
+        idx: &mut [u32],
+        local: &mut [u32],
+    ) {
+        let lat = self.lat;
+        let per_edge = lat.edge_basis.len() as u32;
+        let per_patch = lat.interior_count();
+        let tri_idx = 3 * lat.triangles.len();
+        let p = self.t.positions;
+        let n = &self.t.normals;
+        let eoh = &self.t.edge_of_halfedge;
+        for (r, t) in range.enumerate() {
+            let tri = &self.t.indices[3 * t..3 * t + 3];
+            let (a, b, c) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+
+            // Interior vertices.
+            if per_patch > 0 {
+                let patch = PnPatch::new([p[a], p[b], p[c]], [n[a], n[b], n[c]]);
+                let o = r * per_patch;
+                let pos = &mut pos[o..o + per_patch];
+                let nrm = &mut nrm[o..o + per_patch];
+                for ((k, op), on) in lat.interior_basis.iter().zip(pos).zip(nrm) {
+                    let (q, m) = patch.eval_basis(k);
+                    *op = q;
+                    *on = m;
+                }
+            }
+
+            // Local lattice id -> output vertex.
+            for c in 0..3 {
+                local[lat.corner_ids[c] as usize] = tri[c];
+            }
+            for e in 0..3 {
+                let (va, vb) = (tri[e], tri[(e + 1) % 3]);
+                let base = self.edge_base + eoh[3 * t + e] * per_edge;
+                let ids = &lat.edge_ids[e];
+                if va <= vb {
+                    for (s, &id) in ids.iter().enumerate() {
+                        local[id as usize] = base + s as u32;
+                    }
+                } else {
+                    for (s, &id) in ids.iter().enumerate() {
+                        local[id as usize] = base + (per_edge - 1 - s as u32);
+                    }
+                }
+            }
+            let ib = self.interior_base + (t * per_patch) as u32;
+            for (k, &id) in lat.interior_ids.iter().enumerate() {
+                local[id as usize] = ib + k as u32;
+            }
+
+            // Triangles.
+            let out = &mut idx[r * tri_idx..(r + 1) * tri_idx];
+            for (o, lt) in out.chunks_exact_mut(3).zip(&lat.triangles) {
+                o[0] = local[lt[0] as usize];
+                o[1] = local[lt[1] as usize];
+                o[2] = local[lt[2] as usize];
+            }
+        }
+    }
+}
+
+/// Threads for `threads` (0 = all available cores).
+pub fn resolve_threads(threads: usize) -> usize {
+    if threads == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        threads
+    }
+}
+
+/// Splits `s` into parts of `(bounds[r+1] - bounds[r]) * unit` elements.
+fn split_parts<'s, T>(mut s: &'s mut [T], bounds: &[usize], unit: usize) -> Vec<&'s mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (a, b) = std::mem::take(&mut s).split_at_mut((w[1] - w[0]) * unit);
+        out.push(a);
+        s = b;
+    }
+    out
+}
+
+/// Numbers the undirected edges of `indices` by `(lo, hi)`: a counting sort of the half-edges by
+/// lower vertex, then a sort of each (small) bucket by the higher vertex. Returns the edges and
+/// the edge id of every half-edge `3t + e`.
+fn build_edges(nv: usize, indices: &[u32]) -> (Vec<[u32; 2]>, Vec<u32>) {
+    let nh = indices.len();
+    let halfedge = |h: usize| {
+        let t = h / 3 * 3;
+        let e = h % 3;
+        let (a, b) = (indices[t + e], indices[t + (e + 1) % 3]);
+        (a.min(b), a.max(b))
+    };
+    let mut start = vec![0u32; nv + 1];
+    for h in 0..nh {
+        start[halfedge(h).0 as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill: Vec<u32> = start[..nv].to_vec();
+    let mut slots = vec![(0u32, 0u32); nh];
+    for h in 0..nh {
+        let (lo, hi) = halfedge(h);
+        let f = &mut fill[lo as usize];
+        slots[*f as usize] = (hi, h as u32);
+        *f += 1;
+    }
+    let mut edges = Vec::with_capacity(nh / 2 + 1);
+    let mut eoh = vec![0u32; nh];
+    for v in 0..nv {
+        let bucket = &mut slots[start[v] as usize..start[v + 1] as usize];
+        bucket.sort_unstable();
+        let mut prev = None;
+        for &(hi, h) in bucket.iter() {
+            if prev != Some(hi) {
+                edges.push([v as u32, hi]);
+                prev = Some(hi);
+            }
+            eoh[h as usize] = (edges.len() - 1) as u32;
+        }
+    }
+    (edges, eoh)
+}
+
+/// Tessellates `mesh` as `opts` says into a new mesh.
+pub fn tessellate(mesh: &Mesh, opts: &TessOptions) -> Result<TessMesh, TessError> {
+    let mut out = TessMesh::default();
+    tessellate_into(mesh, opts, &mut out)?;
+    Ok(out)
+}
+
+/// Tessellates `mesh` as `opts` says into `out`, reusing its allocations.
+pub fn tessellate_into(mesh: &Mesh, opts: &TessOptions, out: &mut TessMesh) -> Result<(), TessError> {
+    if opts.level > MAX_LEVEL {
+        return Err(TessError::LevelTooHigh(opts.level));
+    }
+    match opts.mode {
+        TessMode::OneShot => Tessellator::new(mesh)?.run_into(opts.level, opts.threads, out),
+        TessMode::Recursive => {
+            let tess = Tessellator::new(mesh)?;
+            if opts.level == 0 {
+                tess.run_into(0, opts.threads, out)?;
+            } else {
+                tess.run_into(1, opts.threads, out)?;
+                let mut tmp = TessMesh::default();
+                for _ in 1..opts.level {
+                    std::mem::swap(out, &mut tmp);
+                    Tessellator::from_parts(&tmp.positions, &tmp.normals, &tmp.indices)?
+                        .run_into(1, opts.threads, out)?;
+                }
+            }
+            out.level = opts.level;
+            out.mode = TessMode::Recursive;
+            out.counts.input_vertices = mesh.positions.len();
+            out.counts.input_triangles = mesh.indices.len() / 3;
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lattice_counts_and_orientation() {
+        for level in 0..=5 {
+            let lat = Lattice::new(level);
+            let n = lat.n as usize;
+            assert_eq!(lat.points, (n + 1) * (n + 2) / 2);
+            assert_eq!(lat.triangles.len(), n * n);
+            assert_eq!(lat.interior_count(), if n >= 2 { (n - 1) * (n - 2) / 2 } else { 0 });
+            // Every point used, orientation positive in (j, k).
+            let mut ij = vec![(0i64, 0i64); lat.points];
+            for i in 0..=n {
+                for j in 0..=n - i {
+                    let id = (0..i).map(|r| n - r + 1).sum::<usize>() + j;
+                    ij[id] = (j as i64, (n - i - j) as i64);
+                }
+            }
+            for t in &lat.triangles {
+                let [a, b, c] = t.map(|k| ij[k as usize]);
+                let det = (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+                assert_eq!(det, 1, "level {level} {t:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn edges_are_deduplicated() {
+        // Two triangles sharing edge (1, 2), one degenerate.
+        let idx = [0, 1, 2, 2, 1, 3, 3, 3, 0];
+        let (edges, eoh) = build_edges(4, &idx);
+        assert_eq!(edges, vec![[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3], [3, 3]]);
+        assert_eq!(eoh[1], eoh[3]);
+        assert_eq!(edges[eoh[6] as usize], [3, 3]);
+    }
+}

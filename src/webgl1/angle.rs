@@ -1,0 +1,486 @@
+//! Validation and translation of one GLSL ES 1.00 source as a WebGL 1 page sees it: ANGLE's
+//! shader translator (crate `mozangle`) with `SH_WEBGL_SPEC`, ESSL output, the tier's limits as
+//! `ShBuiltInResources`, and the compile options browsers use.
+
+use super::interface::{self, Qualifier};
+use crate::profile::{Extension, Tier};
+use mozangle::shaders::{BuiltInResources, CompileOptions, Output, ShaderSpec, ShaderValidator};
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// A shader stage of WebGL 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Stage {
+    Vertex,
+    Fragment,
+}
+
+impl Stage {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Vertex => "vertex",
+            Stage::Fragment => "fragment",
+        }
+    }
+
+    /// `vertex`/`vert`/`vs` or `fragment`/`frag`/`fs`.
+    pub fn parse(s: &str) -> Option<Stage> {
+        match s.to_ascii_lowercase().as_str() {
+            "vertex" | "vert" | "vs" => Some(Stage::Vertex),
+            "fragment" | "frag" | "fs" => Some(Stage::Fragment),
+            _ => None,
+        }
+    }
+
+    /// From a file extension: `.vert`/`.vs` or `.frag`/`.fs`.
+    pub fn from_extension(ext: &str) -> Option<Stage> {
+        match ext {
+            "vert" | "vs" => Some(Stage::Vertex),
+            "frag" | "fs" => Some(Stage::Fragment),
+            _ => None,
+        }
+    }
+
+    /// From a path's extension (`foo.vert`, `foo.frag`; `foo.frag.glsl` too).
+    pub fn from_path(path: &Path) -> Option<Stage> {
+        let ext = path.extension()?.to_str()?;
+        Stage::from_extension(ext).or_else(|| {
+            if ext == "glsl" {
+                Stage::from_path(Path::new(path.file_stem()?))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// The GL enum ANGLE takes (`GL_VERTEX_SHADER`, `GL_FRAGMENT_SHADER`).
+    pub fn gl_enum(self) -> u32 {
+        match self {
+            Stage::Vertex => 0x8B31,
+            Stage::Fragment => 0x8B30,
+        }
+    }
+}
+
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A translated shader, ready for the ES 2.0 driver.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Translated {
+    /// ESSL source ANGLE produced.
+    pub code: String,
+    /// Uniform names: as the page wrote them -> as they are in `code`.
+    pub uniform_names: HashMap<String, String>,
+    /// ANGLE's info log (warnings), usually empty.
+    pub info_log: String,
+}
+
+/// A shader ANGLE rejected, as a WebGL 1 page would see `getShaderInfoLog`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ShaderError {
+    pub file: String,
+    pub stage: Stage,
+    /// Source line of the first error, when the log gives one.
+    pub line: Option<u32>,
+    /// The first error, as ANGLE wrote it after `ERROR: 0:LINE: ` (`'while' : This type of loop
+    /// is not allowed`).
+    pub message: String,
+    /// The whole info log.
+    pub log: String,
+    /// The WebGL 1 / GLSL ES 1.00 rule broken, when the message is one portloss knows.
+    pub rule: Option<&'static str>,
+}
+
+impl fmt::Display for ShaderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{}: {}", self.file, line, self.message)?,
+            None => write!(f, "{}: {}", self.file, self.message)?,
+        }
+        if let Some(rule) = self.rule {
+            write!(f, " [rule: {rule}]")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ShaderError {}
+
+pub const RULE_LOOPS: &str =
+    "GLSL ES 1.00 Appendix A §4: only `for` loops with a constant-bounded index are allowed";
+pub const RULE_FOR_LOOP_FORM: &str = "GLSL ES 1.00 Appendix A §4: a `for` loop needs one int or float index, \
+     initialised with a constant, compared with a constant, changed by ++, --, += or -= a constant, \
+     and not assigned in the body";
+pub const RULE_TEXEL_FETCH: &str =
+    "texelFetch does not exist in GLSL ES 1.00 (WebGL 1): sample with texture2D at texel centres";
+pub const RULE_ES3_BUILTIN: &str = "this is a GLSL ES 3.00 built-in; GLSL ES 1.00 (WebGL 1) has texture2D, \
+     texture2DProj, textureCube (and texture2DLodEXT etc. with EXT_shader_texture_lod)";
+pub const RULE_SAMPLER_INDEX: &str =
+    "GLSL ES 1.00 Appendix A §5: samplers may be indexed only by constant-index-expressions";
+pub const RULE_INDEX: &str = "GLSL ES 1.00 Appendix A §5: in the fragment shader, uniforms and varyings may \
+     be indexed only by constant-index-expressions (constants and for-loop indices)";
+pub const RULE_INDEX_OTHER: &str = "GLSL ES 1.00 Appendix A §5: arrays other than vertex-shader uniforms may be \
+     indexed only by constant-index-expressions (constants and for-loop indices)";
+pub const RULE_NO_DEFAULT_PRECISION: &str =
+    "GLSL ES 1.00 §4.5.3: fragment shaders have no default float precision";
+pub const RULE_HIGHP: &str = "GLSL ES 1.00 §4.5.2: highp in fragment shaders only where GL_FRAGMENT_PRECISION_HIGH \
+     is defined (this tier has no fragment highp)";
+pub const RULE_EXTENSION: &str = "WebGL 1.0 §5.14.14: a shader extension is available only if the tier grants \
+     it, the page enabled it with getExtension, and the shader has the matching #extension";
+pub const RULE_EXT_DERIVATIVES: &str = "dFdx, dFdy and fwidth need OES_standard_derivatives: granted by the tier, \
+     enabled by the page (getExtension) and `#extension GL_OES_standard_derivatives : enable` in the shader";
+pub const RULE_EXT_TEXTURE_LOD: &str = "texture2DLodEXT and friends need EXT_shader_texture_lod: granted by the tier, \
+     enabled by the page (getExtension) and `#extension GL_EXT_shader_texture_lod : enable` in the shader";
+pub const RULE_EXT_FRAG_DEPTH: &str = "gl_FragDepthEXT needs EXT_frag_depth: granted by the tier, enabled by the page \
+     (getExtension) and `#extension GL_EXT_frag_depth : enable` in the shader";
+pub const RULE_DUNDER: &str = "GLSL ES 1.00 §3.8 as ANGLE applies it: identifiers containing `__` are reserved \
+     (a later WebGL change allows them)";
+pub const RULE_VARYING_TYPE: &str =
+    "GLSL ES 1.00 §4.3.5: varyings can be float, vec2-4, mat2-4 and arrays of these only";
+pub const RULE_COMPLEXITY: &str =
+    "WebGL implementations (ANGLE) limit expression complexity and call depth (256)";
+pub const RULE_VERSION: &str = "WebGL 1.0: shaders are GLSL ES 1.00 (`#version 100` or none)";
+pub const RULE_RESERVED: &str =
+    "GLSL ES 1.00 §3.7: identifiers starting with gl_ or webgl_ are reserved";
+pub const RULE_UNIFORM_PACKING: &str = "GLSL ES 1.00 Appendix A §7: uniforms must fit MAX_VERTEX_UNIFORM_VECTORS / \
+     MAX_FRAGMENT_UNIFORM_VECTORS by the spec's packing algorithm";
+pub const RULE_DRAW_BUFFERS: &str = "WebGL 1.0: gl_FragData[i] with i > 0 needs WEBGL_draw_buffers (#extension \
+     GL_EXT_draw_buffers), at most MAX_DRAW_BUFFERS";
+
+/// ESSL 3.00 built-in functions that do not exist in ESSL 1.00.
+const ES3_BUILTINS: &[&str] = &[
+    "texture",
+    "textureProj",
+    "textureLod",
+    "textureProjLod",
+    "textureOffset",
+    "textureProjOffset",
+    "textureLodOffset",
+    "textureProjLodOffset",
+    "textureGrad",
+    "textureGradOffset",
+    "textureProjGrad",
+    "textureProjGradOffset",
+    "textureSize",
+    "texelFetchOffset",
+    "round",
+    "roundEven",
+    "trunc",
+    "modf",
+    "isnan",
+    "isinf",
+    "sinh",
+    "cosh",
+    "tanh",
+    "asinh",
+    "acosh",
+    "atanh",
+    "floatBitsToInt",
+    "floatBitsToUint",
+    "intBitsToFloat",
+    "uintBitsToFloat",
+    "packSnorm2x16",
+    "unpackSnorm2x16",
+    "packUnorm2x16",
+    "unpackUnorm2x16",
+    "packHalf2x16",
+    "unpackHalf2x16",
+    "outerProduct",
+    "transpose",
+    "determinant",
+    "inverse",
+];
+
+/// What an index error on a source line indexes: the first identifier followed by `[` that is a
+/// sampler uniform, else a uniform or varying, else anything.
+fn index_rule(source: &str, line: Option<u32>, stage: Stage) -> &'static str {
+    let Some(text) = line.and_then(|l| source.lines().nth(l.saturating_sub(1) as usize)) else {
+        return RULE_INDEX_OTHER;
+    };
+    let iface = interface::parse(source).unwrap_or_default();
+    let indexed: Vec<&str> = {
+        let b = text.as_bytes();
+        let mut names = Vec::new();
+        let mut i = 0;
+        while i < b.len() {
+            if b[i].is_ascii_alphabetic() || b[i] == b'_' {
+                let start = i;
+                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                    i += 1;
+                }
+                let mut j = i;
+                while j < b.len() && b[j] == b' ' {
+                    j += 1;
+                }
+                if j < b.len() && b[j] == b'[' {
+                    names.push(&text[start..i]);
+                }
+            } else {
+                i += 1;
+            }
+        }
+        names
+    };
+    let find = |q: Qualifier| {
+        indexed
+            .iter()
+            .filter_map(|n| iface.get(q, n))
+            .collect::<Vec<_>>()
+    };
+    let uniforms = find(Qualifier::Uniform);
+    if uniforms.iter().any(|v| v.ty.is_sampler()) {
+        return RULE_SAMPLER_INDEX;
+    }
+    if stage == Stage::Fragment && (!uniforms.is_empty() || !find(Qualifier::Varying).is_empty()) {
+        return RULE_INDEX;
+    }
+    RULE_INDEX_OTHER
+}
+
+/// The rule a first error breaks, from ANGLE's message (`token`: the quoted token of the error).
+fn rule_for(
+    token: &str,
+    message: &str,
+    stage: Stage,
+    source: &str,
+    line: Option<u32>,
+) -> Option<&'static str> {
+    let m = message;
+    if m.contains("This type of loop is not allowed") {
+        return Some(RULE_LOOPS);
+    }
+    const FOR_FORM: &[&str] = &[
+        "Missing init declaration",
+        "Invalid init declaration",
+        "Invalid type for loop index",
+        "Loop index cannot be",
+        "Missing condition",
+        "Invalid condition",
+        "Expected loop index",
+        "Invalid relational operator",
+        "Missing expression",
+        "Invalid expression",
+    ];
+    if FOR_FORM.iter().any(|s| m.contains(s)) {
+        return Some(RULE_FOR_LOOP_FORM);
+    }
+    if m.contains("Index expression must be constant") {
+        return Some(index_rule(source, line, stage));
+    }
+    if m.contains("no matching overloaded function found") {
+        return match token {
+            "texelFetch" => Some(RULE_TEXEL_FETCH),
+            "dFdx" | "dFdy" | "fwidth" => Some(RULE_EXT_DERIVATIVES),
+            "texture2DLodEXT" | "texture2DProjLodEXT" | "textureCubeLodEXT" | "texture2DGradEXT"
+            | "texture2DProjGradEXT" | "textureCubeGradEXT" => Some(RULE_EXT_TEXTURE_LOD),
+            t if ES3_BUILTINS.contains(&t) => Some(RULE_ES3_BUILTIN),
+            _ => None,
+        };
+    }
+    if token == "gl_FragDepthEXT" {
+        return Some(RULE_EXT_FRAG_DEPTH);
+    }
+    if m.contains("No precision specified") {
+        return Some(RULE_NO_DEFAULT_PRECISION);
+    }
+    if token == "highp" && m.contains("precision is not supported") {
+        return Some(RULE_HIGHP);
+    }
+    if m.contains("extension is not supported") || m.contains("extension") && m.contains("disabled") {
+        return Some(if m.contains("gl_FragData") {
+            RULE_DRAW_BUFFERS
+        } else {
+            RULE_EXTENSION
+        });
+    }
+    if m.contains("gl_FragData") || token.starts_with("gl_FragData") {
+        return Some(RULE_DRAW_BUFFERS);
+    }
+    if m.contains("unsupported shader version") || m.contains("version number not supported") {
+        return Some(RULE_VERSION);
+    }
+    if m.contains("reserved built-in name") {
+        return Some(RULE_RESERVED);
+    }
+    if m.contains("two consecutive underscores") {
+        return Some(RULE_DUNDER);
+    }
+    if token == "varying" && m.contains("cannot be bool or int") {
+        return Some(RULE_VARYING_TYPE);
+    }
+    if m.contains("too many uniforms") {
+        return Some(RULE_UNIFORM_PACKING);
+    }
+    if m.contains("Expression too complex") || m.contains("Call stack too deep") {
+        return Some(RULE_COMPLEXITY);
+    }
+    None
+}
+
+/// The first `ERROR:` line of an ANGLE log: (line, message after the location, token).
+fn first_error(log: &str) -> Option<(Option<u32>, String, String)> {
+    let line = log.lines().find(|l| l.starts_with("ERROR: "))?;
+    let rest = &line["ERROR: ".len()..];
+    // "0:12: 'while' : message"
+    let (line_no, rest) = match rest.split_once(": ") {
+        Some((loc, tail)) => match loc.split_once(':') {
+            Some((_, n)) => match n.trim().parse::<u32>() {
+                Ok(n) => (Some(n), tail),
+                Err(_) => (None, rest),
+            },
+            None => (None, rest),
+        },
+        None => (None, rest),
+    };
+    let token = rest
+        .strip_prefix('\'')
+        .and_then(|t| t.split_once("' : "))
+        .map(|(tok, _)| tok.to_string())
+        .unwrap_or_default();
+    Some((line_no, rest.trim_end().to_string(), token))
+}
+
+fn initialize() {
+    static INIT: OnceLock<Result<(), &'static str>> = OnceLock::new();
+    if let Err(e) = INIT.get_or_init(mozangle::shaders::initialize) {
+        panic!("ANGLE: {e}");
+    }
+}
+
+/// The extensions ANGLE will see: granted by the tier and enabled by the page.
+fn active(tier: &Tier, enabled: &[Extension], ext: Extension) -> bool {
+    tier.has(ext) && enabled.contains(&ext)
+}
+
+/// `ShBuiltInResources` for a tier and the extensions a page enabled.
+pub fn resources(tier: &Tier, enabled: &[Extension]) -> BuiltInResources {
+    let mut r = BuiltInResources::default();
+    let int = |v: u32| v.min(i32::MAX as u32) as i32;
+    r.MaxVertexAttribs = int(tier.max_vertex_attribs);
+    r.MaxVertexUniformVectors = int(tier.max_vertex_uniform_vectors);
+    r.MaxVaryingVectors = int(tier.max_varying_vectors);
+    r.MaxVertexTextureImageUnits = int(tier.max_vertex_texture_image_units);
+    r.MaxCombinedTextureImageUnits = int(tier.max_combined_texture_image_units);
+    r.MaxTextureImageUnits = int(tier.max_texture_image_units);
+    r.MaxFragmentUniformVectors = int(tier.max_fragment_uniform_vectors);
+    r.FragmentPrecisionHigh = tier.fragment_precision_high as i32;
+    r.OES_standard_derivatives = active(tier, enabled, Extension::OES_standard_derivatives) as i32;
+    r.EXT_frag_depth = active(tier, enabled, Extension::EXT_frag_depth) as i32;
+    r.EXT_shader_texture_lod = active(tier, enabled, Extension::EXT_shader_texture_lod) as i32;
+    let draw_buffers = active(tier, enabled, Extension::WEBGL_draw_buffers);
+    r.EXT_draw_buffers = draw_buffers as i32;
+    r.MaxDrawBuffers = if draw_buffers {
+        int(tier.max_draw_buffers.max(1))
+    } else {
+        1
+    };
+    r
+}
+
+/// The compile options browsers use: mozangle's (object code, variables, the driver workarounds,
+/// packing restrictions, expression and call-depth limits) plus initialisation of uninitialised
+/// locals and of output variables.
+pub fn compile_options() -> CompileOptions {
+    let mut o = CompileOptions::mozangle();
+    o.set_initializeUninitializedLocals(1);
+    o.set_initOutputVariables(1);
+    o
+}
+
+/// Validate and translate one GLSL ES 1.00 source as a WebGL 1 page with `tier` would, with the
+/// extensions in `enabled` enabled by the page (each also has to be granted by the tier).
+pub fn translate(
+    stage: Stage,
+    file_label: &str,
+    source: &str,
+    tier: &Tier,
+    enabled: &[Extension],
+) -> Result<Translated, ShaderError> {
+    initialize();
+    let fail = |message: String, log: String, line: Option<u32>, rule| ShaderError {
+        file: file_label.to_string(),
+        stage,
+        line,
+        message,
+        log,
+        rule,
+    };
+    if source.contains('\0') {
+        // WebGL 1.0 §6.20 (characters outside the ESSL set) would reject it; ANGLE cannot take it.
+        let line = source[..source.find('\0').unwrap_or(0)].matches('\n').count() as u32 + 1;
+        return Err(fail(
+            "NUL character in the shader source".into(),
+            String::new(),
+            Some(line),
+            Some("WebGL 1.0 §6.20: shader sources may contain only the GLSL ES character set"),
+        ));
+    }
+    let res = resources(tier, enabled);
+    let validator = ShaderValidator::new(stage.gl_enum(), ShaderSpec::WebGL, Output::Essl, &res)
+        .ok_or_else(|| fail("ANGLE could not construct a compiler".into(), String::new(), None, None))?;
+    let result = validator.compile(&[source], compile_options());
+    let log = validator.info_log();
+    match result {
+        Ok(()) => Ok(Translated {
+            code: validator.object_code(),
+            uniform_names: validator.uniform_name_map(),
+            info_log: log,
+        }),
+        Err(e) => {
+            let (line, message, token) = first_error(&log)
+                .unwrap_or_else(|| (None, format!("{e} (empty info log)"), String::new()));
+            let rule = rule_for(&token, &message, stage, source, line);
+            Err(fail(message, log, line, rule))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_from_names_and_paths() {
+        assert_eq!(Stage::from_path(Path::new("glsl_es2/a.vert")), Some(Stage::Vertex));
+        assert_eq!(Stage::from_path(Path::new("x/b.frag")), Some(Stage::Fragment));
+        assert_eq!(Stage::from_path(Path::new("x/b.frag.glsl")), Some(Stage::Fragment));
+        assert_eq!(Stage::from_path(Path::new("x/b.glsl")), None);
+        assert_eq!(Stage::parse("Fragment"), Some(Stage::Fragment));
+        assert_eq!(Stage::Vertex.name(), "vertex");
+    }
+
+    #[test]
+    fn error_line_parsing() {
+        let log = "WARNING: 0:1: 'x' : something\nERROR: 0:12: 'while' : This type of loop is not allowed\nERROR: 0:13: '' : compilation terminated\n";
+        let (line, msg, tok) = first_error(log).unwrap();
+        assert_eq!(line, Some(12));
+        assert_eq!(msg, "'while' : This type of loop is not allowed");
+        assert_eq!(tok, "while");
+    }
+
+    #[test]
+    fn translates_a_minimal_fragment_shader() {
+        let src = "precision mediump float;\nuniform vec4 color;\nvoid main() { gl_FragColor = color; }\n";
+        let t = translate(Stage::Fragment, "c.frag", src, &Tier::min(), &[]).unwrap();
+        assert!(t.code.contains("gl_FragColor"), "{}", t.code);
+        assert!(t.uniform_names.contains_key("color"), "{:?}", t.uniform_names);
+    }
+
+    #[test]
+    fn extensions_need_the_tier_and_the_page() {
+        let src = "#extension GL_OES_standard_derivatives : require\nprecision mediump float;\nvarying vec2 v;\nvoid main() { gl_FragColor = vec4(dFdx(v), 0.0, 1.0); }\n";
+        let d = Tier::desktop();
+        assert!(translate(Stage::Fragment, "d.frag", src, &d, &[Extension::OES_standard_derivatives]).is_ok());
+        let e = translate(Stage::Fragment, "d.frag", src, &d, &[]).unwrap_err();
+        assert_eq!(e.rule, Some(RULE_EXTENSION), "{e}");
+        let e = translate(Stage::Fragment, "d.frag", src, &Tier::min(), &[Extension::OES_standard_derivatives])
+            .unwrap_err();
+        assert_eq!(e.rule, Some(RULE_EXTENSION), "{e}");
+    }
+}

@@ -1,0 +1,1164 @@
+//! The WebGL 1 gate: the webgl1 profile's one door to GL.
+//!
+//! It exposes WebGL 1.0 calls only (names follow the WebGL IDL), checks every argument against
+//! the WebGL 1.0 spec (§5–6) and the tier, and forwards to the driver. Extensions exist only
+//! after [`Gate::get_extension`] was called for them *and* the tier grants them. A violation
+//! is a [`GateError`] naming the call, the rule and the tier — the gate never falls back
+//! silently. Shaders go through ANGLE ([`super::angle`]) and the link-time checks
+//! ([`super::link`]) before the driver sees them.
+//!
+//! The driver underneath is an OpenGL ES 3.2 context (Mesa's answer to a 2.0 request), so the
+//! gate maps WebGL's unsized float/half-float/depth formats to the sized ES 3 formats the driver
+//! needs to render into them, as browsers do on ES 3 drivers.
+
+use super::angle::{self, Stage};
+use super::link;
+use crate::profile::{Extension, Tier};
+use glow::HasContext;
+use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
+
+/// HALF_FLOAT_OES: WebGL 1's enum for half-float texel data (ES 3's HALF_FLOAT is 0x140B).
+pub const HALF_FLOAT_OES: u32 = 0x8D61;
+/// UNSIGNED_INT_24_8_WEBGL from WEBGL_depth_texture.
+pub const UNSIGNED_INT_24_8_WEBGL: u32 = 0x84FA;
+
+/// A broken WebGL 1 rule: which call, which rule, under which tier.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("WebGL 1 gate (tier `{tier}`): {call}: {rule}")]
+pub struct GateError {
+    pub call: String,
+    pub rule: String,
+    pub tier: String,
+}
+
+pub type GateResult<T> = Result<T, GateError>;
+
+/// A shader source as a page would submit it, with the file it came from for error messages.
+#[derive(Debug, Clone, Copy)]
+pub struct ShaderFile<'a> {
+    pub label: &'a str,
+    pub source: &'a str,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct TextureInfo {
+    width: u32,
+    height: u32,
+    /// WebGL `format` (RGBA, DEPTH_COMPONENT, ...) and `type` (UNSIGNED_BYTE, FLOAT, ...).
+    format: u32,
+    ty: u32,
+    has_level0: bool,
+    min_filter: u32,
+    mag_filter: u32,
+    wrap_s: u32,
+    wrap_t: u32,
+}
+
+impl TextureInfo {
+    fn is_pot(&self) -> bool {
+        self.width.is_power_of_two() && self.height.is_power_of_two()
+    }
+}
+
+#[derive(Debug, Default)]
+struct ProgramInfo {
+    /// Original (page) uniform name -> the name ANGLE gave it.
+    uniform_names: HashMap<String, String>,
+    /// Sampler uniform locations and the unit each was set to (0 until set).
+    samplers: Vec<(glow::NativeUniformLocation, String, u32)>,
+    labels: String,
+}
+
+#[derive(Debug, Default, Clone)]
+struct FramebufferInfo {
+    /// Attachment point -> texture.
+    textures: HashMap<u32, glow::NativeTexture>,
+    renderbuffers: HashMap<u32, (u32, u32, u32)>,
+}
+
+/// The gate over one GLES context.
+pub struct Gate {
+    gl: Arc<glow::Context>,
+    tier: Tier,
+    enabled: HashSet<Extension>,
+    buffer_targets: HashMap<glow::NativeBuffer, u32>,
+    buffer_sizes: HashMap<glow::NativeBuffer, usize>,
+    array_buffer: Option<glow::NativeBuffer>,
+    element_buffer: Option<glow::NativeBuffer>,
+    textures: HashMap<glow::NativeTexture, TextureInfo>,
+    active_unit: u32,
+    bound_textures: HashMap<u32, glow::NativeTexture>,
+    programs: HashMap<glow::NativeProgram, ProgramInfo>,
+    current_program: Option<glow::NativeProgram>,
+    framebuffers: HashMap<glow::NativeFramebuffer, FramebufferInfo>,
+    bound_framebuffer: Option<glow::NativeFramebuffer>,
+    renderbuffers: HashMap<glow::NativeRenderbuffer, (u32, u32, u32)>,
+    bound_renderbuffer: Option<glow::NativeRenderbuffer>,
+    draw_call_count: u64,
+}
+
+fn type_size(ty: u32) -> Option<u32> {
+    match ty {
+        glow::BYTE | glow::UNSIGNED_BYTE => Some(1),
+        glow::SHORT | glow::UNSIGNED_SHORT => Some(2),
+        glow::FLOAT => Some(4),
+        _ => None,
+    }
+}
+
+fn enum_name(e: u32) -> String {
+    let name = match e {
+        glow::RGBA => "RGBA",
+        glow::RGB => "RGB",
+        glow::ALPHA => "ALPHA",
+        glow::LUMINANCE => "LUMINANCE",
+        glow::LUMINANCE_ALPHA => "LUMINANCE_ALPHA",
+        glow::DEPTH_COMPONENT => "DEPTH_COMPONENT",
+        glow::DEPTH_STENCIL => "DEPTH_STENCIL",
+        glow::UNSIGNED_BYTE => "UNSIGNED_BYTE",
+        glow::UNSIGNED_SHORT => "UNSIGNED_SHORT",
+        glow::UNSIGNED_INT => "UNSIGNED_INT",
+        glow::FLOAT => "FLOAT",
+        HALF_FLOAT_OES => "HALF_FLOAT_OES",
+        glow::HALF_FLOAT => "HALF_FLOAT (ES 3)",
+        glow::NEAREST => "NEAREST",
+        glow::LINEAR => "LINEAR",
+        glow::REPEAT => "REPEAT",
+        glow::CLAMP_TO_EDGE => "CLAMP_TO_EDGE",
+        glow::MIRRORED_REPEAT => "MIRRORED_REPEAT",
+        glow::TEXTURE_2D => "TEXTURE_2D",
+        glow::TEXTURE_2D_ARRAY => "TEXTURE_2D_ARRAY",
+        glow::TEXTURE_3D => "TEXTURE_3D",
+        glow::R32F => "R32F",
+        glow::RGBA32F => "RGBA32F",
+        glow::RGBA16F => "RGBA16F",
+        glow::RED => "RED",
+        _ => return format!("0x{e:04X}"),
+    };
+    name.to_string()
+}
+
+/// Byte size of one texel, for checking uploads.
+fn texel_bytes(format: u32, ty: u32) -> Option<usize> {
+    let channels = match format {
+        glow::ALPHA | glow::LUMINANCE | glow::DEPTH_COMPONENT => 1,
+        glow::LUMINANCE_ALPHA => 2,
+        glow::RGB => 3,
+        glow::RGBA => 4,
+        _ => return None,
+    };
+    match ty {
+        glow::UNSIGNED_BYTE => Some(channels),
+        glow::UNSIGNED_SHORT_5_6_5 | glow::UNSIGNED_SHORT_4_4_4_4 | glow::UNSIGNED_SHORT_5_5_5_1 => {
+            Some(2)
+        }
+        glow::FLOAT => Some(channels * 4),
+        HALF_FLOAT_OES => Some(channels * 2),
+        _ => None,
+    }
+}
+
+impl Gate {
+    pub fn new(gl: Arc<glow::Context>, tier: Tier) -> Gate {
+        Gate {
+            gl,
+            tier,
+            enabled: HashSet::new(),
+            buffer_targets: HashMap::new(),
+            buffer_sizes: HashMap::new(),
+            array_buffer: None,
+            element_buffer: None,
+            textures: HashMap::new(),
+            active_unit: 0,
+            bound_textures: HashMap::new(),
+            programs: HashMap::new(),
+            current_program: None,
+            framebuffers: HashMap::new(),
+            bound_framebuffer: None,
+            renderbuffers: HashMap::new(),
+            bound_renderbuffer: None,
+            draw_call_count: 0,
+        }
+    }
+
+    pub fn tier(&self) -> &Tier {
+        &self.tier
+    }
+
+    /// Extensions the page asked for and got.
+    pub fn enabled_extensions(&self) -> Vec<Extension> {
+        let mut v: Vec<_> = self.enabled.iter().copied().collect();
+        v.sort();
+        v
+    }
+
+    pub fn draw_calls(&self) -> u64 {
+        self.draw_call_count
+    }
+
+    fn err<T>(&self, call: impl Into<String>, rule: impl Into<String>) -> GateResult<T> {
+        Err(GateError { call: call.into(), rule: rule.into(), tier: self.tier.name.clone() })
+    }
+
+    fn require(&self, ext: Extension, call: &str, what: &str) -> GateResult<()> {
+        if self.enabled.contains(&ext) {
+            return Ok(());
+        }
+        let why = if self.tier.has(ext) {
+            format!("{what} needs {}: call getExtension('{}') first", ext.name(), ext.name())
+        } else {
+            format!("{what} needs {}, which this tier does not grant", ext.name())
+        };
+        self.err(call, why)
+    }
+
+    /// `getExtension(name)`: enables and returns true when the tier grants it.
+    pub fn get_extension(&mut self, ext: Extension) -> bool {
+        if self.tier.has(ext) {
+            self.enabled.insert(ext);
+            true
+        } else {
+            false
+        }
+    }
+
+    // ---- state -----------------------------------------------------------------------------
+
+    pub fn viewport(&mut self, x: i32, y: i32, w: i32, h: i32) -> GateResult<()> {
+        let max = self.tier.max_texture_size as i32;
+        if w < 0 || h < 0 {
+            return self.err(format!("viewport({x}, {y}, {w}, {h})"), "width and height must be >= 0");
+        }
+        // The driver clamps to MAX_VIEWPORT_DIMS; WebGL pages see the tier's value, which for these
+        // tiers equals MAX_TEXTURE_SIZE. Larger viewports would render differently, so refuse.
+        if w > max || h > max {
+            return self.err(
+                format!("viewport({x}, {y}, {w}, {h})"),
+                format!("exceeds MAX_VIEWPORT_DIMS {max}"),
+            );
+        }
+        unsafe { self.gl.viewport(x, y, w, h) };
+        Ok(())
+    }
+
+    pub fn clear_color(&mut self, r: f32, g: f32, b: f32, a: f32) {
+        unsafe { self.gl.clear_color(r, g, b, a) };
+    }
+
+    pub fn clear(&mut self, mask: u32) -> GateResult<()> {
+        let allowed = glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT | glow::STENCIL_BUFFER_BIT;
+        if mask & !allowed != 0 {
+            return self.err(format!("clear(0x{mask:X})"), "unknown bits in mask");
+        }
+        self.check_framebuffer_complete("clear")?;
+        unsafe { self.gl.clear(mask) };
+        Ok(())
+    }
+
+    pub fn enable(&mut self, cap: u32) -> GateResult<()> {
+        self.check_cap(cap, "enable")?;
+        unsafe { self.gl.enable(cap) };
+        Ok(())
+    }
+
+    pub fn disable(&mut self, cap: u32) -> GateResult<()> {
+        self.check_cap(cap, "disable")?;
+        unsafe { self.gl.disable(cap) };
+        Ok(())
+    }
+
+    fn check_cap(&self, cap: u32, call: &str) -> GateResult<()> {
+        match cap {
+            glow::BLEND
+            | glow::CULL_FACE
+            | glow::DEPTH_TEST
+            | glow::DITHER
+            | glow::POLYGON_OFFSET_FILL
+            | glow::SAMPLE_ALPHA_TO_COVERAGE
+            | glow::SAMPLE_COVERAGE
+            | glow::SCISSOR_TEST
+            | glow::STENCIL_TEST => Ok(()),
+            other => self.err(
+                format!("{call}({})", enum_name(other)),
+                "not a WebGL 1 capability (WebGL 1.0 §5.14.3)",
+            ),
+        }
+    }
+
+    pub fn depth_func(&mut self, func: u32) {
+        unsafe { self.gl.depth_func(func) };
+    }
+
+    pub fn depth_mask(&mut self, flag: bool) {
+        unsafe { self.gl.depth_mask(flag) };
+    }
+
+    pub fn cull_face(&mut self, mode: u32) {
+        unsafe { self.gl.cull_face(mode) };
+    }
+
+    pub fn blend_func(&mut self, src: u32, dst: u32) {
+        unsafe { self.gl.blend_func(src, dst) };
+    }
+
+    pub fn finish(&mut self) {
+        unsafe { self.gl.finish() };
+    }
+
+    // ---- buffers ---------------------------------------------------------------------------
+
+    pub fn create_buffer(&mut self) -> GateResult<glow::NativeBuffer> {
+        unsafe { self.gl.create_buffer() }
+            .or_else(|e| self.err("createBuffer()", format!("driver refused: {e}")))
+    }
+
+    pub fn bind_buffer(&mut self, target: u32, buffer: Option<glow::NativeBuffer>) -> GateResult<()> {
+        let call = || format!("bindBuffer({})", enum_name(target));
+        if target != glow::ARRAY_BUFFER && target != glow::ELEMENT_ARRAY_BUFFER {
+            return self.err(call(), "WebGL 1 has only ARRAY_BUFFER and ELEMENT_ARRAY_BUFFER targets");
+        }
+        if let Some(b) = buffer {
+            match self.buffer_targets.get(&b) {
+                Some(&first) if first != target => {
+                    return self.err(
+                        call(),
+                        format!(
+                            "a buffer keeps the target it was first bound to ({}) (WebGL 1.0 §6.1)",
+                            enum_name(first)
+                        ),
+                    )
+                }
+                Some(_) => {}
+                None => {
+                    self.buffer_targets.insert(b, target);
+                }
+            }
+        }
+        if target == glow::ARRAY_BUFFER {
+            self.array_buffer = buffer;
+        } else {
+            self.element_buffer = buffer;
+        }
+        unsafe { self.gl.bind_buffer(target, buffer) };
+        Ok(())
+    }
+
+    pub fn buffer_data(&mut self, target: u32, data: &[u8], usage: u32) -> GateResult<()> {
+        let call = || format!("bufferData({}, {} bytes)", enum_name(target), data.len());
+        if !matches!(usage, glow::STATIC_DRAW | glow::DYNAMIC_DRAW | glow::STREAM_DRAW) {
+            return self.err(call(), "usage must be STATIC_DRAW, DYNAMIC_DRAW or STREAM_DRAW");
+        }
+        let bound = match target {
+            glow::ARRAY_BUFFER => self.array_buffer,
+            glow::ELEMENT_ARRAY_BUFFER => self.element_buffer,
+            _ => return self.err(call(), "not a WebGL 1 buffer target"),
+        };
+        let Some(buffer) = bound else {
+            return self.err(call(), "no buffer bound to the target");
+        };
+        self.buffer_sizes.insert(buffer, data.len());
+        unsafe { self.gl.buffer_data_u8_slice(target, data, usage) };
+        Ok(())
+    }
+
+    pub fn delete_buffer(&mut self, buffer: glow::NativeBuffer) {
+        self.buffer_targets.remove(&buffer);
+        self.buffer_sizes.remove(&buffer);
+        if self.array_buffer == Some(buffer) {
+            self.array_buffer = None;
+        }
+        if self.element_buffer == Some(buffer) {
+            self.element_buffer = None;
+        }
+        unsafe { self.gl.delete_buffer(buffer) };
+    }
+
+    // ---- vertex attributes -----------------------------------------------------------------
+
+    pub fn vertex_attrib_pointer(
+        &mut self,
+        index: u32,
+        size: i32,
+        ty: u32,
+        normalized: bool,
+        stride: i32,
+        offset: i32,
+    ) -> GateResult<()> {
+        let call = || format!("vertexAttribPointer({index}, {size}, {}, {stride}, {offset})", enum_name(ty));
+        if index >= self.tier.max_vertex_attribs {
+            return self.err(call(), format!("index >= MAX_VERTEX_ATTRIBS {}", self.tier.max_vertex_attribs));
+        }
+        if !(1..=4).contains(&size) {
+            return self.err(call(), "size must be 1 to 4");
+        }
+        let Some(bytes) = type_size(ty) else {
+            return self.err(call(), "type must be BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT or FLOAT");
+        };
+        if self.array_buffer.is_none() {
+            return self.err(
+                call(),
+                "no ARRAY_BUFFER bound: WebGL 1 has no client-side arrays (WebGL 1.0 §6.2)",
+            );
+        }
+        if !(0..=255).contains(&stride) {
+            return self.err(call(), "stride must be 0 to 255 (WebGL 1.0 §6.8)");
+        }
+        if offset < 0 || offset as u32 % bytes != 0 || stride as u32 % bytes != 0 {
+            return self.err(
+                call(),
+                format!("offset and stride must be multiples of the type size {bytes} (WebGL 1.0 §6.4)"),
+            );
+        }
+        unsafe { self.gl.vertex_attrib_pointer_f32(index, size, ty, normalized, stride, offset) };
+        Ok(())
+    }
+
+    pub fn enable_vertex_attrib_array(&mut self, index: u32) -> GateResult<()> {
+        if index >= self.tier.max_vertex_attribs {
+            return self.err(
+                format!("enableVertexAttribArray({index})"),
+                format!("index >= MAX_VERTEX_ATTRIBS {}", self.tier.max_vertex_attribs),
+            );
+        }
+        unsafe { self.gl.enable_vertex_attrib_array(index) };
+        Ok(())
+    }
+
+    pub fn disable_vertex_attrib_array(&mut self, index: u32) {
+        unsafe { self.gl.disable_vertex_attrib_array(index) };
+    }
+
+    /// ANGLE_instanced_arrays' `vertexAttribDivisorANGLE`.
+    pub fn vertex_attrib_divisor_angle(&mut self, index: u32, divisor: u32) -> GateResult<()> {
+        self.require(Extension::ANGLE_instanced_arrays, "vertexAttribDivisorANGLE", "instancing")?;
+        unsafe { self.gl.vertex_attrib_divisor(index, divisor) };
+        Ok(())
+    }
+
+    // ---- textures --------------------------------------------------------------------------
+
+    pub fn create_texture(&mut self) -> GateResult<glow::NativeTexture> {
+        unsafe { self.gl.create_texture() }
+            .or_else(|e| self.err("createTexture()", format!("driver refused: {e}")))
+    }
+
+    pub fn active_texture(&mut self, unit: u32) -> GateResult<()> {
+        let max = self.tier.max_combined_texture_image_units;
+        if unit >= max {
+            return self.err(
+                format!("activeTexture(TEXTURE{unit})"),
+                format!("unit >= MAX_COMBINED_TEXTURE_IMAGE_UNITS {max}"),
+            );
+        }
+        self.active_unit = unit;
+        unsafe { self.gl.active_texture(glow::TEXTURE0 + unit) };
+        Ok(())
+    }
+
+    pub fn bind_texture(&mut self, target: u32, texture: Option<glow::NativeTexture>) -> GateResult<()> {
+        if target != glow::TEXTURE_2D {
+            return self.err(
+                format!("bindTexture({})", enum_name(target)),
+                if target == glow::TEXTURE_2D_ARRAY || target == glow::TEXTURE_3D {
+                    "texture arrays and 3D textures do not exist in WebGL 1"
+                } else {
+                    "portloss's gate supports TEXTURE_2D only"
+                },
+            );
+        }
+        match texture {
+            Some(t) => {
+                self.bound_textures.insert(self.active_unit, t);
+            }
+            None => {
+                self.bound_textures.remove(&self.active_unit);
+            }
+        }
+        unsafe { self.gl.bind_texture(target, texture) };
+        Ok(())
+    }
+
+    fn bound_texture(&self, call: &str) -> GateResult<glow::NativeTexture> {
+        match self.bound_textures.get(&self.active_unit) {
+            Some(t) => Ok(*t),
+            None => self.err(call, "no texture bound to the active unit"),
+        }
+    }
+
+    /// `texImage2D` with an optional byte upload. `internalformat` must equal `format`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn tex_image_2d(
+        &mut self,
+        target: u32,
+        level: i32,
+        internalformat: u32,
+        width: u32,
+        height: u32,
+        format: u32,
+        ty: u32,
+        data: Option<&[u8]>,
+    ) -> GateResult<()> {
+        let call = format!(
+            "texImage2D({}, level {level}, {}, {width}x{height}, {}, {})",
+            enum_name(target),
+            enum_name(internalformat),
+            enum_name(format),
+            enum_name(ty)
+        );
+        if target != glow::TEXTURE_2D {
+            return self.err(call, "portloss's gate supports TEXTURE_2D only");
+        }
+        if internalformat != format {
+            return self.err(call, "internalformat must equal format in WebGL 1 (no sized formats)");
+        }
+        let max = self.tier.max_texture_size;
+        if width > max || height > max {
+            return self.err(call, format!("larger than MAX_TEXTURE_SIZE {max}"));
+        }
+        let is_depth = matches!(format, glow::DEPTH_COMPONENT | glow::DEPTH_STENCIL);
+        match (format, ty) {
+            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, glow::UNSIGNED_BYTE) => {}
+            (glow::RGBA, glow::UNSIGNED_SHORT_4_4_4_4 | glow::UNSIGNED_SHORT_5_5_5_1)
+            | (glow::RGB, glow::UNSIGNED_SHORT_5_6_5) => {}
+            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, glow::FLOAT) => {
+                self.require(Extension::OES_texture_float, &call, "a FLOAT texture")?
+            }
+            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, HALF_FLOAT_OES) => {
+                self.require(Extension::OES_texture_half_float, &call, "a HALF_FLOAT_OES texture")?
+            }
+            (glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT | glow::UNSIGNED_INT)
+            | (glow::DEPTH_STENCIL, UNSIGNED_INT_24_8_WEBGL) => {
+                self.require(Extension::WEBGL_depth_texture, &call, "a depth texture")?
+            }
+            (_, glow::HALF_FLOAT) => {
+                return self.err(call, "HALF_FLOAT is ES 3; WebGL 1 uses HALF_FLOAT_OES (0x8D61)")
+            }
+            _ => return self.err(call, "format/type combination not allowed in WebGL 1 (§5.14.8)"),
+        }
+        if is_depth && (level != 0 || data.is_some()) {
+            return self.err(call, "depth textures take level 0 and no data (WEBGL_depth_texture)");
+        }
+        if level > 0 && !(width.is_power_of_two() && height.is_power_of_two()) {
+            return self.err(call, "mipmap levels need power-of-two sizes in WebGL 1");
+        }
+        if let (Some(bytes), Some(texel)) = (data, texel_bytes(format, ty)) {
+            // WebGL's default UNPACK_ALIGNMENT is 4.
+            let row = (width as usize * texel).div_ceil(4) * 4;
+            let need = if height == 0 { 0 } else { row * (height as usize - 1) + width as usize * texel };
+            if bytes.len() < need {
+                return self.err(call, format!("data has {} bytes, {need} needed", bytes.len()));
+            }
+        }
+        let texture = self.bound_texture(&call)?;
+        // The driver is ES 3: give it the sized format WebGL's unsized one stands for.
+        let (driver_internal, driver_format, driver_type) = match (format, ty) {
+            (glow::RGBA, glow::FLOAT) => (glow::RGBA32F, glow::RGBA, glow::FLOAT),
+            (glow::RGB, glow::FLOAT) => (glow::RGB32F, glow::RGB, glow::FLOAT),
+            (glow::RGBA, HALF_FLOAT_OES) => (glow::RGBA16F, glow::RGBA, glow::HALF_FLOAT),
+            (glow::RGB, HALF_FLOAT_OES) => (glow::RGB16F, glow::RGB, glow::HALF_FLOAT),
+            (glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT) => {
+                (glow::DEPTH_COMPONENT16, glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT)
+            }
+            (glow::DEPTH_COMPONENT, glow::UNSIGNED_INT) => {
+                (glow::DEPTH_COMPONENT24, glow::DEPTH_COMPONENT, glow::UNSIGNED_INT)
+            }
+            (glow::DEPTH_STENCIL, _) => (glow::DEPTH24_STENCIL8, glow::DEPTH_STENCIL, glow::UNSIGNED_INT_24_8),
+            (f, t) => (f, f, t),
+        };
+        unsafe {
+            self.gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
+            self.gl.tex_image_2d(
+                target,
+                level,
+                driver_internal as i32,
+                width as i32,
+                height as i32,
+                0,
+                driver_format,
+                driver_type,
+                glow::PixelUnpackData::Slice(data),
+            )
+        };
+        let info = self.textures.entry(texture).or_insert(TextureInfo {
+            width,
+            height,
+            format,
+            ty,
+            has_level0: false,
+            // WebGL defaults.
+            min_filter: glow::NEAREST_MIPMAP_LINEAR,
+            mag_filter: glow::LINEAR,
+            wrap_s: glow::REPEAT,
+            wrap_t: glow::REPEAT,
+        });
+        if level == 0 {
+            info.width = width;
+            info.height = height;
+            info.format = format;
+            info.ty = ty;
+            info.has_level0 = true;
+        }
+        Ok(())
+    }
+
+    pub fn tex_parameter_i(&mut self, target: u32, pname: u32, param: u32) -> GateResult<()> {
+        let call = format!("texParameteri({}, 0x{pname:04X}, {})", enum_name(target), enum_name(param));
+        if target != glow::TEXTURE_2D {
+            return self.err(call, "portloss's gate supports TEXTURE_2D only");
+        }
+        let ok = match pname {
+            glow::TEXTURE_MIN_FILTER => matches!(
+                param,
+                glow::NEAREST
+                    | glow::LINEAR
+                    | glow::NEAREST_MIPMAP_NEAREST
+                    | glow::LINEAR_MIPMAP_NEAREST
+                    | glow::NEAREST_MIPMAP_LINEAR
+                    | glow::LINEAR_MIPMAP_LINEAR
+            ),
+            glow::TEXTURE_MAG_FILTER => matches!(param, glow::NEAREST | glow::LINEAR),
+            glow::TEXTURE_WRAP_S | glow::TEXTURE_WRAP_T => {
+                matches!(param, glow::REPEAT | glow::CLAMP_TO_EDGE | glow::MIRRORED_REPEAT)
+            }
+            _ => return self.err(call, "WebGL 1 texParameter takes MIN/MAG_FILTER and WRAP_S/T only"),
+        };
+        if !ok {
+            return self.err(call, "value not allowed for this parameter");
+        }
+        let texture = self.bound_texture(&call)?;
+        let info = self.textures.entry(texture).or_insert(TextureInfo {
+            width: 0,
+            height: 0,
+            format: glow::RGBA,
+            ty: glow::UNSIGNED_BYTE,
+            has_level0: false,
+            min_filter: glow::NEAREST_MIPMAP_LINEAR,
+            mag_filter: glow::LINEAR,
+            wrap_s: glow::REPEAT,
+            wrap_t: glow::REPEAT,
+        });
+        match pname {
+            glow::TEXTURE_MIN_FILTER => info.min_filter = param,
+            glow::TEXTURE_MAG_FILTER => info.mag_filter = param,
+            glow::TEXTURE_WRAP_S => info.wrap_s = param,
+            _ => info.wrap_t = param,
+        }
+        unsafe { self.gl.tex_parameter_i32(target, pname, param as i32) };
+        Ok(())
+    }
+
+    /// Why a texture would sample as black (incomplete) in WebGL 1, if it would.
+    fn texture_incomplete_reason(&self, info: &TextureInfo) -> Option<String> {
+        if !info.has_level0 {
+            return Some("it has no level 0 image".into());
+        }
+        let mip = !matches!(info.min_filter, glow::NEAREST | glow::LINEAR);
+        if mip {
+            return Some(
+                "its MIN_FILTER uses mipmaps but portloss never generates them; set NEAREST or LINEAR"
+                    .into(),
+            );
+        }
+        if !info.is_pot() && (info.wrap_s != glow::CLAMP_TO_EDGE || info.wrap_t != glow::CLAMP_TO_EDGE) {
+            return Some(format!(
+                "it is {}x{} (not a power of two) and wraps with REPEAT/MIRRORED_REPEAT; NPOT textures need CLAMP_TO_EDGE",
+                info.width, info.height
+            ));
+        }
+        let linear = info.min_filter == glow::LINEAR || info.mag_filter == glow::LINEAR;
+        if linear && info.ty == glow::FLOAT && !self.enabled.contains(&Extension::OES_texture_float_linear) {
+            return Some("it is FLOAT with LINEAR filtering, which needs OES_texture_float_linear".into());
+        }
+        if linear && info.ty == HALF_FLOAT_OES && !self.enabled.contains(&Extension::OES_texture_half_float_linear) {
+            return Some(
+                "it is HALF_FLOAT_OES with LINEAR filtering, which needs OES_texture_half_float_linear".into(),
+            );
+        }
+        None
+    }
+
+    // ---- framebuffers ----------------------------------------------------------------------
+
+    pub fn create_framebuffer(&mut self) -> GateResult<glow::NativeFramebuffer> {
+        let fb = unsafe { self.gl.create_framebuffer() }
+            .or_else(|e| self.err("createFramebuffer()", format!("driver refused: {e}")))?;
+        self.framebuffers.insert(fb, FramebufferInfo::default());
+        Ok(fb)
+    }
+
+    pub fn bind_framebuffer(&mut self, fb: Option<glow::NativeFramebuffer>) {
+        self.bound_framebuffer = fb;
+        unsafe { self.gl.bind_framebuffer(glow::FRAMEBUFFER, fb) };
+    }
+
+    fn color_attachment_index(&self, attachment: u32) -> Option<u32> {
+        (glow::COLOR_ATTACHMENT0..=glow::COLOR_ATTACHMENT15)
+            .contains(&attachment)
+            .then(|| attachment - glow::COLOR_ATTACHMENT0)
+    }
+
+    pub fn framebuffer_texture_2d(
+        &mut self,
+        attachment: u32,
+        texture: Option<glow::NativeTexture>,
+    ) -> GateResult<()> {
+        let call = format!("framebufferTexture2D(attachment 0x{attachment:04X})");
+        let Some(fb) = self.bound_framebuffer else {
+            return self.err(call, "the default framebuffer takes no attachments");
+        };
+        if let Some(i) = self.color_attachment_index(attachment) {
+            if i > 0 {
+                self.require(Extension::WEBGL_draw_buffers, &call, "COLOR_ATTACHMENT1 and above")?;
+                if i >= self.tier.max_draw_buffers {
+                    return self.err(
+                        call,
+                        format!("COLOR_ATTACHMENT{i} >= MAX_COLOR_ATTACHMENTS_WEBGL {}", self.tier.max_draw_buffers),
+                    );
+                }
+            }
+        } else if attachment == glow::DEPTH_ATTACHMENT || attachment == glow::DEPTH_STENCIL_ATTACHMENT {
+            if texture.is_some() {
+                self.require(Extension::WEBGL_depth_texture, &call, "a depth texture attachment")?;
+            }
+        } else {
+            return self.err(call, "not a WebGL 1 attachment point");
+        }
+        let info = self.framebuffers.get_mut(&fb).expect("bound framebuffers are tracked");
+        match texture {
+            Some(t) => {
+                info.textures.insert(attachment, t);
+            }
+            None => {
+                info.textures.remove(&attachment);
+            }
+        }
+        unsafe {
+            self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, glow::TEXTURE_2D, texture, 0)
+        };
+        Ok(())
+    }
+
+    pub fn create_renderbuffer(&mut self) -> GateResult<glow::NativeRenderbuffer> {
+        unsafe { self.gl.create_renderbuffer() }
+            .or_else(|e| self.err("createRenderbuffer()", format!("driver refused: {e}")))
+    }
+
+    pub fn bind_renderbuffer(&mut self, rb: Option<glow::NativeRenderbuffer>) {
+        self.bound_renderbuffer = rb;
+        unsafe { self.gl.bind_renderbuffer(glow::RENDERBUFFER, rb) };
+    }
+
+    pub fn renderbuffer_storage(&mut self, internalformat: u32, width: u32, height: u32) -> GateResult<()> {
+        let call = format!("renderbufferStorage(0x{internalformat:04X}, {width}x{height})");
+        let allowed = matches!(
+            internalformat,
+            glow::RGBA4 | glow::RGB565 | glow::RGB5_A1 | glow::DEPTH_COMPONENT16 | glow::STENCIL_INDEX8
+        ) || internalformat == glow::DEPTH_STENCIL;
+        if !allowed {
+            return self.err(call, "WebGL 1 renderbuffers: RGBA4, RGB565, RGB5_A1, DEPTH_COMPONENT16, STENCIL_INDEX8, DEPTH_STENCIL");
+        }
+        let max = self.tier.max_renderbuffer_size;
+        if width > max || height > max {
+            return self.err(call, format!("larger than MAX_RENDERBUFFER_SIZE {max}"));
+        }
+        let Some(rb) = self.bound_renderbuffer else {
+            return self.err(call, "no renderbuffer bound");
+        };
+        self.renderbuffers.insert(rb, (internalformat, width, height));
+        let driver_format = if internalformat == glow::DEPTH_STENCIL { glow::DEPTH24_STENCIL8 } else { internalformat };
+        unsafe { self.gl.renderbuffer_storage(glow::RENDERBUFFER, driver_format, width as i32, height as i32) };
+        Ok(())
+    }
+
+    pub fn framebuffer_renderbuffer(&mut self, attachment: u32, rb: Option<glow::NativeRenderbuffer>) -> GateResult<()> {
+        let call = format!("framebufferRenderbuffer(attachment 0x{attachment:04X})");
+        let Some(fb) = self.bound_framebuffer else {
+            return self.err(call, "the default framebuffer takes no attachments");
+        };
+        if !matches!(
+            attachment,
+            glow::COLOR_ATTACHMENT0 | glow::DEPTH_ATTACHMENT | glow::STENCIL_ATTACHMENT | glow::DEPTH_STENCIL_ATTACHMENT
+        ) {
+            return self.err(call, "renderbuffers attach to COLOR_ATTACHMENT0, DEPTH, STENCIL or DEPTH_STENCIL");
+        }
+        let storage = rb.and_then(|r| self.renderbuffers.get(&r).copied());
+        let info = self.framebuffers.get_mut(&fb).expect("bound framebuffers are tracked");
+        match storage {
+            Some(s) => {
+                info.renderbuffers.insert(attachment, s);
+            }
+            None => {
+                info.renderbuffers.remove(&attachment);
+            }
+        }
+        unsafe { self.gl.framebuffer_renderbuffer(glow::FRAMEBUFFER, attachment, glow::RENDERBUFFER, rb) };
+        Ok(())
+    }
+
+    /// WEBGL_draw_buffers' `drawBuffersWEBGL`.
+    pub fn draw_buffers_webgl(&mut self, buffers: &[u32]) -> GateResult<()> {
+        let call = format!("drawBuffersWEBGL({} buffers)", buffers.len());
+        self.require(Extension::WEBGL_draw_buffers, &call, "drawBuffers")?;
+        if buffers.len() as u32 > self.tier.max_draw_buffers {
+            return self.err(call, format!("more than MAX_DRAW_BUFFERS_WEBGL {}", self.tier.max_draw_buffers));
+        }
+        for (i, &b) in buffers.iter().enumerate() {
+            if b != glow::NONE && b != glow::COLOR_ATTACHMENT0 + i as u32 {
+                return self.err(call, format!("entry {i} must be NONE or COLOR_ATTACHMENT{i}_WEBGL"));
+            }
+        }
+        unsafe { self.gl.draw_buffers(buffers) };
+        Ok(())
+    }
+
+    /// The WebGL renderability rules for the bound framebuffer (WebGL 1.0 §6.6).
+    fn check_framebuffer_complete(&self, call: &str) -> GateResult<()> {
+        let Some(fb) = self.bound_framebuffer else { return Ok(()) };
+        let info = &self.framebuffers[&fb];
+        let mut size: Option<(u32, u32)> = None;
+        let mut same_size = |w: u32, h: u32| -> bool {
+            match size {
+                None => {
+                    size = Some((w, h));
+                    true
+                }
+                Some(s) => s == (w, h),
+            }
+        };
+        for (&attachment, tex) in &info.textures {
+            let Some(t) = self.textures.get(tex) else {
+                return self.err(call, "a framebuffer attachment has no image (FRAMEBUFFER_INCOMPLETE_ATTACHMENT)");
+            };
+            if let Some(i) = self.color_attachment_index(attachment) {
+                let renderable = match (t.format, t.ty) {
+                    (glow::RGBA, glow::UNSIGNED_BYTE) | (glow::RGB, glow::UNSIGNED_BYTE) => true,
+                    (glow::RGBA, glow::FLOAT) => self.enabled.contains(&Extension::WEBGL_color_buffer_float),
+                    (glow::RGBA | glow::RGB, HALF_FLOAT_OES) => {
+                        self.enabled.contains(&Extension::EXT_color_buffer_half_float)
+                    }
+                    _ => false,
+                };
+                if !renderable {
+                    let need = match t.ty {
+                        glow::FLOAT => " (FLOAT colour attachments need WEBGL_color_buffer_float)",
+                        HALF_FLOAT_OES => " (HALF_FLOAT_OES colour attachments need EXT_color_buffer_half_float)",
+                        _ => "",
+                    };
+                    return self.err(
+                        call,
+                        format!(
+                            "COLOR_ATTACHMENT{i} ({} {}) is not colour-renderable{need}",
+                            enum_name(t.format),
+                            enum_name(t.ty)
+                        ),
+                    );
+                }
+            }
+            if !same_size(t.width, t.height) {
+                return self.err(call, "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)");
+            }
+        }
+        for &(_, w, h) in info.renderbuffers.values() {
+            if !same_size(w, h) {
+                return self.err(call, "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)");
+            }
+        }
+        let status = unsafe { self.gl.check_framebuffer_status(glow::FRAMEBUFFER) };
+        if status != glow::FRAMEBUFFER_COMPLETE {
+            return self.err(call, format!("framebuffer incomplete in the driver (status 0x{status:04X})"));
+        }
+        Ok(())
+    }
+
+    pub fn check_framebuffer_status(&self) -> GateResult<()> {
+        self.check_framebuffer_complete("checkFramebufferStatus")
+    }
+
+    // ---- programs --------------------------------------------------------------------------
+
+    /// Compile and link a program as a page would: both sources through ANGLE (WebGL spec,
+    /// ESSL output, the tier's resources and the enabled extensions), the link-time rules, then
+    /// the driver. Attribute `i` is bound to `attributes[i]` before linking.
+    pub fn create_program(
+        &mut self,
+        vs: ShaderFile,
+        fs: ShaderFile,
+        attributes: &[&str],
+    ) -> anyhow::Result<glow::NativeProgram> {
+        let enabled = self.enabled_extensions();
+        let vt = angle::translate(Stage::Vertex, vs.label, vs.source, &self.tier, &enabled)?;
+        let ft = angle::translate(Stage::Fragment, fs.label, fs.source, &self.tier, &enabled)?;
+        link::check_link(vs.label, vs.source, fs.label, fs.source, &self.tier)?;
+        let labels = format!("{} + {}", vs.label, fs.label);
+        let gl = &self.gl;
+        unsafe {
+            let program = gl.create_program().map_err(|e| anyhow::anyhow!("{labels}: createProgram: {e}"))?;
+            for (label, code, kind) in
+                [(vs.label, &vt.code, glow::VERTEX_SHADER), (fs.label, &ft.code, glow::FRAGMENT_SHADER)]
+            {
+                let shader = gl.create_shader(kind).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+                gl.shader_source(shader, code);
+                gl.compile_shader(shader);
+                if !gl.get_shader_compile_status(shader) {
+                    anyhow::bail!(
+                        "{label}: ANGLE accepted it but the driver did not compile the translation:\n{}",
+                        gl.get_shader_info_log(shader)
+                    );
+                }
+                gl.attach_shader(program, shader);
+                gl.delete_shader(shader);
+            }
+            for (i, name) in attributes.iter().enumerate() {
+                // ANGLE renames user attributes; bind the name it chose.
+                let mapped = angle_mapped_name(&vt.code, name);
+                gl.bind_attrib_location(program, i as u32, &mapped);
+            }
+            gl.link_program(program);
+            if !gl.get_program_link_status(program) {
+                anyhow::bail!("{labels}: link failed in the driver:\n{}", gl.get_program_info_log(program));
+            }
+            let mut info = ProgramInfo { labels, ..Default::default() };
+            info.uniform_names.extend(vt.uniform_names);
+            info.uniform_names.extend(ft.uniform_names);
+            let count = gl.get_active_uniforms(program);
+            for index in 0..count {
+                let Some(u) = gl.get_active_uniform(program, index) else { continue };
+                if u.utype == glow::SAMPLER_2D || u.utype == glow::SAMPLER_CUBE {
+                    for element in 0..u.size.max(1) {
+                        let base = u.name.trim_end_matches("[0]");
+                        let name = if u.size > 1 { format!("{base}[{element}]") } else { base.to_string() };
+                        if let Some(loc) = gl.get_uniform_location(program, &name) {
+                            info.samplers.push((loc, name, 0));
+                        }
+                    }
+                }
+            }
+            self.programs.insert(program, info);
+            Ok(program)
+        }
+    }
+
+    pub fn use_program(&mut self, program: Option<glow::NativeProgram>) {
+        self.current_program = program;
+        unsafe { self.gl.use_program(program) };
+    }
+
+    /// `getUniformLocation` with the page's name (ANGLE's renaming is undone here).
+    pub fn get_uniform_location(
+        &self,
+        program: glow::NativeProgram,
+        name: &str,
+    ) -> Option<glow::NativeUniformLocation> {
+        let info = self.programs.get(&program)?;
+        let (base, suffix) = match name.find('[') {
+            Some(i) => (&name[..i], &name[i..]),
+            None => (name, ""),
+        };
+        let mapped_base = info.uniform_names.get(base).map(String::as_str).unwrap_or(base);
+        let mapped = format!("{mapped_base}{suffix}");
+        unsafe { self.gl.get_uniform_location(program, &mapped) }
+    }
+
+    fn current(&self, call: &str) -> GateResult<glow::NativeProgram> {
+        match self.current_program {
+            Some(p) => Ok(p),
+            None => self.err(call, "no program in use"),
+        }
+    }
+
+    pub fn uniform_1_i(&mut self, loc: Option<&glow::NativeUniformLocation>, v: i32) -> GateResult<()> {
+        let program = self.current("uniform1i")?;
+        if let Some(loc) = loc {
+            let max = self.tier.max_combined_texture_image_units as i32;
+            let info = self.programs.get_mut(&program).expect("programs are tracked");
+            if let Some(s) = info.samplers.iter_mut().find(|s| &s.0 == loc) {
+                if !(0..max).contains(&v) {
+                    let name = s.1.clone();
+                    return self.err(
+                        format!("uniform1i({name}, {v})"),
+                        format!("sampler unit outside 0..MAX_COMBINED_TEXTURE_IMAGE_UNITS {max}"),
+                    );
+                }
+                s.2 = v as u32;
+            }
+        }
+        unsafe { self.gl.uniform_1_i32(loc, v) };
+        Ok(())
+    }
+
+    pub fn uniform_1_f(&mut self, loc: Option<&glow::NativeUniformLocation>, v: f32) {
+        unsafe { self.gl.uniform_1_f32(loc, v) };
+    }
+
+    pub fn uniform_2_f(&mut self, loc: Option<&glow::NativeUniformLocation>, v: [f32; 2]) {
+        unsafe { self.gl.uniform_2_f32(loc, v[0], v[1]) };
+    }
+
+    pub fn uniform_3_f(&mut self, loc: Option<&glow::NativeUniformLocation>, v: [f32; 3]) {
+        unsafe { self.gl.uniform_3_f32(loc, v[0], v[1], v[2]) };
+    }
+
+    pub fn uniform_4_f(&mut self, loc: Option<&glow::NativeUniformLocation>, v: [f32; 4]) {
+        unsafe { self.gl.uniform_4_f32(loc, v[0], v[1], v[2], v[3]) };
+    }
+
+    pub fn uniform_3_fv(&mut self, loc: Option<&glow::NativeUniformLocation>, v: &[f32]) {
+        unsafe { self.gl.uniform_3_f32_slice(loc, v) };
+    }
+
+    /// `uniformMatrix4fv`; WebGL 1 requires `transpose = false`, so the gate takes none.
+    pub fn uniform_matrix_4_fv(&mut self, loc: Option<&glow::NativeUniformLocation>, m: &[f32; 16]) {
+        unsafe { self.gl.uniform_matrix_4_f32_slice(loc, false, m) };
+    }
+
+    pub fn uniform_matrix_3_fv(&mut self, loc: Option<&glow::NativeUniformLocation>, m: &[f32; 9]) {
+        unsafe { self.gl.uniform_matrix_3_f32_slice(loc, false, m) };
+    }
+
+    // ---- drawing ---------------------------------------------------------------------------
+
+    fn check_draw(&self, call: &str) -> GateResult<()> {
+        let program = self.current(call)?;
+        self.check_framebuffer_complete(call)?;
+        let info = &self.programs[&program];
+        for (_, name, unit) in &info.samplers {
+            let Some(tex) = self.bound_textures.get(unit) else {
+                return self.err(
+                    call,
+                    format!("sampler {name} reads unit {unit}, which has no texture (it would sample black)"),
+                );
+            };
+            if let Some(reason) = self.textures.get(tex).and_then(|t| self.texture_incomplete_reason(t)) {
+                return self.err(
+                    call,
+                    format!("the texture on unit {unit} (sampler {name}) is incomplete in WebGL 1: {reason}"),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn check_mode(&self, call: &str, mode: u32) -> GateResult<()> {
+        match mode {
+            glow::POINTS
+            | glow::LINE_STRIP
+            | glow::LINE_LOOP
+            | glow::LINES
+            | glow::TRIANGLE_STRIP
+            | glow::TRIANGLE_FAN
+            | glow::TRIANGLES => Ok(()),
+            _ => self.err(call, "not a WebGL 1 primitive mode (no PATCHES, no adjacency)"),
+        }
+    }
+
+    pub fn draw_arrays(&mut self, mode: u32, first: i32, count: i32) -> GateResult<()> {
+        let call = format!("drawArrays(0x{mode:X}, {first}, {count})");
+        self.check_mode(&call, mode)?;
+        self.check_draw(&call)?;
+        self.draw_call_count += 1;
+        unsafe { self.gl.draw_arrays(mode, first, count) };
+        Ok(())
+    }
+
+    pub fn draw_elements(&mut self, mode: u32, count: i32, ty: u32, offset: i32) -> GateResult<()> {
+        let call = format!("drawElements(0x{mode:X}, {count}, {}, {offset})", enum_name(ty));
+        self.check_mode(&call, mode)?;
+        let bytes = match ty {
+            glow::UNSIGNED_BYTE => 1,
+            glow::UNSIGNED_SHORT => 2,
+            glow::UNSIGNED_INT => {
+                self.require(Extension::OES_element_index_uint, &call, "UNSIGNED_INT indices")?;
+                4
+            }
+            _ => return self.err(call, "index type must be UNSIGNED_BYTE or UNSIGNED_SHORT"),
+        };
+        let Some(buffer) = self.element_buffer else {
+            return self.err(call, "no ELEMENT_ARRAY_BUFFER bound: WebGL 1 has no client-side index arrays");
+        };
+        if offset < 0 || offset % bytes != 0 {
+            return self.err(call, format!("offset must be a multiple of the index size {bytes}"));
+        }
+        let size = self.buffer_sizes.get(&buffer).copied().unwrap_or(0);
+        if offset as usize + count.max(0) as usize * bytes as usize > size {
+            return self.err(call, format!("reads past the end of the {size}-byte index buffer"));
+        }
+        self.check_draw(&call)?;
+        self.draw_call_count += 1;
+        unsafe { self.gl.draw_elements(mode, count, ty, offset) };
+        Ok(())
+    }
+
+    /// ANGLE_instanced_arrays' `drawArraysInstancedANGLE`.
+    pub fn draw_arrays_instanced_angle(&mut self, mode: u32, first: i32, count: i32, instances: i32) -> GateResult<()> {
+        let call = format!("drawArraysInstancedANGLE({count} x {instances})");
+        self.require(Extension::ANGLE_instanced_arrays, &call, "instanced drawing")?;
+        self.check_mode(&call, mode)?;
+        self.check_draw(&call)?;
+        self.draw_call_count += 1;
+        unsafe { self.gl.draw_arrays_instanced(mode, first, count, instances) };
+        Ok(())
+    }
+
+    // ---- read-back -------------------------------------------------------------------------
+
+    /// `readPixels(RGBA, UNSIGNED_BYTE)` of the bound framebuffer.
+    pub fn read_pixels_rgba8(&mut self, x: i32, y: i32, w: u32, h: u32) -> GateResult<Vec<u8>> {
+        self.check_framebuffer_complete("readPixels")?;
+        let mut out = vec![0u8; w as usize * h as usize * 4];
+        unsafe {
+            self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+            self.gl.read_pixels(
+                x,
+                y,
+                w as i32,
+                h as i32,
+                glow::RGBA,
+                glow::UNSIGNED_BYTE,
+                glow::PixelPackData::Slice(Some(&mut out)),
+            )
+        };
+        Ok(out)
+    }
+
+    /// `readPixels(RGBA, FLOAT)`: only from a float framebuffer with WEBGL_color_buffer_float.
+    pub fn read_pixels_rgba_f32(&mut self, x: i32, y: i32, w: u32, h: u32) -> GateResult<Vec<f32>> {
+        let call = "readPixels(RGBA, FLOAT)";
+        self.require(Extension::WEBGL_color_buffer_float, call, "reading floats")?;
+        self.check_framebuffer_complete(call)?;
+        let mut out = vec![0f32; w as usize * h as usize * 4];
+        unsafe {
+            self.gl.read_pixels(
+                x,
+                y,
+                w as i32,
+                h as i32,
+                glow::RGBA,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(Some(bytemuck_f32(&mut out))),
+            )
+        };
+        Ok(out)
+    }
+}
+
+/// The name ANGLE gave a user variable in its output: `_u` + name for WebGL output, or the name
+/// itself if ANGLE kept it.
+fn angle_mapped_name(translated: &str, name: &str) -> String {
+    let prefixed = format!("_u{name}");
+    let has_token = |t: &str| {
+        translated
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .any(|tok| tok == t)
+    };
+    if has_token(&prefixed) {
+        prefixed
+    } else {
+        name.to_string()
+    }
+}
+
+pub(crate) fn bytemuck_f32(v: &mut [f32]) -> &mut [u8] {
+    // SAFETY: f32 has no invalid bit patterns and u8 has alignment 1.
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr() as *mut u8, std::mem::size_of_val(v)) }
+}

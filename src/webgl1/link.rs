@@ -1,0 +1,329 @@
+//! Link-time checks of a WebGL 1 program that ANGLE's per-shader validation does not make (or
+//! does not make by the spec): varyings used by the fragment shader declared by the vertex shader
+//! with the same type, varying packing by GLSL ES 1.00 Appendix A §7 against
+//! MAX_VARYING_VECTORS, sampler counts per stage and combined, attribute slots.
+//!
+//! Everything is read from the sources *as the page wrote them* ([`super::interface`]).
+
+use super::interface::{self, Interface, Qualifier, Variable};
+use super::packing::{self, PackVar, Packing};
+use crate::profile::Tier;
+use std::fmt;
+
+pub const RULE_VARYING_MISSING: &str = "GLSL ES 1.00 §4.3.5: a varying the fragment shader statically uses must be declared \
+     by the vertex shader";
+pub const RULE_VARYING_TYPE: &str =
+    "GLSL ES 1.00 §4.3.5: a varying must be declared with the same type in both shaders";
+pub const RULE_UNIFORM_TYPE: &str =
+    "GLSL ES 1.00 §4.3.4: a uniform declared in both shaders must have the same type";
+pub const RULE_VARYING_PACKING: &str = "GLSL ES 1.00 Appendix A §7: the varyings the fragment shader uses must fit \
+     MAX_VARYING_VECTORS rows by the spec's packing algorithm";
+pub const RULE_FRAGMENT_SAMPLERS: &str = "OpenGL ES 2.0 §3.8: the fragment shader may use at most MAX_TEXTURE_IMAGE_UNITS \
+     samplers (an array counts its size)";
+pub const RULE_VERTEX_SAMPLERS: &str = "OpenGL ES 2.0 §2.10.5: the vertex shader may use at most \
+     MAX_VERTEX_TEXTURE_IMAGE_UNITS samplers (an array counts its size)";
+pub const RULE_COMBINED_SAMPLERS: &str = "OpenGL ES 2.0 §2.10.5: both shaders together may use at most \
+     MAX_COMBINED_TEXTURE_IMAGE_UNITS samplers";
+pub const RULE_ATTRIBUTES: &str = "OpenGL ES 2.0 §2.10.4: active attributes may take at most MAX_VERTEX_ATTRIBS \
+     slots (a matN takes N)";
+pub const RULE_PARSE: &str = "the link checker could not read a global declaration";
+
+/// What a successful link check found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkInfo {
+    /// Rows of the varying grid in use after packing (of `tier.max_varying_vectors`).
+    pub varying_rows: u32,
+    pub varying_packing: Packing,
+    /// Samplers statically used by the vertex shader (arrays count their size).
+    pub vertex_samplers: u32,
+    /// Samplers statically used by the fragment shader.
+    pub fragment_samplers: u32,
+    /// Vertex + fragment.
+    pub combined_samplers: u32,
+    /// Attribute slots of the statically used attributes (a matN takes N).
+    pub attribute_slots: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkErrorKind {
+    Parse,
+    VaryingMissing,
+    VaryingTypeMismatch,
+    UniformTypeMismatch,
+    VaryingPacking,
+    FragmentSamplers,
+    VertexSamplers,
+    CombinedSamplers,
+    Attributes,
+}
+
+/// A program a WebGL 1 implementation with this tier would refuse to link.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct LinkError {
+    pub kind: LinkErrorKind,
+    /// The file(s) the error is about.
+    pub files: Vec<String>,
+    pub tier: String,
+    /// The limit broken, by its GL name, with the tier's value.
+    pub limit: Option<(&'static str, u32)>,
+    /// The variable concerned, when there is one.
+    pub variable: Option<String>,
+    pub message: String,
+    pub rule: &'static str,
+}
+
+impl fmt::Display for LinkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: link: {}", self.files.join(" + "), self.message)?;
+        if let Some((name, value)) = self.limit {
+            write!(f, " ({name} = {value} in tier {})", self.tier)?;
+        }
+        write!(f, " [rule: {}]", self.rule)
+    }
+}
+
+fn samplers(i: &Interface) -> u32 {
+    i.uniforms()
+        .filter(|v| v.statically_used && v.ty.is_sampler())
+        .map(Variable::count)
+        .sum()
+}
+
+fn attribute_slots(i: &Interface) -> u32 {
+    i.attributes()
+        .filter(|v| v.statically_used)
+        .map(|v| v.ty.columns() * v.count())
+        .sum()
+}
+
+fn same_type(a: &Variable, b: &Variable) -> bool {
+    a.ty == b.ty && a.array_size == b.array_size
+}
+
+/// Check that a vertex and a fragment shader would link under `tier`.
+pub fn check_link(
+    vs_label: &str,
+    vs_source: &str,
+    fs_label: &str,
+    fs_source: &str,
+    tier: &Tier,
+) -> Result<LinkInfo, LinkError> {
+    let err = |kind, files: &[&str], limit, variable: Option<&str>, message: String, rule| LinkError {
+        kind,
+        files: files.iter().map(|s| s.to_string()).collect(),
+        tier: tier.name.clone(),
+        limit,
+        variable: variable.map(str::to_string),
+        message,
+        rule,
+    };
+    let parse = |label: &str, src: &str| {
+        interface::parse(src).map_err(|e| {
+            err(
+                LinkErrorKind::Parse,
+                &[label],
+                None,
+                None,
+                format!("line {}: {}", e.line, e.message),
+                RULE_PARSE,
+            )
+        })
+    };
+    let vs = parse(vs_label, vs_source)?;
+    let fs = parse(fs_label, fs_source)?;
+    let both = [vs_label, fs_label];
+
+    // Varyings the fragment shader uses, declared by the vertex shader with the same type.
+    let mut used = Vec::new();
+    for f in fs.varyings().filter(|v| v.statically_used) {
+        match vs.get(Qualifier::Varying, &f.name) {
+            None => {
+                return Err(err(
+                    LinkErrorKind::VaryingMissing,
+                    &both,
+                    None,
+                    Some(&f.name),
+                    format!(
+                        "varying '{}' ({}) is used by {fs_label} (line {}) but not declared by {vs_label}",
+                        f.name,
+                        f.type_string(),
+                        f.line
+                    ),
+                    RULE_VARYING_MISSING,
+                ))
+            }
+            Some(v) if !same_type(v, f) => {
+                return Err(err(
+                    LinkErrorKind::VaryingTypeMismatch,
+                    &both,
+                    None,
+                    Some(&f.name),
+                    format!(
+                        "varying '{}' is {} in {vs_label} (line {}) but {} in {fs_label} (line {})",
+                        f.name,
+                        v.type_string(),
+                        v.line,
+                        f.type_string(),
+                        f.line
+                    ),
+                    RULE_VARYING_TYPE,
+                ))
+            }
+            Some(_) => used.push(PackVar::from(f)),
+        }
+    }
+
+    // Uniforms declared in both shaders share one location: same type.
+    for f in fs.uniforms() {
+        if let Some(v) = vs.get(Qualifier::Uniform, &f.name) {
+            if !same_type(v, f) {
+                return Err(err(
+                    LinkErrorKind::UniformTypeMismatch,
+                    &both,
+                    None,
+                    Some(&f.name),
+                    format!(
+                        "uniform '{}' is {} in {vs_label} (line {}) but {} in {fs_label} (line {})",
+                        f.name,
+                        v.type_string(),
+                        v.line,
+                        f.type_string(),
+                        f.line
+                    ),
+                    RULE_UNIFORM_TYPE,
+                ));
+            }
+        }
+    }
+
+    let packing = packing::pack(&used, tier.max_varying_vectors, &tier.name).map_err(|e| {
+        err(
+            LinkErrorKind::VaryingPacking,
+            &both,
+            Some(("MAX_VARYING_VECTORS", tier.max_varying_vectors)),
+            Some(&e.varying),
+            format!(
+                "varying '{}' ({}) does not fit after packing the {} varyings {fs_label} uses \
+                 (an unpacked count would need {} rows)",
+                e.varying,
+                e.ty,
+                used.len(),
+                e.unpacked_rows
+            ),
+            RULE_VARYING_PACKING,
+        )
+    })?;
+
+    let vertex_samplers = samplers(&vs);
+    let fragment_samplers = samplers(&fs);
+    if fragment_samplers > tier.max_texture_image_units {
+        return Err(err(
+            LinkErrorKind::FragmentSamplers,
+            &[fs_label],
+            Some(("MAX_TEXTURE_IMAGE_UNITS", tier.max_texture_image_units)),
+            None,
+            format!("{fragment_samplers} samplers used by the fragment shader"),
+            RULE_FRAGMENT_SAMPLERS,
+        ));
+    }
+    if vertex_samplers > tier.max_vertex_texture_image_units {
+        return Err(err(
+            LinkErrorKind::VertexSamplers,
+            &[vs_label],
+            Some((
+                "MAX_VERTEX_TEXTURE_IMAGE_UNITS",
+                tier.max_vertex_texture_image_units,
+            )),
+            None,
+            format!("{vertex_samplers} samplers used by the vertex shader"),
+            RULE_VERTEX_SAMPLERS,
+        ));
+    }
+    let combined_samplers = vertex_samplers + fragment_samplers;
+    if combined_samplers > tier.max_combined_texture_image_units {
+        return Err(err(
+            LinkErrorKind::CombinedSamplers,
+            &both,
+            Some((
+                "MAX_COMBINED_TEXTURE_IMAGE_UNITS",
+                tier.max_combined_texture_image_units,
+            )),
+            None,
+            format!(
+                "{combined_samplers} samplers used by both shaders ({vertex_samplers} vertex + \
+                 {fragment_samplers} fragment)"
+            ),
+            RULE_COMBINED_SAMPLERS,
+        ));
+    }
+
+    let slots = attribute_slots(&vs);
+    if slots > tier.max_vertex_attribs {
+        return Err(err(
+            LinkErrorKind::Attributes,
+            &[vs_label],
+            Some(("MAX_VERTEX_ATTRIBS", tier.max_vertex_attribs)),
+            None,
+            format!("the attributes used by the vertex shader take {slots} slots"),
+            RULE_ATTRIBUTES,
+        ));
+    }
+
+    Ok(LinkInfo {
+        varying_rows: packing.rows_used,
+        varying_packing: packing,
+        vertex_samplers,
+        fragment_samplers,
+        combined_samplers,
+        attribute_slots: slots,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const VS: &str = "attribute vec4 p; attribute mat4 m; varying vec2 uv; void main() { uv = p.xy; gl_Position = m * p; }";
+
+    #[test]
+    fn a_simple_program_links_and_reports_counts() {
+        let fs = "precision mediump float; varying vec2 uv; uniform sampler2D t[3]; uniform sampler2D unused;\n\
+                  void main() { gl_FragColor = texture2D(t[0], uv) + texture2D(t[2], uv); }";
+        let info = check_link("a.vert", VS, "a.frag", fs, &Tier::min()).unwrap();
+        assert_eq!(info.varying_rows, 1);
+        assert_eq!((info.vertex_samplers, info.fragment_samplers, info.combined_samplers), (0, 3, 3));
+        assert_eq!(info.attribute_slots, 5);
+    }
+
+    #[test]
+    fn varying_type_mismatch_and_unused_undeclared_varying() {
+        let fs = "precision mediump float; varying vec3 uv; void main() { gl_FragColor = vec4(uv, 1.0); }";
+        let e = check_link("a.vert", VS, "a.frag", fs, &Tier::min()).unwrap_err();
+        assert_eq!(e.kind, LinkErrorKind::VaryingTypeMismatch);
+        assert!(e.to_string().contains("vec2 in a.vert"), "{e}");
+        // Declared but not used by the fragment shader: no requirement on the vertex shader.
+        let fs = "precision mediump float; varying vec4 other; void main() { gl_FragColor = vec4(1.0); }";
+        assert!(check_link("a.vert", VS, "a.frag", fs, &Tier::min()).is_ok());
+    }
+
+    #[test]
+    fn vertex_texture_fetch_needs_vertex_units() {
+        let vs = "attribute vec4 p; uniform sampler2D h; void main() { gl_Position = p + texture2D(h, p.xy); }";
+        let fs = "precision mediump float; void main() { gl_FragColor = vec4(1.0); }";
+        let e = check_link("h.vert", vs, "h.frag", fs, &Tier::min()).unwrap_err();
+        assert_eq!(e.kind, LinkErrorKind::VertexSamplers);
+        assert_eq!(e.limit, Some(("MAX_VERTEX_TEXTURE_IMAGE_UNITS", 0)));
+        assert_eq!(e.files, ["h.vert"]);
+        assert!(check_link("h.vert", vs, "h.frag", fs, &Tier::desktop()).is_ok());
+    }
+
+    #[test]
+    fn attributes_count_matrix_columns() {
+        let vs = "attribute mat4 a; attribute mat4 b; attribute vec4 c; void main() { gl_Position = a * b * c; }";
+        let fs = "precision mediump float; void main() { gl_FragColor = vec4(1.0); }";
+        let e = check_link("m.vert", vs, "m.frag", fs, &Tier::min()).unwrap_err();
+        assert_eq!(e.kind, LinkErrorKind::Attributes);
+        assert!(e.to_string().contains("9 slots"), "{e}");
+        assert_eq!(check_link("m.vert", vs, "m.frag", fs, &Tier::desktop()).unwrap().attribute_slots, 9);
+    }
+}
