@@ -46,7 +46,12 @@ fn stage_of(path: &Path, stage: Option<Stage>) -> Result<Stage, String> {
 }
 
 /// Check one file: read it, infer its stage, translate it. `tier` must already grant `exts`.
-pub fn check_file(path: &Path, stage: Option<Stage>, tier: &Tier, exts: &[Extension]) -> FileOutcome {
+pub fn check_file(
+    path: &Path,
+    stage: Option<Stage>,
+    tier: &Tier,
+    exts: &[Extension],
+) -> FileOutcome {
     let stage = match stage_of(path, stage) {
         Ok(s) => s,
         Err(e) => return FileOutcome::Unusable(e),
@@ -88,7 +93,9 @@ pub fn check_files(
     let mut all_ok = true;
     for path in files {
         let line = match check_file(path, stage, &tier, exts) {
-            FileOutcome::Ok(stage) => format!("{}: ok ({}, tier {})", path.display(), stage, tier.name),
+            FileOutcome::Ok(stage) => {
+                format!("{}: ok ({}, tier {})", path.display(), stage, tier.name)
+            }
             FileOutcome::Rejected(e) => {
                 all_ok = false;
                 format!("{}: rejected: {}", path.display(), describe_error(&e))
@@ -120,7 +127,12 @@ pub fn check_program(
         match check_file(path, Some(stage), &tier, exts) {
             FileOutcome::Ok(_) => sources.push(std::fs::read_to_string(path)?),
             FileOutcome::Rejected(e) => {
-                writeln!(out, "{both}: rejected: {}: {}", path.display(), describe_error(&e))?;
+                writeln!(
+                    out,
+                    "{both}: rejected: {}: {}",
+                    path.display(),
+                    describe_error(&e)
+                )?;
                 return Ok(false);
             }
             FileOutcome::Unusable(why) => {
@@ -160,7 +172,11 @@ mod tests {
     fn one_line_per_file_with_reasons() {
         let dir = tempfile::tempdir().unwrap();
         let good = dir.path().join("good.vert");
-        std::fs::write(&good, "attribute vec4 p;\nvoid main() { gl_Position = p; }\n").unwrap();
+        std::fs::write(
+            &good,
+            "attribute vec4 p;\nvoid main() { gl_Position = p; }\n",
+        )
+        .unwrap();
         let bad = dir.path().join("bad.frag");
         std::fs::write(
             &bad,
@@ -184,9 +200,18 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 4, "{text}");
-        assert_eq!(lines[0], format!("{}: ok (vertex, tier min)", good.display()));
-        assert!(lines[1].starts_with(&format!("{}: rejected: line 4: 'while'", bad.display())), "{text}");
-        assert!(lines[1].contains("[rule: GLSL ES 1.00 Appendix A §4"), "{text}");
+        assert_eq!(
+            lines[0],
+            format!("{}: ok (vertex, tier min)", good.display())
+        );
+        assert!(
+            lines[1].starts_with(&format!("{}: rejected: line 4: 'while'", bad.display())),
+            "{text}"
+        );
+        assert!(
+            lines[1].contains("[rule: GLSL ES 1.00 Appendix A §4"),
+            "{text}"
+        );
         assert!(lines[2].contains("cannot infer the stage"), "{text}");
         assert!(lines[3].contains("cannot read"), "{text}");
 
@@ -204,7 +229,7 @@ mod tests {
         )
         .unwrap();
         let mut out = Vec::new();
-        assert!(!check_files(&[f.clone()], None, &Tier::min(), &[], &mut out).unwrap());
+        assert!(!check_files(std::slice::from_ref(&f), None, &Tier::min(), &[], &mut out).unwrap());
         let ext = parse_extension("OES_standard_derivatives").unwrap();
         let mut out = Vec::new();
         assert!(check_files(&[f], None, &Tier::min(), &[ext], &mut out).unwrap());

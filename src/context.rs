@@ -6,9 +6,7 @@
 
 use crate::profile::ProfileKind;
 use anyhow::{anyhow, Context as _, Result};
-use glutin::api::egl::{
-    context::PossiblyCurrentContext, device::Device, display::Display,
-};
+use glutin::api::egl::{context::PossiblyCurrentContext, device::Device, display::Display};
 use glutin::config::{Api, ConfigSurfaceTypes, ConfigTemplateBuilder};
 use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
 use glutin::prelude::*;
@@ -33,9 +31,12 @@ pub struct GlContext {
 impl GlContext {
     /// Make this context current on the calling thread.
     pub fn make_current(&self) -> Result<()> {
-        self.egl_context
-            .make_current_surfaceless()
-            .map_err(|e| anyhow!("eglMakeCurrent for the {} context failed: {e}", self.profile.name()))
+        self.egl_context.make_current_surfaceless().map_err(|e| {
+            anyhow!(
+                "eglMakeCurrent for the {} context failed: {e}",
+                self.profile.name()
+            )
+        })
     }
 
     /// A one-line description for the run record.
@@ -69,7 +70,10 @@ impl Headless {
                         .or(device.vendor())
                         .unwrap_or("unnamed EGL device")
                         .to_string();
-                    return Ok(Headless { display, device_name });
+                    return Ok(Headless {
+                        display,
+                        device_name,
+                    });
                 }
                 Err(e) => last_error = Some(e),
             }
@@ -144,9 +148,18 @@ impl Headless {
         if profile == ProfileKind::Gl4 {
             let v = gl.version();
             if (v.major, v.minor) < (4, 5) {
-                anyhow::bail!("the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core");
+                anyhow::bail!(
+                    "the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core"
+                );
             }
         }
-        Ok(GlContext { profile, gl: Arc::new(gl), egl_context, version, renderer, vendor })
+        Ok(GlContext {
+            profile,
+            gl: Arc::new(gl),
+            egl_context,
+            version,
+            renderer,
+            vendor,
+        })
     }
 }

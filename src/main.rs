@@ -66,7 +66,11 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
     let Some((w, h)) = s.split_once(['x', 'X']) else {
         bail!("--size '{s}': expected WxH, e.g. 1920x1080");
     };
-    let parse = |v: &str| v.trim().parse::<u32>().map_err(|_| anyhow::anyhow!("--size '{s}': '{v}' is not a whole number"));
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| anyhow::anyhow!("--size '{s}': '{v}' is not a whole number"))
+    };
     Ok((parse(w)?, parse(h)?))
 }
 
@@ -82,7 +86,16 @@ fn parse_profiles(s: &str) -> Result<Vec<ProfileKind>> {
 fn real_main() -> Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, profile, tier, size, out, frames, warmup, quiet } => {
+        Command::Run {
+            scene,
+            profile,
+            tier,
+            size,
+            out,
+            frames,
+            warmup,
+            quiet,
+        } => {
             let opts = RunOptions {
                 scene,
                 profiles: parse_profiles(&profile)?,
@@ -96,11 +109,23 @@ fn real_main() -> Result<ExitCode> {
             let summary = portloss::run::run(&opts)?;
             for p in &summary.profiles {
                 let total: f64 = p.times.iter().map(|t| t.median_ms).sum();
-                let passes: Vec<String> = p.times.iter().map(|t| format!("{} {:.2} ms", t.pass, t.median_ms)).collect();
-                println!("{:<7} {:>9.2} ms/frame (medians: {})", p.profile.name(), total, passes.join(", "));
+                let passes: Vec<String> = p
+                    .times
+                    .iter()
+                    .map(|t| format!("{} {:.2} ms", t.pass, t.median_ms))
+                    .collect();
+                println!(
+                    "{:<7} {:>9.2} ms/frame (medians: {})",
+                    p.profile.name(),
+                    total,
+                    passes.join(", ")
+                );
             }
             if let Some(d) = &summary.final_diff {
-                let psnr = d.psnr_db.map(|p| format!("{p:.2} dB")).unwrap_or_else(|| "identical".into());
+                let psnr = d
+                    .psnr_db
+                    .map(|p| format!("{p:.2} dB"))
+                    .unwrap_or_else(|| "identical".into());
                 println!(
                     "final image webgl1 vs gl4: RMSE {:.5}, PSNR {psnr}, max abs {:.4} ({} of {} pixels differ), NaN/Inf {} / {}",
                     d.rmse, d.max_abs, d.pixels_differing, d.pixels, d.nonfinite_a, d.nonfinite_b
@@ -109,12 +134,28 @@ fn real_main() -> Result<ExitCode> {
             println!("wrote {}", summary.out.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check { files, stage, tier, ext } => {
-            let stage = stage.as_deref().map(portloss::check::parse_stage).transpose()?;
+        Command::Check {
+            files,
+            stage,
+            tier,
+            ext,
+        } => {
+            let stage = stage
+                .as_deref()
+                .map(portloss::check::parse_stage)
+                .transpose()?;
             let tier = portloss::check::parse_tier(&tier)?;
-            let exts = ext.iter().map(|e| portloss::check::parse_extension(e)).collect::<Result<Vec<_>>>()?;
-            let all_ok = portloss::check::check_files(&files, stage, &tier, &exts, &mut std::io::stdout())?;
-            Ok(if all_ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            let exts = ext
+                .iter()
+                .map(|e| portloss::check::parse_extension(e))
+                .collect::<Result<Vec<_>>>()?;
+            let all_ok =
+                portloss::check::check_files(&files, stage, &tier, &exts, &mut std::io::stdout())?;
+            Ok(if all_ok {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
     }
 }

@@ -135,8 +135,18 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let tier = Tier::resolve(&opts.tier)?;
     let prepared = scene.load_mesh()?;
     let needs = PassNeeds {
-        tessellation_levels: scene.needs.tessellation.as_ref().map(|t| t.levels.clone()).unwrap_or_default(),
-        ao: scene.needs.ao.iter().map(|m| m.name().to_string()).collect(),
+        tessellation_levels: scene
+            .needs
+            .tessellation
+            .as_ref()
+            .map(|t| t.levels.clone())
+            .unwrap_or_default(),
+        ao: scene
+            .needs
+            .ao
+            .iter()
+            .map(|m| m.name().to_string())
+            .collect(),
     };
     let plan = passes::plan(&needs);
     let say = |msg: String| {
@@ -150,13 +160,20 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         prepared.mesh.triangle_count(),
         width,
         height,
-        opts.profiles.iter().map(|p| p.name()).collect::<Vec<_>>().join(" + ")
+        opts.profiles
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(" + ")
     ));
 
     // One process, one EGL display, every profile's context created up front.
     let headless = Headless::open()?;
-    let contexts: Vec<GlContext> =
-        opts.profiles.iter().map(|&p| headless.create(p)).collect::<Result<_>>()?;
+    let contexts: Vec<GlContext> = opts
+        .profiles
+        .iter()
+        .map(|&p| headless.create(p))
+        .collect::<Result<_>>()?;
 
     let mut runs = Vec::new();
     for ctx in &contexts {
@@ -169,8 +186,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             }
             ProfileKind::Webgl1 => {
                 let mut gpu = Webgl1Gpu::new(ctx.gl.clone(), tier.clone())?;
-                let mut run = render_profile(&mut gpu, ctx, Some(&tier), &prepared, &scene, opts, &say)
-                    .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
+                let mut run =
+                    render_profile(&mut gpu, ctx, Some(&tier), &prepared, &scene, opts, &say)
+                        .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
                 run.extensions_enabled = gpu.gate().enabled_extensions();
                 run
             }
@@ -178,7 +196,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         runs.push(run);
     }
 
-    let diff = match (runs.iter().find(|r| r.profile == ProfileKind::Gl4), runs.iter().find(|r| r.profile == ProfileKind::Webgl1)) {
+    let diff = match (
+        runs.iter().find(|r| r.profile == ProfileKind::Gl4),
+        runs.iter().find(|r| r.profile == ProfileKind::Webgl1),
+    ) {
         (Some(a), Some(b)) => Some(DiffRecord {
             reference: "gl4",
             compared: "webgl1",
@@ -192,7 +213,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
 
     say(format!("writing {}", opts.out.display()));
     let staged = StagedDir::new(&opts.out)?;
-    let depth_range = runs.first().map(|r| r.gbuffer.depth_range()).unwrap_or((0.0, 1.0));
+    let depth_range = runs
+        .first()
+        .map(|r| r.gbuffer.depth_range())
+        .unwrap_or((0.0, 1.0));
     let mut profile_records = Vec::new();
     for r in &runs {
         let dir = r.profile.name();
@@ -203,7 +227,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             ("depth.png", &r.gbuffer.depth_image(depth_range)),
         ] {
             let rel = format!("{dir}/{name}");
-            staged.write(&rel, &output::png_bytes(img.width, img.height, &img.to_rgba8())?)?;
+            staged.write(
+                &rel,
+                &output::png_bytes(img.width, img.height, &img.to_rgba8())?,
+            )?;
             images.push(rel);
         }
         let frame_median_ms = frame_median(&r.times);
@@ -220,9 +247,16 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     if let (Some(a), Some(b)) = (runs.first(), runs.get(1)) {
         let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
-        staged.write("diff/final-heat.png", &output::png_bytes(width, height, &heat)?)?;
+        staged.write(
+            "diff/final-heat.png",
+            &output::png_bytes(width, height, &heat)?,
+        )?;
         let (pa, pb) = (a.final_image.to_rgba8(), b.final_image.to_rgba8());
-        let (w, h, sbs) = output::side_by_side(&[(width, height, &pa), (width, height, &pb), (width, height, &heat)]);
+        let (w, h, sbs) = output::side_by_side(&[
+            (width, height, &pa),
+            (width, height, &pb),
+            (width, height, &heat),
+        ]);
         staged.write("side-by-side.png", &output::png_bytes(w, h, &sbs)?)?;
     }
     let record = RunRecord {
@@ -252,12 +286,18 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     staged.write("run.json", json.as_bytes())?;
     let out = staged.commit()?;
     let final_diff = record.difference.as_ref().map(|d| d.final_image.clone());
-    Ok(RunSummary { out, profiles: runs, final_diff })
+    Ok(RunSummary {
+        out,
+        profiles: runs,
+        final_diff,
+    })
 }
 
 fn frame_median(times: &[PassTime]) -> f64 {
     let frames = times.first().map(|t| t.samples_ms.len()).unwrap_or(0);
-    let per_frame: Vec<f64> = (0..frames).map(|i| times.iter().map(|t| t.samples_ms[i]).sum()).collect();
+    let per_frame: Vec<f64> = (0..frames)
+        .map(|i| times.iter().map(|t| t.samples_ms[i]).sum())
+        .collect();
     timing::median(&per_frame)
 }
 
@@ -294,13 +334,18 @@ fn render_profile(
         timer.time(gpu, "geometry", |g| geometry_pass.draw(g, &mesh, &frame))?;
         timer.time(gpu, "shade", |g| shade_pass.draw(g, &geometry_pass))?;
         if total > 3 {
-            say(format!("{}: frame {}/{total}{}", ctx.profile.name(), i + 1, if timer.recording { "" } else { " (warm-up)" }));
+            say(format!(
+                "{}: frame {}/{total}{}",
+                ctx.profile.name(),
+                i + 1,
+                if timer.recording { "" } else { " (warm-up)" }
+            ));
         }
     }
     let final_bytes = gpu.read_rgba8(&shade_pass.output)?;
     let final_image = Image::from_gl_rgba8(width, height, &final_bytes);
     let gbuffer = geometry_pass.read(gpu, frame.far)?;
-    let passes = vec![geometry_pass.record(gpu), shade_pass.record()];
+    let passes = vec![geometry_pass.record(gpu, &mesh), shade_pass.record()];
     gpu.delete_mesh(mesh);
     Ok(ProfileRun {
         profile: ctx.profile,

@@ -19,7 +19,9 @@ fn asset(name: &str) -> Option<PathBuf> {
 
 /// Crude loader for these tests: triangulated positions, welded by bit-identical position,
 /// area-weighted normals (f64).
-pub fn load_pub(name: &str) -> Option<Mesh> { load(name) }
+pub fn load_pub(name: &str) -> Option<Mesh> {
+    load(name)
+}
 fn load(name: &str) -> Option<Mesh> {
     let path = asset(name)?;
     let opts = tobj::LoadOptions {

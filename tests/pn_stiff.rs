@@ -43,7 +43,10 @@ fn check_patch(p: [Vec3; 3], n: [Vec3; 3]) -> Vec<(Vec3, Vec3)> {
         .into_iter()
         .map(|(u, v, w)| {
             let (q, m) = patch.eval(u, v, w);
-            assert!(q.is_finite() && m.is_finite(), "{p:?} {n:?} at {u},{v},{w}: {q} {m}");
+            assert!(
+                q.is_finite() && m.is_finite(),
+                "{p:?} {n:?} at {u},{v},{w}: {q} {m}"
+            );
             assert!((m.length() - 1.0).abs() <= 1e-6, "normal {m} not unit");
             assert!(
                 q.cmpge(lo - grow).all() && q.cmple(hi + grow).all(),
@@ -111,7 +114,11 @@ fn zero_and_non_finite_normals_use_the_face_normal() {
     let p = [Vec3::ZERO, Vec3::X, Vec3::Y];
     for n in [
         [Vec3::ZERO; 3],
-        [Vec3::splat(f32::NAN), Vec3::ZERO, Vec3::splat(f32::INFINITY)],
+        [
+            Vec3::splat(f32::NAN),
+            Vec3::ZERO,
+            Vec3::splat(f32::INFINITY),
+        ],
     ] {
         // Face normal +Z on all corners: the flat triangle.
         for ((q, m), (u, v, w)) in check_patch(p, n).into_iter().zip(domain()) {
@@ -142,7 +149,11 @@ fn scaled_normals_equal_unit_normals() {
 fn world_offset_1e6() {
     // Corners on the 1/16 grid: exactly representable at 1e6 (ulp there is 1/16), so the
     // offset patch and the patch at the origin have the same *shape* and only the offset differs.
-    let p = [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.25, 0.875, 0.125)];
+    let p = [
+        Vec3::ZERO,
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.25, 0.875, 0.125),
+    ];
     let n = some_normals();
     let o = Vec3::new(1e6, -1e6, 1e6);
     let po = p.map(|x| x + o);
@@ -150,7 +161,6 @@ fn world_offset_1e6() {
     let at0 = PnPatch::new(p, n);
     let far = PnPatch::new(po, n);
     check_patch(po, n);
-    let od = o.as_dvec3();
     let mut worst_local = 0.0f64;
     let mut worst_world = 0.0f64;
     for (u, v, w) in domain() {
@@ -159,19 +169,21 @@ fn world_offset_1e6() {
         // ... and within a few f32 ulps of the exact (f64) surface, relative to the patch size 1.
         let (exact, _) = eval_reference_f64(po, n, u as f64, v as f64, w as f64);
         let (local, _) = far.eval_local(u, v, w);
-        let err_local = (far.origin.as_dvec3() + local.as_dvec3() - exact).length();
+        let err_local = (far.origin().as_dvec3() + local.as_dvec3() - exact).length();
         worst_local = worst_local.max(err_local);
         // The world position's only extra error is its own f32 rounding at 1e6 (≤ ulp/2 = 1/32
         // per component).
         let (world, _) = far.eval(u, v, w);
         let err_world = (world.as_dvec3() - exact).abs().max_element();
         worst_world = worst_world.max(err_world);
-        let _ = od;
     }
     // Bound asserted: 5e-7 of the patch size for the local part (measured ~1e-7), and half an
     // f32 ulp at 1e6 plus that for the world position.
     assert!(worst_local <= 5e-7, "local error {worst_local}");
-    assert!(worst_world <= 1.0 / 32.0 + 5e-7, "world error {worst_world}");
+    assert!(
+        worst_world <= 1.0 / 32.0 + 5e-7,
+        "world error {worst_world}"
+    );
 }
 
 #[test]
@@ -190,7 +202,11 @@ fn tiny_patch_scales() {
     for off in [Vec3::ZERO, Vec3::ONE] {
         let s = 1e-6f32;
         let tiny = check_patch(p.map(|x| off + x * s), n);
-        let tol = if off == Vec3::ZERO { 1e-6 * s } else { 2.0 * f32::EPSILON };
+        let tol = if off == Vec3::ZERO {
+            1e-6 * s
+        } else {
+            2.0 * f32::EPSILON
+        };
         for ((a, an), (b, bn)) in unit.iter().zip(&tiny) {
             assert!((off + *a * s - *b).length() <= tol, "{a} {b}");
             if off == Vec3::ZERO {
@@ -232,9 +248,13 @@ fn corners_reproduce_inputs() {
         if c == 0 {
             assert_eq!(q, p[0]);
         }
-        assert!((q - p[c]).abs().max_element() <= f32::EPSILON * 2.0, "{q} {}", p[c]);
+        assert!(
+            (q - p[c]).abs().max_element() <= f32::EPSILON * 2.0,
+            "{q} {}",
+            p[c]
+        );
         assert!((m - n[c].normalize()).length() <= 1e-7, "{m}");
-        assert_eq!(patch.n[c], m);
+        assert_eq!(patch.normal_coeffs()[c], m);
     }
     // And through the tessellator corners are the inputs bit for bit.
     let mesh = Mesh {
@@ -321,7 +341,11 @@ fn check_closed(t: &portloss::tess::TessMesh) {
         }
     }
     for (e, c) in &edges {
-        assert_eq!(*c, (1, 1), "edge {e:?} used {c:?} (forward, backward) times");
+        assert_eq!(
+            *c,
+            (1, 1),
+            "edge {e:?} used {c:?} (forward, backward) times"
+        );
     }
     let mut seen: HashMap<[u32; 3], usize> = HashMap::new();
     for (i, p) in t.positions.iter().enumerate() {
@@ -344,7 +368,10 @@ fn watertight_closed_meshes() {
             let n = 1usize << level;
             assert_eq!(t.triangle_count(), 8 * n * n);
             assert_eq!(t.counts.edges, 12);
-            assert_eq!(t.vertex_count(), 6 + 12 * (n - 1) + 8 * (n - 1) * n.saturating_sub(2) / 2);
+            assert_eq!(
+                t.vertex_count(),
+                6 + 12 * (n - 1) + 8 * (n - 1) * n.saturating_sub(2) / 2
+            );
             check_closed(&t);
             // Outward winding kept.
             let v = volume(&t.positions, &t.indices);
@@ -411,7 +438,10 @@ fn vertices_lie_on_every_adjacent_patch() {
                 }
             }
         }
-        assert!(max_edge_dev <= 4e-7, "edge points via patch vs edge curve: {max_edge_dev}");
+        assert!(
+            max_edge_dev <= 4e-7,
+            "edge points via patch vs edge curve: {max_edge_dev}"
+        );
     }
 }
 
@@ -422,16 +452,35 @@ fn thread_count_does_not_change_output() {
     let base = mesh.clone();
     for c in 1..20u32 {
         let off = mesh.positions.len() as u32;
-        mesh.positions
-            .extend(base.positions.iter().map(|p| *p + Vec3::X * (3.0 * c as f32)));
+        mesh.positions.extend(
+            base.positions
+                .iter()
+                .map(|p| *p + Vec3::X * (3.0 * c as f32)),
+        );
         mesh.normals.extend(base.normals.iter().copied());
         mesh.indices.extend(base.indices.iter().map(|i| i + off));
     }
     for mode in [TessMode::OneShot, TessMode::Recursive] {
         for level in 0..=3 {
-            let one = tessellate(&mesh, &TessOptions { level, mode, threads: 1 }).unwrap();
+            let one = tessellate(
+                &mesh,
+                &TessOptions {
+                    level,
+                    mode,
+                    threads: 1,
+                },
+            )
+            .unwrap();
             for threads in [0, 2, 3, 7, 64] {
-                let many = tessellate(&mesh, &TessOptions { level, mode, threads }).unwrap();
+                let many = tessellate(
+                    &mesh,
+                    &TessOptions {
+                        level,
+                        mode,
+                        threads,
+                    },
+                )
+                .unwrap();
                 assert_eq!(one, many, "{mode:?} level {level} threads {threads}");
             }
         }
@@ -516,7 +565,13 @@ fn zero_normals_in_a_mesh_stay_watertight() {
 fn degenerate_triangles_in_a_mesh() {
     // A repeated index, a zero-area triangle and coincident positions on different indices.
     let m = Mesh {
-        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0)],
+        positions: vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::Y,
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+        ],
         normals: vec![Vec3::Z, Vec3::ZERO, Vec3::Y, -Vec3::Z, Vec3::Z],
         indices: vec![0, 1, 2, 1, 1, 2, 0, 1, 4, 0, 3, 2],
     };
@@ -539,7 +594,11 @@ fn errors() {
     bad.indices[4] = 6;
     assert!(matches!(
         tessellate(&bad, &TessOptions::new(1)),
-        Err(TessError::IndexOutOfRange { triangle: 1, index: 6, vertices: 6 })
+        Err(TessError::IndexOutOfRange {
+            triangle: 1,
+            index: 6,
+            vertices: 6
+        })
     ));
     let mut bad = m.clone();
     bad.indices.pop();
@@ -600,7 +659,11 @@ fn index_plans() {
 
 #[test]
 fn f64_reference_agrees_on_a_curved_patch() {
-    let p = [Vec3::ZERO, Vec3::new(1.0, 0.1, 0.2), Vec3::new(0.2, 0.9, -0.1)];
+    let p = [
+        Vec3::ZERO,
+        Vec3::new(1.0, 0.1, 0.2),
+        Vec3::new(0.2, 0.9, -0.1),
+    ];
     let n = some_normals();
     let patch = PnPatch::new(p, n);
     for (u, v, w) in domain() {

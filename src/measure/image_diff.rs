@@ -17,9 +17,17 @@ impl Image {
         let mut rgba = Vec::with_capacity(bytes.len());
         let row = width as usize * 4;
         for y in (0..height as usize).rev() {
-            rgba.extend(bytes[y * row..(y + 1) * row].iter().map(|&b| b as f32 / 255.0));
+            rgba.extend(
+                bytes[y * row..(y + 1) * row]
+                    .iter()
+                    .map(|&b| b as f32 / 255.0),
+            );
         }
-        Image { width, height, rgba }
+        Image {
+            width,
+            height,
+            rgba,
+        }
     }
 
     /// From GL float read-back: RGBA f32 rows bottom-up.
@@ -29,7 +37,11 @@ impl Image {
         for y in (0..height as usize).rev() {
             rgba.extend_from_slice(&values[y * row..(y + 1) * row]);
         }
-        Image { width, height, rgba }
+        Image {
+            width,
+            height,
+            rgba,
+        }
     }
 
     /// 8-bit RGBA, rows top-down, values clamped; NaN becomes magenta so it cannot hide.
@@ -71,7 +83,13 @@ pub struct ImageDiff {
 /// the error sums, so one NaN does not turn every figure into NaN.
 pub fn diff(a: &Image, b: &Image) -> anyhow::Result<ImageDiff> {
     if (a.width, a.height) != (b.width, b.height) {
-        anyhow::bail!("cannot compare a {}x{} image with a {}x{} one", a.width, a.height, b.width, b.height);
+        anyhow::bail!(
+            "cannot compare a {}x{} image with a {}x{} one",
+            a.width,
+            a.height,
+            b.width,
+            b.height
+        );
     }
     let mut sum_sq = 0.0f64;
     let mut channels = 0usize;
@@ -96,7 +114,11 @@ pub fn diff(a: &Image, b: &Image) -> anyhow::Result<ImageDiff> {
         }
         differing += usize::from(any);
     }
-    let rmse = if channels == 0 { 0.0 } else { (sum_sq / channels as f64).sqrt() };
+    let rmse = if channels == 0 {
+        0.0
+    } else {
+        (sum_sq / channels as f64).sqrt()
+    };
     Ok(ImageDiff {
         rmse,
         psnr_db: (rmse > 0.0).then(|| 20.0 * (1.0 / rmse).log10()),
@@ -122,7 +144,12 @@ pub fn heat_map(a: &Image, b: &Image, full_scale: f32) -> Vec<u8> {
         let r = (t * 3.0).min(1.0);
         let g = (t * 3.0 - 1.0).clamp(0.0, 1.0);
         let bl = (t * 3.0 - 2.0).clamp(0.0, 1.0);
-        out.extend_from_slice(&[(r * 255.0) as u8, (g * 255.0) as u8, (bl * 255.0) as u8, 255]);
+        out.extend_from_slice(&[
+            (r * 255.0) as u8,
+            (g * 255.0) as u8,
+            (bl * 255.0) as u8,
+            255,
+        ]);
     }
     out
 }
@@ -132,7 +159,11 @@ mod tests {
     use super::*;
 
     fn img(values: &[f32]) -> Image {
-        Image { width: (values.len() / 4) as u32, height: 1, rgba: values.to_vec() }
+        Image {
+            width: (values.len() / 4) as u32,
+            height: 1,
+            rgba: values.to_vec(),
+        }
     }
 
     #[test]
@@ -163,7 +194,15 @@ mod tests {
         let d = diff(&a, &b).unwrap();
         assert_eq!((d.nonfinite_a, d.nonfinite_b), (0, 1));
         assert_eq!(d.rmse, 0.0);
-        assert_eq!(&Image { width: 1, height: 1, rgba: vec![f32::NAN, 0.0, 0.0, 1.0] }.to_rgba8(), &[255, 0, 255, 255]);
+        assert_eq!(
+            &Image {
+                width: 1,
+                height: 1,
+                rgba: vec![f32::NAN, 0.0, 0.0, 1.0]
+            }
+            .to_rgba8(),
+            &[255, 0, 255, 255]
+        );
     }
 
     #[test]

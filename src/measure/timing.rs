@@ -52,7 +52,11 @@ impl PassTimer {
             .iter()
             .map(|name| {
                 let s = &self.samples[name];
-                PassTime { pass: name.clone(), median_ms: median(s), samples_ms: s.clone() }
+                PassTime {
+                    pass: name.clone(),
+                    median_ms: median(s),
+                    samples_ms: s.clone(),
+                }
             })
             .collect()
     }

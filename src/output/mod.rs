@@ -18,8 +18,12 @@ impl StagedDir {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        std::fs::create_dir_all(&parent)
-            .with_context(|| format!("cannot create the output's parent folder {}", parent.display()))?;
+        std::fs::create_dir_all(&parent).with_context(|| {
+            format!(
+                "cannot create the output's parent folder {}",
+                parent.display()
+            )
+        })?;
         let name = final_dir
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -30,14 +34,19 @@ impl StagedDir {
         }
         std::fs::create_dir_all(&staging)
             .with_context(|| format!("cannot create the staging folder {}", staging.display()))?;
-        Ok(StagedDir { staging, final_dir: final_dir.to_path_buf(), committed: false })
+        Ok(StagedDir {
+            staging,
+            final_dir: final_dir.to_path_buf(),
+            committed: false,
+        })
     }
 
     /// Where a file of the output goes while staged (`rel` may contain sub-folders).
     pub fn path(&self, rel: &str) -> Result<PathBuf> {
         let p = self.staging.join(rel);
         if let Some(dir) = p.parent() {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
         }
         Ok(p)
     }
@@ -56,7 +65,10 @@ impl StagedDir {
                 std::fs::remove_dir_all(&aside).ok();
             }
             std::fs::rename(&self.final_dir, &aside).with_context(|| {
-                format!("cannot move the previous output {} aside", self.final_dir.display())
+                format!(
+                    "cannot move the previous output {} aside",
+                    self.final_dir.display()
+                )
             })?;
         }
         if let Err(e) = std::fs::rename(&self.staging, &self.final_dir) {
@@ -64,7 +76,9 @@ impl StagedDir {
             if aside.exists() {
                 std::fs::rename(&aside, &self.final_dir).ok();
             }
-            return Err(e).with_context(|| format!("cannot move the new output to {}", self.final_dir.display()));
+            return Err(e).with_context(|| {
+                format!("cannot move the new output to {}", self.final_dir.display())
+            });
         }
         if aside.exists() {
             std::fs::remove_dir_all(&aside).ok();
@@ -97,7 +111,8 @@ use image::ImageEncoder as _;
 pub fn side_by_side(images: &[(u32, u32, &[u8])]) -> (u32, u32, Vec<u8>) {
     const GAP: u32 = 4;
     let height = images.iter().map(|i| i.1).max().unwrap_or(0);
-    let width = images.iter().map(|i| i.0).sum::<u32>() + GAP * images.len().saturating_sub(1) as u32;
+    let width =
+        images.iter().map(|i| i.0).sum::<u32>() + GAP * images.len().saturating_sub(1) as u32;
     let mut out = vec![255u8; width as usize * height as usize * 4];
     let mut x0 = 0usize;
     for &(w, h, px) in images {
@@ -127,14 +142,24 @@ mod tests {
             staged.write("run.json", b"half").unwrap();
             // dropped: the run failed
         }
-        assert_eq!(std::fs::read_to_string(out.join("run.json")).unwrap(), "old");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "staging folder left behind");
+        assert_eq!(
+            std::fs::read_to_string(out.join("run.json")).unwrap(),
+            "old"
+        );
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "staging folder left behind"
+        );
 
         let staged = StagedDir::new(&out).unwrap();
         staged.write("gl4/final.png", b"png").unwrap();
         staged.write("run.json", b"new").unwrap();
         staged.commit().unwrap();
-        assert_eq!(std::fs::read_to_string(out.join("run.json")).unwrap(), "new");
+        assert_eq!(
+            std::fs::read_to_string(out.join("run.json")).unwrap(),
+            "new"
+        );
         assert!(out.join("gl4/final.png").exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }

@@ -44,15 +44,25 @@ impl GeometryPass {
         let program = gpu.program("geometry.vert", "geometry.frag", &MESH_ATTRIBUTES)?;
         if gpu.float_targets() {
             let gbuffer = gpu.create_target(width, height, &[ColorFormat::RgbaF32], true)?;
-            Ok(GeometryPass { program, layout: GBufferLayout::Float, gbuffer, packed_depth: None })
+            Ok(GeometryPass {
+                program,
+                layout: GBufferLayout::Float,
+                gbuffer,
+                packed_depth: None,
+            })
         } else {
             let gbuffer = gpu.create_target(width, height, &[ColorFormat::Rgba8], true)?;
             let packed = gpu.create_target(width, height, &[ColorFormat::Rgba8], true)?;
-            Ok(GeometryPass { program, layout: GBufferLayout::Rgba8Packed, gbuffer, packed_depth: Some(packed) })
+            Ok(GeometryPass {
+                program,
+                layout: GBufferLayout::Rgba8Packed,
+                gbuffer,
+                packed_depth: Some(packed),
+            })
         }
     }
 
-    pub fn record(&self, gpu: &dyn Gpu) -> PassRecord {
+    pub fn record(&self, gpu: &dyn Gpu, mesh: &GpuMesh) -> PassRecord {
         let fallback = match self.layout {
             GBufferLayout::Float => None,
             GBufferLayout::Rgba8Packed => Some(
@@ -71,20 +81,40 @@ impl GeometryPass {
                     GBufferLayout::Rgba8Packed => "rgba8 normal + rgba8 packed depth",
                 },
                 "depth_buffer": "24-bit",
+                "index_plan": mesh.index_plan(),
                 "profile": gpu.profile().name(),
             }),
         }
     }
 
-    fn draw_into(&self, gpu: &mut dyn Gpu, target: &Target, mesh: &GpuMesh, frame: &FrameParams, output: i32) -> Result<()> {
+    fn draw_into(
+        &self,
+        gpu: &mut dyn Gpu,
+        target: &Target,
+        mesh: &GpuMesh,
+        frame: &FrameParams,
+        output: i32,
+    ) -> Result<()> {
         gpu.bind_target(target)?;
         gpu.clear([0.0, 0.0, 0.0, 0.0])?;
         gpu.set_depth_test(true)?;
         gpu.use_program(&self.program);
         let p = &self.program;
-        gpu.set_uniform(p, "uModelView", Uniform::Mat4(frame.model_view.to_cols_array()))?;
-        gpu.set_uniform(p, "uProjection", Uniform::Mat4(frame.projection.to_cols_array()))?;
-        gpu.set_uniform(p, "uNormalMatrix", Uniform::Mat3(frame.normal_matrix.to_cols_array()))?;
+        gpu.set_uniform(
+            p,
+            "uModelView",
+            Uniform::Mat4(frame.model_view.to_cols_array()),
+        )?;
+        gpu.set_uniform(
+            p,
+            "uProjection",
+            Uniform::Mat4(frame.projection.to_cols_array()),
+        )?;
+        gpu.set_uniform(
+            p,
+            "uNormalMatrix",
+            Uniform::Mat3(frame.normal_matrix.to_cols_array()),
+        )?;
         if gpu.profile() == ProfileKind::Webgl1 {
             gpu.set_uniform(p, "uOutput", Uniform::Int(output))?;
             gpu.set_uniform(p, "uFar", Uniform::Float(frame.far))?;
@@ -98,7 +128,10 @@ impl GeometryPass {
             GBufferLayout::Float => self.draw_into(gpu, &self.gbuffer, mesh, frame, 0),
             GBufferLayout::Rgba8Packed => {
                 self.draw_into(gpu, &self.gbuffer, mesh, frame, 1)?;
-                let packed = self.packed_depth.as_ref().expect("packed layout has a depth target");
+                let packed = self
+                    .packed_depth
+                    .as_ref()
+                    .expect("packed layout has a depth target");
                 self.draw_into(gpu, packed, mesh, frame, 2)
             }
         }
@@ -119,7 +152,10 @@ impl GeometryPass {
             }
             GBufferLayout::Rgba8Packed => {
                 let n = Image::from_gl_rgba8(w, h, &gpu.read_rgba8(&self.gbuffer)?);
-                let packed = self.packed_depth.as_ref().expect("packed layout has a depth target");
+                let packed = self
+                    .packed_depth
+                    .as_ref()
+                    .expect("packed layout has a depth target");
                 let d = Image::from_gl_rgba8(w, h, &gpu.read_rgba8(packed)?);
                 for (pn, pd) in n.rgba.chunks_exact(4).zip(d.rgba.chunks_exact(4)) {
                     if pn[3] > 0.5 {
@@ -132,7 +168,12 @@ impl GeometryPass {
                 }
             }
         }
-        Ok(GBufferData { width: w, height: h, normals, depth })
+        Ok(GBufferData {
+            width: w,
+            height: h,
+            normals,
+            depth,
+        })
     }
 }
 
@@ -153,7 +194,11 @@ impl GBufferData {
                 rgba.extend_from_slice(&[0.0, 0.0, 0.0, 1.0]);
             }
         }
-        Image { width: self.width, height: self.height, rgba }
+        Image {
+            width: self.width,
+            height: self.height,
+            rgba,
+        }
     }
 
     /// Linear depth as grey, near = white, `range` (or more) = black.
@@ -161,17 +206,35 @@ impl GBufferData {
         let (lo, hi) = range;
         let mut rgba = Vec::with_capacity(self.depth.len() * 4);
         for d in &self.depth {
-            let v = if *d > 0.0 { 1.0 - ((d - lo) / (hi - lo).max(1e-12)).clamp(0.0, 1.0) } else if d.is_finite() { 0.0 } else { *d };
+            let v = if *d > 0.0 {
+                1.0 - ((d - lo) / (hi - lo).max(1e-12)).clamp(0.0, 1.0)
+            } else if d.is_finite() {
+                0.0
+            } else {
+                *d
+            };
             rgba.extend_from_slice(&[v, v, v, 1.0]);
         }
-        Image { width: self.width, height: self.height, rgba }
+        Image {
+            width: self.width,
+            height: self.height,
+            rgba,
+        }
     }
 
     /// Depth range over covered pixels (min, max); (0, 1) when nothing is covered.
     pub fn depth_range(&self) -> (f32, f32) {
-        let covered = self.depth.iter().copied().filter(|d| *d > 0.0 && d.is_finite());
+        let covered = self
+            .depth
+            .iter()
+            .copied()
+            .filter(|d| *d > 0.0 && d.is_finite());
         let (lo, hi) = covered.fold((f32::MAX, f32::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)));
-        if lo > hi { (0.0, 1.0) } else { (lo, hi) }
+        if lo > hi {
+            (0.0, 1.0)
+        } else {
+            (lo, hi)
+        }
     }
 }
 
@@ -216,7 +279,10 @@ pub fn compare(a: &GBufferData, b: &GBufferData) -> GBufferDiff {
         if !ca {
             continue;
         }
-        let cos = a.normals[i].normalize_or_zero().dot(b.normals[i].normalize_or_zero()).clamp(-1.0, 1.0);
+        let cos = a.normals[i]
+            .normalize_or_zero()
+            .dot(b.normals[i].normalize_or_zero())
+            .clamp(-1.0, 1.0);
         let deg = (cos as f64).acos().to_degrees();
         out.normal_max_deg = out.normal_max_deg.max(deg);
         sum_deg += deg;
@@ -236,7 +302,12 @@ mod tests {
     fn pack(d: f32) -> [f32; 4] {
         let f = |x: f32| x - x.floor();
         let e = [f(d), f(d * 255.0), f(d * 65025.0), f(d * 16581375.0)];
-        let q = [e[0] - e[1] / 255.0, e[1] - e[2] / 255.0, e[2] - e[3] / 255.0, e[3]];
+        let q = [
+            e[0] - e[1] / 255.0,
+            e[1] - e[2] / 255.0,
+            e[2] - e[3] / 255.0,
+            e[3],
+        ];
         q.map(|c| (c * 255.0).round() / 255.0)
     }
 

@@ -10,8 +10,17 @@ use glam::{Mat3, Mat4};
 use serde::Serialize;
 
 /// Every pass portloss knows, in pipeline order.
-pub const ALL_PASSES: [&str; 9] =
-    ["tessellate", "geometry", "linearize-depth", "ssao", "hbao", "hbao+", "blur", "composite", "shade"];
+pub const ALL_PASSES: [&str; 9] = [
+    "tessellate",
+    "geometry",
+    "linearize-depth",
+    "ssao",
+    "hbao",
+    "hbao+",
+    "blur",
+    "composite",
+    "shade",
+];
 
 /// What the scene asks for, as far as the pass list is concerned.
 #[derive(Debug, Clone, Default)]
@@ -65,8 +74,9 @@ pub fn plan(needs: &PassNeeds) -> PassPlan {
             Err(reason) => left_out.push(LeftOut { pass, reason }),
             Ok(()) if !implemented(pass) => left_out.push(LeftOut {
                 pass,
-                reason: "the scene asks for it but this build of portloss does not implement it yet"
-                    .into(),
+                reason:
+                    "the scene asks for it but this build of portloss does not implement it yet"
+                        .into(),
             }),
             Ok(()) => run.push(pass),
         }
@@ -110,7 +120,10 @@ mod tests {
 
     #[test]
     fn needs_that_are_not_built_yet_are_left_out_with_that_reason() {
-        let p = plan(&PassNeeds { tessellation_levels: vec![2], ao: vec!["hbao".into()] });
+        let p = plan(&PassNeeds {
+            tessellation_levels: vec![2],
+            ao: vec!["hbao".into()],
+        });
         assert_eq!(p.run, vec!["geometry", "shade"]);
         let hbao = p.left_out.iter().find(|l| l.pass == "hbao").unwrap();
         assert!(hbao.reason.contains("does not implement"));

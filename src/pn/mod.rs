@@ -111,7 +111,11 @@
 //! one zero barycentric through the `PnEdge` formulas); a TES that does not will show rounding-
 //! level cracks, which is the usual GPU behaviour.
 
+pub mod lanes;
+
 use glam::{DVec3, Vec3};
+
+use lanes::{Lane, V3};
 
 /// 1/3 in f32 (0.33333334). Divisions by 3 are multiplications by this constant.
 pub const ONE_THIRD: f32 = 1.0 / 3.0;
@@ -125,8 +129,13 @@ pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
 pub const EDGE_REL_EPS: f32 = 1.0 / 4_194_304.0; // 2^-22
 /// Absolute floor of the squared edge length for the reflection term (flush-to-zero guard).
 pub const EDGE_MIN_LEN2: f32 = 1e-36;
+/// Smallest largest-component a vector may have to be normalized: `2^-126` (the smallest normal
+/// f32). Below, the vector counts as zero (GPUs flush such denormals to zero anyway).
+pub const NORM_MIN: f32 = f32::MIN_POSITIVE;
+/// Largest largest-component a vector may have to be normalized: `2^126` (`1/m` stays normal).
+pub const NORM_MAX: f32 = 8.507_059e37; // 2^126
 
-/// Control-point slots in [`PnPatch::b`].
+/// Control-point slots of [`PnPatch::control_points`].
 pub const B300: usize = 0;
 pub const B030: usize = 1;
 pub const B003: usize = 2;
@@ -137,7 +146,7 @@ pub const B012: usize = 6;
 pub const B102: usize = 7;
 pub const B201: usize = 8;
 pub const B111: usize = 9;
-/// Normal-coefficient slots in [`PnPatch::n`].
+/// Normal-coefficient slots of [`PnPatch::normal_coeffs`].
 pub const N200: usize = 0;
 pub const N020: usize = 1;
 pub const N002: usize = 2;
@@ -145,30 +154,87 @@ pub const N110: usize = 3;
 pub const N011: usize = 4;
 pub const N101: usize = 5;
 
-/// Largest absolute component, `max(|x|, |y|, |z|)` (NaN-propagation as `f32::max`: a NaN
-/// component is ignored unless all are NaN; callers check finiteness of the result).
-#[inline]
-pub fn max_abs(v: Vec3) -> f32 {
-    v.x.abs().max(v.y.abs()).max(v.z.abs())
+// Implementation note: the formulas below are generic over a `Lane` (`f32`, or `lanes::F4` =
+// four patches/edges at once in the tessellator). Branches of the documented steps become
+// per-lane selects; both sides of a select are computed, the unselected one may be NaN/inf
+// (e.g. `0/0` for a skipped reflection term) and is discarded. Only lane-wise IEEE operations
+// are used and no fused multiply-add (none without `-C target-feature=+fma`), so every lane of
+// an `F4` evaluation equals the `f32` evaluation bit for bit.
+
+// ---------------------------------------------------------------------------------------------
+// Generic steps.
+
+/// Step 1 without the fallback: the normalized vector and whether it is valid (largest
+/// component in `[NORM_MIN, NORM_MAX]`, no NaN component). Invalid lanes hold garbage.
+#[inline(always)]
+pub fn try_normalize_l<T: Lane>(x: V3<T>) -> (V3<T>, T::Mask) {
+    let m = x.max_abs();
+    let ok = T::and(m.in_range(NORM_MIN, NORM_MAX), T::not(x.any_nan()));
+    let y = x.scale(T::splat(1.0) / m);
+    let r = T::splat(1.0) / y.dot(y).sqrt();
+    (y.scale(r), ok)
 }
 
-/// Smallest largest-component a vector may have to be normalized: `2^-126` (the smallest normal
-/// f32). Below, the vector counts as zero (GPUs flush such denormals to zero anyway).
-pub const NORM_MIN: f32 = f32::MIN_POSITIVE;
-/// Largest largest-component a vector may have to be normalized: `2^126` (`1/m` stays normal).
-pub const NORM_MAX: f32 = 8.507_059e37; // 2^126
+/// Step 1: zero-safe normalize with fallback.
+#[inline(always)]
+pub fn safe_normalize_l<T: Lane>(x: V3<T>, fallback: V3<T>) -> V3<T> {
+    let (y, ok) = try_normalize_l(x);
+    V3::select(ok, y, fallback)
+}
 
-/// Step 1 without the fallback: `Some(unit)` when the largest component `m` is in
-/// `[NORM_MIN, NORM_MAX]` (NaN fails the test) and no component is NaN.
+/// Step 3: unit face normal of the local triangle `0, q1, q2`, [`FALLBACK_NORMAL`] when
+/// degenerate.
+#[inline(always)]
+pub fn face_normal_local_l<T: Lane>(q1: V3<T>, q2: V3<T>) -> V3<T> {
+    let m = q1.max_abs().max(q2.max_abs());
+    let ok = m.in_range(NORM_MIN, NORM_MAX);
+    let s = T::splat(1.0) / m;
+    let fb = V3::splat(FALLBACK_NORMAL);
+    let f = safe_normalize_l(q1.scale(s).cross(q2.scale(s)), fb);
+    V3::select(ok, f, fb)
+}
+
+/// Step 5: control point next to corner i on edge (i, j):
+/// `((qi * 2 + qj) - Ni * dot(qj - qi, Ni)) * ONE_THIRD`.
+#[inline(always)]
+pub fn edge_control_point_l<T: Lane>(qi: V3<T>, qj: V3<T>, ni: V3<T>) -> V3<T> {
+    let w = (qj - qi).dot(ni);
+    ((qi.scale_f(2.0) + qj) - ni.scale(w)).scale_f(ONE_THIRD)
+}
+
+/// Step 7's test: skip the reflection term of edge (i, j) (world positions `pi`, `pj`,
+/// `len2 = dot(d, d)`): `!(len2 > max(EDGE_MIN_LEN2, (EDGE_REL_EPS * m)²))`.
+#[inline(always)]
+pub fn skip_reflection_l<T: Lane>(pi: V3<T>, pj: V3<T>, len2: T) -> T::Mask {
+    let r = T::splat(EDGE_REL_EPS) * pi.max_abs().max(pj.max_abs());
+    let thresh = T::splat(EDGE_MIN_LEN2).max(r * r);
+    T::not(len2.gt(thresh))
+}
+
+/// Step 7: normal coefficient of edge (i, j), `d = qj - qi`, unit `ni`, `nj`.
+#[inline(always)]
+pub fn edge_normal_coeff_l<T: Lane>(d: V3<T>, ni: V3<T>, nj: V3<T>, skip: T::Mask) -> V3<T> {
+    let s = ni + nj;
+    let v = (T::splat(2.0) * d.dot(s)) / d.dot(d);
+    let h = V3::select(skip, s, s - d.scale(v));
+    safe_normalize_l(h, s.scale_f(0.5))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scalar conveniences on `Vec3`.
+
+/// Largest absolute component, `max(|x|, |y|, |z|)`.
+#[inline]
+pub fn max_abs(v: Vec3) -> f32 {
+    V3::from(v).max_abs()
+}
+
+/// Step 1 without the fallback: `Some(unit)` when the largest component is in
+/// `[NORM_MIN, NORM_MAX]` and no component is NaN.
 #[inline]
 pub fn try_normalize(x: Vec3) -> Option<Vec3> {
-    let m = max_abs(x);
-    if (NORM_MIN..=NORM_MAX).contains(&m) && !x.is_nan() {
-        let y = x * (1.0 / m);
-        Some(y * (1.0 / y.dot(y).sqrt()))
-    } else {
-        None
-    }
+    let (y, ok) = try_normalize_l(V3::from(x));
+    ok.then(|| y.into())
 }
 
 /// Zero-safe normalize (step 1): pre-scales by the largest component so that neither overflow
@@ -183,13 +249,7 @@ pub fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
 /// [`FALLBACK_NORMAL`] for a degenerate (zero-area) face.
 #[inline]
 pub fn face_normal_local(q1: Vec3, q2: Vec3) -> Vec3 {
-    let m = max_abs(q1).max(max_abs(q2));
-    if (NORM_MIN..=NORM_MAX).contains(&m) {
-        let s = 1.0 / m;
-        safe_normalize((q1 * s).cross(q2 * s), FALLBACK_NORMAL)
-    } else {
-        FALLBACK_NORMAL
-    }
+    face_normal_local_l(V3::from(q1), V3::from(q2)).into()
 }
 
 /// Unit face normal of a world-space triangle, computed as the patch does (relative to `p0`).
@@ -197,38 +257,16 @@ pub fn face_normal(p0: Vec3, p1: Vec3, p2: Vec3) -> Vec3 {
     face_normal_local(p1 - p0, p2 - p0)
 }
 
-/// Edge control point next to corner i on edge (i, j) (step 5), local coordinates:
-/// `((qi * 2 + qj) - Ni * dot(qj - qi, Ni)) * ONE_THIRD`.
-#[inline]
-pub fn edge_control_point(qi: Vec3, qj: Vec3, ni: Vec3) -> Vec3 {
-    let w = (qj - qi).dot(ni);
-    ((qi * 2.0 + qj) - ni * w) * ONE_THIRD
-}
-
 /// Whether edge (i, j) skips the reflection term of its normal coefficient (step 7).
 /// `pi`, `pj` are the **world** positions; `len2 = dot(d, d)` of the edge vector used.
 /// Symmetric in the endpoints; `true` also for NaN input.
 #[inline]
 pub fn skip_reflection(pi: Vec3, pj: Vec3, len2: f32) -> bool {
-    let r = EDGE_REL_EPS * max_abs(pi).max(max_abs(pj));
-    let thresh = EDGE_MIN_LEN2.max(r * r);
-    !(len2 > thresh)
+    skip_reflection_l(V3::from(pi), V3::from(pj), len2)
 }
 
-/// Normal coefficient of edge (i, j) (step 7): `d = qj - qi` (any origin), unit `ni`, `nj`.
-/// With `skip` the reflection is left out and the result is `normalize(ni + nj)`; a zero
-/// result direction gives the plain average `(ni + nj) * 0.5`.
-#[inline]
-pub fn edge_normal_coeff(d: Vec3, ni: Vec3, nj: Vec3, skip: bool) -> Vec3 {
-    let s = ni + nj;
-    let h = if skip {
-        s
-    } else {
-        let v = (2.0 * d.dot(s)) / d.dot(d);
-        s - d * v
-    };
-    safe_normalize(h, s * 0.5)
-}
+// ---------------------------------------------------------------------------------------------
+// Patches.
 
 /// The basis weights at one domain point (step 8). Precomputing these per lattice point lets the
 /// tessellator skip the products; the values are exactly what [`PnPatch::eval`] computes.
@@ -268,101 +306,143 @@ impl PnBasis {
     }
 }
 
-/// One PN patch: origin, local cubic control points, quadratic normal coefficients — exactly the
-/// values a TCS following the module documentation computes (steps 2–7).
+/// PN patch(es) in lanes: origin, local cubic control points, quadratic normal coefficients —
+/// exactly the values a TCS following the module documentation computes (steps 2–7).
+/// [`PnPatch`] is the one-patch (`f32`) form.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PnPatch {
-    /// World position of corner 0; added back last.
-    pub origin: Vec3,
-    /// Cubic control points relative to `origin`, slots [`B300`]..[`B111`] (`b[B300]` = 0).
-    pub b: [Vec3; 10],
-    /// Normal coefficients, slots [`N200`]..[`N101`]; `n[N200..=N002]` are the guarded unit
-    /// corner normals.
-    pub n: [Vec3; 6],
-    /// Unit face normal (or [`FALLBACK_NORMAL`] for a degenerate face); last normal fallback.
-    pub face_normal: Vec3,
+pub struct PatchL<T> {
+    pub origin: V3<T>,
+    pub b: [V3<T>; 10],
+    pub n: [V3<T>; 6],
+}
+
+/// One PN patch.
+pub type PnPatch = PatchL<f32>;
+
+impl<T: Lane> PatchL<T> {
+    /// Steps 2, 5–7 from corners and normals that already went through step 4 (unit normals as
+    /// returned by [`safe_normalize`]). For such normals this equals [`PnPatch::new`].
+    #[inline(always)]
+    pub fn from_guarded(p: [V3<T>; 3], n: [V3<T>; 3]) -> Self {
+        let origin = p[0];
+        let q0 = V3::zero();
+        let q1 = p[1] - origin;
+        let q2 = p[2] - origin;
+        let [n0, n1, n2] = n;
+
+        let b210 = edge_control_point_l(q0, q1, n0);
+        let b120 = edge_control_point_l(q1, q0, n1);
+        let b021 = edge_control_point_l(q1, q2, n1);
+        let b012 = edge_control_point_l(q2, q1, n2);
+        let b102 = edge_control_point_l(q2, q0, n2);
+        let b201 = edge_control_point_l(q0, q2, n0);
+        let e = (b210 + b120 + b021 + b012 + b102 + b201).scale_f(ONE_SIXTH);
+        let vc = (q0 + q1 + q2).scale_f(ONE_THIRD);
+        let b111 = e + (e - vc).scale_f(0.5);
+
+        let d01 = q1 - q0;
+        let d12 = q2 - q1;
+        let d20 = q0 - q2;
+        let n110 = edge_normal_coeff_l(d01, n0, n1, skip_reflection_l(p[0], p[1], d01.dot(d01)));
+        let n011 = edge_normal_coeff_l(d12, n1, n2, skip_reflection_l(p[1], p[2], d12.dot(d12)));
+        let n101 = edge_normal_coeff_l(d20, n2, n0, skip_reflection_l(p[2], p[0], d20.dot(d20)));
+
+        PatchL {
+            origin,
+            b: [q0, q1, q2, b210, b120, b021, b012, b102, b201, b111],
+            n: [n0, n1, n2, n110, n011, n101],
+        }
+    }
+
+    /// Steps 9–10: position relative to the origin and unit normal at a basis point.
+    #[inline(always)]
+    pub fn eval_local_l(&self, k: &PnBasis) -> (V3<T>, V3<T>) {
+        let b = &self.b;
+        let c = &k.cubic;
+        let p = b[0].scale_f(c[0])
+            + b[1].scale_f(c[1])
+            + b[2].scale_f(c[2])
+            + b[3].scale_f(c[3])
+            + b[4].scale_f(c[4])
+            + b[5].scale_f(c[5])
+            + b[6].scale_f(c[6])
+            + b[7].scale_f(c[7])
+            + b[8].scale_f(c[8])
+            + b[9].scale_f(c[9]);
+        let n = &self.n;
+        let q = &k.quad;
+        let nq = n[0].scale_f(q[0])
+            + n[1].scale_f(q[1])
+            + n[2].scale_f(q[2])
+            + n[3].scale_f(q[3])
+            + n[4].scale_f(q[4])
+            + n[5].scale_f(q[5]);
+        let (nn, ok) = try_normalize_l(nq);
+        if T::all(ok) {
+            return (p, nn);
+        }
+        // Fallbacks (rare): linear normal, then face normal.
+        let l = &k.lin;
+        let nl = n[0].scale_f(l[0]) + n[1].scale_f(l[1]) + n[2].scale_f(l[2]);
+        let face = face_normal_local_l(b[1], b[2]);
+        (p, V3::select(ok, nn, safe_normalize_l(nl, face)))
+    }
 }
 
 impl PnPatch {
     /// Builds the patch from the three corners (world positions) and their normals (any length,
     /// may be zero or non-finite: guarded as in steps 3–4).
     pub fn new(p: [Vec3; 3], n: [Vec3; 3]) -> PnPatch {
-        let origin = p[0];
-        let q0 = Vec3::ZERO;
-        let q1 = p[1] - origin;
-        let q2 = p[2] - origin;
-        let f = face_normal_local(q1, q2);
-        let n0 = safe_normalize(n[0], f);
-        let n1 = safe_normalize(n[1], f);
-        let n2 = safe_normalize(n[2], f);
-
-        let b210 = edge_control_point(q0, q1, n0);
-        let b120 = edge_control_point(q1, q0, n1);
-        let b021 = edge_control_point(q1, q2, n1);
-        let b012 = edge_control_point(q2, q1, n2);
-        let b102 = edge_control_point(q2, q0, n2);
-        let b201 = edge_control_point(q0, q2, n0);
-        let e = (b210 + b120 + b021 + b012 + b102 + b201) * ONE_SIXTH;
-        let vc = (q0 + q1 + q2) * ONE_THIRD;
-        let b111 = e + (e - vc) * 0.5;
-
-        let d01 = q1 - q0;
-        let d12 = q2 - q1;
-        let d20 = q0 - q2;
-        let n110 = edge_normal_coeff(d01, n0, n1, skip_reflection(p[0], p[1], d01.dot(d01)));
-        let n011 = edge_normal_coeff(d12, n1, n2, skip_reflection(p[1], p[2], d12.dot(d12)));
-        let n101 = edge_normal_coeff(d20, n2, n0, skip_reflection(p[2], p[0], d20.dot(d20)));
-
-        PnPatch {
-            origin,
-            b: [q0, q1, q2, b210, b120, b021, b012, b102, b201, b111],
-            n: [n0, n1, n2, n110, n011, n101],
-            face_normal: f,
-        }
+        let p = p.map(V3::from);
+        let mut face = None;
+        let unit = n.map(|x| {
+            try_normalize(x).unwrap_or_else(|| {
+                *face.get_or_insert_with(|| face_normal_local_l(p[1] - p[0], p[2] - p[0]).into())
+            })
+        });
+        PatchL::from_guarded(p, unit.map(V3::from))
     }
 
-    /// Control points in world space (`origin + b[k]`), for comparison with a TES that reports
-    /// world-space control points. Evaluation itself must use the local ones.
+    /// World position of corner 0, the origin of the local coordinates; added back last.
+    pub fn origin(&self) -> Vec3 {
+        self.origin.into()
+    }
+
+    /// Cubic control points relative to [`origin`](Self::origin), slots [`B300`]..[`B111`]
+    /// (`[B300]` is zero).
+    pub fn control_points(&self) -> [Vec3; 10] {
+        self.b.map(Vec3::from)
+    }
+
+    /// Control points in world space (`origin + b`), for comparison with a TES that reports
+    /// world-space control points. Evaluation itself uses the local ones.
     pub fn control_points_world(&self) -> [Vec3; 10] {
-        self.b.map(|b| self.origin + b)
+        self.b.map(|b| Vec3::from(self.origin + b))
+    }
+
+    /// Normal coefficients, slots [`N200`]..[`N101`]; the first three are the guarded unit corner
+    /// normals.
+    pub fn normal_coeffs(&self) -> [Vec3; 6] {
+        self.n.map(Vec3::from)
+    }
+
+    /// Unit face normal (step 3), the last normal fallback.
+    pub fn face_normal(&self) -> Vec3 {
+        face_normal_local_l(self.b[1], self.b[2]).into()
     }
 
     /// Position relative to [`origin`](Self::origin) and unit normal at a precomputed basis.
     #[inline]
     pub fn eval_local_basis(&self, k: &PnBasis) -> (Vec3, Vec3) {
-        let b = &self.b;
-        let c = &k.cubic;
-        let p = b[0] * c[0]
-            + b[1] * c[1]
-            + b[2] * c[2]
-            + b[3] * c[3]
-            + b[4] * c[4]
-            + b[5] * c[5]
-            + b[6] * c[6]
-            + b[7] * c[7]
-            + b[8] * c[8]
-            + b[9] * c[9];
-        let n = &self.n;
-        let q = &k.quad;
-        let nq =
-            n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + n[3] * q[3] + n[4] * q[4] + n[5] * q[5];
-        (p, self.normal_from(nq, &k.lin))
-    }
-
-    /// Steps 10's fallback chain, evaluated lazily (same result as evaluating it eagerly).
-    #[inline]
-    fn normal_from(&self, nq: Vec3, lin: &[f32; 3]) -> Vec3 {
-        try_normalize(nq).unwrap_or_else(|| {
-            let nl = self.n[0] * lin[0] + self.n[1] * lin[1] + self.n[2] * lin[2];
-            safe_normalize(nl, self.face_normal)
-        })
+        let (p, n) = self.eval_local_l(k);
+        (p.into(), n.into())
     }
 
     /// World position and unit normal at a precomputed basis (`origin + local`, added last).
     #[inline]
     pub fn eval_basis(&self, k: &PnBasis) -> (Vec3, Vec3) {
-        let (p, n) = self.eval_local_basis(k);
-        (self.origin + p, n)
+        let (p, n) = self.eval_local_l(k);
+        ((self.origin + p).into(), n.into())
     }
 
     /// Position relative to [`origin`](Self::origin) and unit normal at `(u, v, w)`.
@@ -378,29 +458,34 @@ impl PnPatch {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Edges.
+
+/// PN edge curve(s) in lanes; [`PnEdge`] is the one-edge form.
+///
 /// The PN edge curve of one mesh edge, built from its two endpoints only: position
-/// `c(t) = A + (qB t³ + bA·3(1-t)²t + bB·3(1-t)t²)` with `qB = B - A`, `bA = ctrl(0, qB, NA)`,
-/// `bB = ctrl(qB, 0, NB)`, normal `safe_normalize(NA (1-t)² + NB t² + nAB (1-t)t,
-/// safe_normalize(NA (1-t) + NB t, NA))`. Mathematically identical to any adjacent patch
-/// restricted to that edge (same control points and coefficients, same skip decision); used by
-/// the tessellator so that a shared edge point is computed once, in one canonical way: `A` is the
-/// endpoint with the lower mesh index, `t` runs from `A`.
+/// `c(t) = A + ((qB t³ + bA·(3a²)t) + bB·(3a)t²)` with `a = 1 - t`, `qB = B - A`,
+/// `bA = ctrl(0, qB, NA)`, `bB = ctrl(qB, 0, NB)`; normal
+/// `safe_normalize((NA a² + NB t²) + nAB (a t), safe_normalize(NA a + NB t, NA))` with
+/// `nAB = edge_normal_coeff(qB, NA, NB, skip_reflection(A, B, dot(qB, qB)))`.
+/// Mathematically identical to any adjacent patch restricted to that edge (same control points
+/// and coefficients, same skip decision); the tessellator uses it so that a shared edge point is
+/// computed once, in one canonical way: `A` is the endpoint with the lower mesh index, `t` runs
+/// from `A`. (Normal fallback: a patch would fall back to its face normal where this falls back
+/// to `NA`; both only where the quadratic and the linear normal are zero.)
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PnEdge {
-    /// World position of endpoint A (origin of the local coordinates).
-    pub origin: Vec3,
-    /// `B - A`.
-    pub qb: Vec3,
-    /// Control point next to A, local.
-    pub ba: Vec3,
-    /// Control point next to B, local.
-    pub bb: Vec3,
-    /// Guarded unit normals of A and B.
-    pub na: Vec3,
-    pub nb: Vec3,
-    /// Edge normal coefficient.
-    pub nab: Vec3,
+pub struct EdgeL<T> {
+    pub origin: V3<T>,
+    pub qb: V3<T>,
+    pub ba: V3<T>,
+    pub bb: V3<T>,
+    pub na: V3<T>,
+    pub nb: V3<T>,
+    pub nab: V3<T>,
 }
+
+/// One PN edge curve.
+pub type PnEdge = EdgeL<f32>;
 
 /// Precomputed weights of [`PnEdge`] at one parameter `t` (with `a = 1 - t`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -427,41 +512,60 @@ impl EdgeBasis {
     }
 }
 
-impl PnEdge {
-    /// Edge from A to B. Normals are guarded with [`safe_normalize`] and [`FALLBACK_NORMAL`]
-    /// (no face is known here; the tessellator passes already sanitized vertex normals, for which
-    /// this equals the patch's guard bit for bit).
-    pub fn new(pa: Vec3, na: Vec3, pb: Vec3, nb: Vec3) -> PnEdge {
-        let na = safe_normalize(na, FALLBACK_NORMAL);
-        let nb = safe_normalize(nb, FALLBACK_NORMAL);
-        let qa = Vec3::ZERO;
+impl<T: Lane> EdgeL<T> {
+    /// Edge from A to B with normals already guarded (unit, from [`safe_normalize`]).
+    #[inline(always)]
+    pub fn from_guarded(pa: V3<T>, na: V3<T>, pb: V3<T>, nb: V3<T>) -> Self {
+        let qa = V3::zero();
         let qb = pb - pa;
-        PnEdge {
+        EdgeL {
             origin: pa,
             qb,
-            ba: edge_control_point(qa, qb, na),
-            bb: edge_control_point(qb, qa, nb),
+            ba: edge_control_point_l(qa, qb, na),
+            bb: edge_control_point_l(qb, qa, nb),
             na,
             nb,
-            nab: edge_normal_coeff(qb, na, nb, skip_reflection(pa, pb, qb.dot(qb))),
+            nab: edge_normal_coeff_l(qb, na, nb, skip_reflection_l(pa, pb, qb.dot(qb))),
         }
     }
 
     /// World position and unit normal at precomputed weights.
-    #[inline]
-    pub fn eval_basis(&self, k: &EdgeBasis) -> (Vec3, Vec3) {
+    #[inline(always)]
+    pub fn eval_l(&self, k: &EdgeBasis) -> (V3<T>, V3<T>) {
         let c = &k.cubic;
-        let p = self.qb * c[0] + self.ba * c[1] + self.bb * c[2];
+        let p = self.qb.scale_f(c[0]) + self.ba.scale_f(c[1]) + self.bb.scale_f(c[2]);
         let q = &k.quad;
-        let nq = self.na * q[0] + self.nb * q[1] + self.nab * q[2];
-        let n = try_normalize(nq)
-            .unwrap_or_else(|| safe_normalize(self.na * k.lin[0] + self.nb * k.lin[1], self.na));
-        (self.origin + p, n)
+        let nq = self.na.scale_f(q[0]) + self.nb.scale_f(q[1]) + self.nab.scale_f(q[2]);
+        let (nn, ok) = try_normalize_l(nq);
+        if T::all(ok) {
+            return (self.origin + p, nn);
+        }
+        let l = &k.lin;
+        let nl = self.na.scale_f(l[0]) + self.nb.scale_f(l[1]);
+        (
+            self.origin + p,
+            V3::select(ok, nn, safe_normalize_l(nl, self.na)),
+        )
+    }
+}
+
+impl PnEdge {
+    /// Edge from A to B. Normals are guarded with [`safe_normalize`] and [`FALLBACK_NORMAL`]
+    /// (no face is known here; the tessellator passes sanitized vertex normals, for which this
+    /// equals the patch's guard bit for bit).
+    pub fn new(pa: Vec3, na: Vec3, pb: Vec3, nb: Vec3) -> PnEdge {
+        EdgeL::from_guarded(
+            pa.into(),
+            safe_normalize(na, FALLBACK_NORMAL).into(),
+            pb.into(),
+            safe_normalize(nb, FALLBACK_NORMAL).into(),
+        )
     }
 
     /// World position and unit normal at parameter `t` from A (`a = 1 - t`).
     pub fn eval(&self, t: f32) -> (Vec3, Vec3) {
-        self.eval_basis(&EdgeBasis::new(1.0 - t, t))
+        let (p, n) = self.eval_l(&EdgeBasis::new(1.0 - t, t));
+        (p.into(), n.into())
     }
 }
 
@@ -546,7 +650,10 @@ mod tests {
     fn safe_normalize_cases() {
         assert_eq!(safe_normalize(Vec3::ZERO, Vec3::Y), Vec3::Y);
         assert_eq!(safe_normalize(Vec3::splat(f32::NAN), Vec3::Y), Vec3::Y);
-        assert_eq!(safe_normalize(Vec3::new(f32::INFINITY, 0.0, 0.0), Vec3::Y), Vec3::Y);
+        assert_eq!(
+            safe_normalize(Vec3::new(f32::INFINITY, 0.0, 0.0), Vec3::Y),
+            Vec3::Y
+        );
         let big = safe_normalize(Vec3::new(1e30, 1e30, 0.0), Vec3::Y);
         assert!((big.length() - 1.0).abs() < 1e-6);
         let tiny = safe_normalize(Vec3::new(1e-37, 0.0, 1e-38), Vec3::Y);

@@ -187,8 +187,9 @@ impl Tier {
                         Tier::BUILT_IN.join(", ")
                     );
                 }
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| anyhow::anyhow!("{}: cannot read tier file: {e}", path.display()))?;
+                let text = std::fs::read_to_string(path).map_err(|e| {
+                    anyhow::anyhow!("{}: cannot read tier file: {e}", path.display())
+                })?;
                 let tier: Tier = toml::from_str(&text)
                     .map_err(|e| anyhow::anyhow!("{}: bad tier file: {e}", path.display()))?;
                 if tier.max_draw_buffers > 1 && !tier.has(Extension::WEBGL_draw_buffers) {
@@ -247,7 +248,9 @@ mod tests {
 
         tiny.max_draw_buffers = 8;
         std::fs::write(&path, toml::to_string(&tiny).unwrap()).unwrap();
-        let err = Tier::resolve(path.to_str().unwrap()).unwrap_err().to_string();
+        let err = Tier::resolve(path.to_str().unwrap())
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("WEBGL_draw_buffers is not granted"), "{err}");
     }
 }

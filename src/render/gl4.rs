@@ -1,6 +1,6 @@
 //! The gl4 backend: desktop OpenGL 4.5 core through glow, no restrictions beyond the driver's.
 
-use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, Program, Target, Uniform};
+use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Target, Uniform};
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
 use anyhow::{anyhow, bail, Result};
@@ -15,7 +15,8 @@ pub struct Gl4Gpu {
 
 impl Gl4Gpu {
     pub fn new(gl: Arc<glow::Context>) -> Result<Gl4Gpu> {
-        let vao = unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
+        let vao =
+            unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
         unsafe { gl.bind_vertex_array(Some(vao)) };
         Ok(Gl4Gpu { gl, _vao: vao })
     }
@@ -27,22 +28,35 @@ impl Gl4Gpu {
 
     fn compile(&self, kind: u32, label: &str, source: &str) -> Result<glow::NativeShader> {
         unsafe {
-            let shader = self.gl.create_shader(kind).map_err(|e| anyhow!("{label}: {e}"))?;
+            let shader = self
+                .gl
+                .create_shader(kind)
+                .map_err(|e| anyhow!("{label}: {e}"))?;
             self.gl.shader_source(shader, source);
             self.gl.compile_shader(shader);
             if !self.gl.get_shader_compile_status(shader) {
                 let log = self.gl.get_shader_info_log(shader);
                 self.gl.delete_shader(shader);
-                bail!("{label}: the driver rejected it:\n{}", with_file_label(label, &log));
+                bail!(
+                    "{label}: the driver rejected it:\n{}",
+                    with_file_label(label, &log)
+                );
             }
             Ok(shader)
         }
     }
 
     /// Link shaders given as (GL stage, file name) from `glsl_gl4/`.
-    pub fn program_from_files(&mut self, files: &[(u32, &str)], attributes: &[&str]) -> Result<Program> {
+    pub fn program_from_files(
+        &mut self,
+        files: &[(u32, &str)],
+        attributes: &[&str],
+    ) -> Result<Program> {
         unsafe {
-            let program = self.gl.create_program().map_err(|e| anyhow!("glCreateProgram: {e}"))?;
+            let program = self
+                .gl
+                .create_program()
+                .map_err(|e| anyhow!("glCreateProgram: {e}"))?;
             let mut labels = Vec::new();
             for &(kind, file) in files {
                 let (label, source) = shaders::source(ProfileKind::Gl4, file)
@@ -57,7 +71,11 @@ impl Gl4Gpu {
             }
             self.gl.link_program(program);
             if !self.gl.get_program_link_status(program) {
-                bail!("{}: link failed:\n{}", labels.join(" + "), self.gl.get_program_info_log(program));
+                bail!(
+                    "{}: link failed:\n{}",
+                    labels.join(" + "),
+                    self.gl.get_program_info_log(program)
+                );
             }
             Ok(Program { raw: program })
         }
@@ -66,7 +84,10 @@ impl Gl4Gpu {
 
 /// Driver logs say `0:LINE(COL)`; put the file name in front so the line can be found.
 fn with_file_label(label: &str, log: &str) -> String {
-    log.lines().map(|l| format!("{label}: {l}")).collect::<Vec<_>>().join("\n")
+    log.lines()
+        .map(|l| format!("{label}: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 impl Gpu for Gl4Gpu {
@@ -76,46 +97,85 @@ impl Gpu for Gl4Gpu {
 
     fn program(&mut self, vertex: &str, fragment: &str, attributes: &[&str]) -> Result<Program> {
         self.program_from_files(
-            &[(glow::VERTEX_SHADER, vertex), (glow::FRAGMENT_SHADER, fragment)],
+            &[
+                (glow::VERTEX_SHADER, vertex),
+                (glow::FRAGMENT_SHADER, fragment),
+            ],
             attributes,
         )
     }
 
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
-        let index_type = if mesh.positions.len() <= 65536 { IndexType::U16 } else { IndexType::U32 };
+        let index_type = if mesh.positions.len() <= 65536 {
+            IndexType::U16
+        } else {
+            IndexType::U32
+        };
         unsafe {
-            let vertices = self.gl.create_buffer().map_err(|e| anyhow!("glGenBuffers: {e}"))?;
+            let vertices = self
+                .gl
+                .create_buffer()
+                .map_err(|e| anyhow!("glGenBuffers: {e}"))?;
             self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(vertices));
-            self.gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, &super::interleave(mesh), glow::STATIC_DRAW);
-            let indices = self.gl.create_buffer().map_err(|e| anyhow!("glGenBuffers: {e}"))?;
-            self.gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
+            self.gl.buffer_data_u8_slice(
+                glow::ARRAY_BUFFER,
+                &super::interleave(mesh),
+                glow::STATIC_DRAW,
+            );
+            let indices = self
+                .gl
+                .create_buffer()
+                .map_err(|e| anyhow!("glGenBuffers: {e}"))?;
+            self.gl
+                .bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices));
             self.gl.buffer_data_u8_slice(
                 glow::ELEMENT_ARRAY_BUFFER,
                 &super::index_bytes(&mesh.indices, index_type),
                 glow::STATIC_DRAW,
             );
-            Ok(GpuMesh { vertices, indices, index_count: mesh.indices.len() as u32, index_type })
+            Ok(GpuMesh {
+                draws: vec![MeshDraw {
+                    vertices,
+                    indices,
+                    index_count: mesh.indices.len() as u32,
+                    index_type,
+                }],
+            })
         }
     }
 
-    fn create_target(&mut self, width: u32, height: u32, colors: &[ColorFormat], depth: bool) -> Result<Target> {
+    fn create_target(
+        &mut self,
+        width: u32,
+        height: u32,
+        colors: &[ColorFormat],
+        depth: bool,
+    ) -> Result<Target> {
         let max = unsafe { self.gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
         if width == 0 || height == 0 || width > max || height > max {
             bail!("gl4: a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
         }
         unsafe {
-            let framebuffer = self.gl.create_framebuffer().map_err(|e| anyhow!("glGenFramebuffers: {e}"))?;
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
+            let framebuffer = self
+                .gl
+                .create_framebuffer()
+                .map_err(|e| anyhow!("glGenFramebuffers: {e}"))?;
+            self.gl
+                .bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
             let mut textures = Vec::new();
             let mut draw_buffers = Vec::new();
             for (i, &format) in colors.iter().enumerate() {
-                let texture = self.gl.create_texture().map_err(|e| anyhow!("glGenTextures: {e}"))?;
+                let texture = self
+                    .gl
+                    .create_texture()
+                    .map_err(|e| anyhow!("glGenTextures: {e}"))?;
                 self.gl.bind_texture(glow::TEXTURE_2D, Some(texture));
                 let internal = match format {
                     ColorFormat::Rgba8 => glow::RGBA8,
                     ColorFormat::RgbaF32 => glow::RGBA32F,
                 };
-                self.gl.tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
+                self.gl
+                    .tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
                 for (p, v) in [
                     (glow::TEXTURE_MIN_FILTER, glow::NEAREST),
                     (glow::TEXTURE_MAG_FILTER, glow::NEAREST),
@@ -125,17 +185,36 @@ impl Gpu for Gl4Gpu {
                     self.gl.tex_parameter_i32(glow::TEXTURE_2D, p, v as i32);
                 }
                 let attachment = glow::COLOR_ATTACHMENT0 + i as u32;
-                self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, glow::TEXTURE_2D, Some(texture), 0);
+                self.gl.framebuffer_texture_2d(
+                    glow::FRAMEBUFFER,
+                    attachment,
+                    glow::TEXTURE_2D,
+                    Some(texture),
+                    0,
+                );
                 textures.push((texture, format));
                 draw_buffers.push(attachment);
             }
             self.gl.draw_buffers(&draw_buffers);
             let depth_rb = if depth {
-                let rb = self.gl.create_renderbuffer().map_err(|e| anyhow!("glGenRenderbuffers: {e}"))?;
+                let rb = self
+                    .gl
+                    .create_renderbuffer()
+                    .map_err(|e| anyhow!("glGenRenderbuffers: {e}"))?;
                 self.gl.bind_renderbuffer(glow::RENDERBUFFER, Some(rb));
                 // 24-bit, as the webgl1 profile's DEPTH_STENCIL renderbuffer: same depth test.
-                self.gl.renderbuffer_storage(glow::RENDERBUFFER, glow::DEPTH24_STENCIL8, width as i32, height as i32);
-                self.gl.framebuffer_renderbuffer(glow::FRAMEBUFFER, glow::DEPTH_STENCIL_ATTACHMENT, glow::RENDERBUFFER, Some(rb));
+                self.gl.renderbuffer_storage(
+                    glow::RENDERBUFFER,
+                    glow::DEPTH24_STENCIL8,
+                    width as i32,
+                    height as i32,
+                );
+                self.gl.framebuffer_renderbuffer(
+                    glow::FRAMEBUFFER,
+                    glow::DEPTH_STENCIL_ATTACHMENT,
+                    glow::RENDERBUFFER,
+                    Some(rb),
+                );
                 Some(rb)
             } else {
                 None
@@ -144,14 +223,22 @@ impl Gpu for Gl4Gpu {
             if status != glow::FRAMEBUFFER_COMPLETE {
                 bail!("gl4: framebuffer incomplete (status 0x{status:04X})");
             }
-            Ok(Target { framebuffer, colors: textures, depth: depth_rb, width, height })
+            Ok(Target {
+                framebuffer,
+                colors: textures,
+                depth: depth_rb,
+                width,
+                height,
+            })
         }
     }
 
     fn bind_target(&mut self, target: &Target) -> Result<()> {
         unsafe {
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
-            self.gl.viewport(0, 0, target.width as i32, target.height as i32);
+            self.gl
+                .bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl
+                .viewport(0, 0, target.width as i32, target.height as i32);
         }
         Ok(())
     }
@@ -160,7 +247,8 @@ impl Gpu for Gl4Gpu {
         unsafe {
             self.gl.clear_color(color[0], color[1], color[2], color[3]);
             self.gl.clear_depth_f64(1.0);
-            self.gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+            self.gl
+                .clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
         }
         Ok(())
     }
@@ -210,19 +298,25 @@ impl Gpu for Gl4Gpu {
     }
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
-        unsafe {
-            self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(mesh.vertices));
-            self.gl.enable_vertex_attrib_array(0);
-            self.gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
-            self.gl.enable_vertex_attrib_array(1);
-            self.gl.vertex_attrib_pointer_f32(1, 3, glow::FLOAT, false, 24, 12);
-            self.gl.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(mesh.indices));
-            let ty = match mesh.index_type {
-                IndexType::U16 => glow::UNSIGNED_SHORT,
-                IndexType::U32 => glow::UNSIGNED_INT,
-            };
-            self.gl.draw_elements(glow::TRIANGLES, mesh.index_count as i32, ty, 0);
-            self.gl.disable_vertex_attrib_array(1);
+        for draw in &mesh.draws {
+            unsafe {
+                self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
+                self.gl.enable_vertex_attrib_array(0);
+                self.gl
+                    .vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
+                self.gl.enable_vertex_attrib_array(1);
+                self.gl
+                    .vertex_attrib_pointer_f32(1, 3, glow::FLOAT, false, 24, 12);
+                self.gl
+                    .bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(draw.indices));
+                let ty = match draw.index_type {
+                    IndexType::U16 => glow::UNSIGNED_SHORT,
+                    IndexType::U32 => glow::UNSIGNED_INT,
+                };
+                self.gl
+                    .draw_elements(glow::TRIANGLES, draw.index_count as i32, ty, 0);
+                self.gl.disable_vertex_attrib_array(1);
+            }
         }
         Ok(())
     }
@@ -239,7 +333,8 @@ impl Gpu for Gl4Gpu {
     fn read_rgba8(&mut self, target: &Target) -> Result<Vec<u8>> {
         let mut out = vec![0u8; target.width as usize * target.height as usize * 4];
         unsafe {
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl
+                .bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
             self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
             self.gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
             self.gl.read_pixels(
@@ -258,7 +353,8 @@ impl Gpu for Gl4Gpu {
     fn read_rgba_f32(&mut self, target: &Target) -> Result<Vec<f32>> {
         let mut out = vec![0f32; target.width as usize * target.height as usize * 4];
         unsafe {
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+            self.gl
+                .bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
             self.gl.read_buffer(glow::COLOR_ATTACHMENT0);
             self.gl.read_pixels(
                 0,
@@ -294,9 +390,11 @@ impl Gpu for Gl4Gpu {
     }
 
     fn delete_mesh(&mut self, mesh: GpuMesh) {
-        unsafe {
-            self.gl.delete_buffer(mesh.vertices);
-            self.gl.delete_buffer(mesh.indices);
+        for draw in mesh.draws {
+            unsafe {
+                self.gl.delete_buffer(draw.vertices);
+                self.gl.delete_buffer(draw.indices);
+            }
         }
     }
 }

@@ -39,13 +39,32 @@ pub struct Target {
     pub height: u32,
 }
 
-/// A mesh uploaded for drawing: interleaved position + normal, and indices.
+/// A mesh uploaded for drawing: one or more indexed draws of interleaved position + normal.
+/// More than one only where WebGL 1 lacks 32-bit indices (split 16-bit draws).
 #[derive(Debug)]
 pub struct GpuMesh {
+    pub draws: Vec<MeshDraw>,
+}
+
+#[derive(Debug)]
+pub struct MeshDraw {
     pub vertices: glow::NativeBuffer,
     pub indices: glow::NativeBuffer,
     pub index_count: u32,
     pub index_type: IndexType,
+}
+
+impl GpuMesh {
+    /// How the indices were drawn, for the run record.
+    pub fn index_plan(&self) -> String {
+        match (self.draws.len(), self.draws.first().map(|d| d.index_type)) {
+            (1, Some(IndexType::U16)) => "one draw, 16-bit indices".into(),
+            (1, Some(IndexType::U32)) => "one draw, 32-bit indices".into(),
+            (n, _) => format!(
+                "{n} draws of 16-bit indices (more than 65536 vertices and no OES_element_index_uint)"
+            ),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -87,10 +106,15 @@ pub trait Gpu {
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh>;
 
     /// A target of `width`×`height` with the given colour attachments (NEAREST, clamped).
-    fn create_target(&mut self, width: u32, height: u32, colors: &[ColorFormat], depth: bool)
-        -> Result<Target>;
+    fn create_target(
+        &mut self,
+        width: u32,
+        height: u32,
+        colors: &[ColorFormat],
+        depth: bool,
+    ) -> Result<Target>;
 
-    /// Draw into `target`, or into nothing (None) — portloss never draws to a window.
+    /// Draw into `target` and set the viewport to it (portloss never draws to a window).
     fn bind_target(&mut self, target: &Target) -> Result<()>;
 
     fn clear(&mut self, color: [f32; 4]) -> Result<()>;
@@ -101,7 +125,7 @@ pub trait Gpu {
 
     fn set_uniform(&mut self, program: &Program, name: &str, value: Uniform) -> Result<()>;
 
-    /// Bind colour attachment `index` of `source` to texture unit `unit`.
+    /// Bind a target's colour texture to texture unit `unit`.
     fn bind_texture(&mut self, unit: u32, texture: glow::NativeTexture) -> Result<()>;
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()>;
@@ -140,7 +164,10 @@ pub fn interleave(mesh: &Mesh) -> Vec<u8> {
 /// Indices as bytes, 16-bit when every index fits.
 pub fn index_bytes(indices: &[u32], ty: IndexType) -> Vec<u8> {
     match ty {
-        IndexType::U16 => indices.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(),
+        IndexType::U16 => indices
+            .iter()
+            .flat_map(|&i| (i as u16).to_le_bytes())
+            .collect(),
         IndexType::U32 => indices.iter().flat_map(|&i| i.to_le_bytes()).collect(),
     }
 }

@@ -26,7 +26,10 @@ pub fn source(profile: ProfileKind, file: &str) -> Option<(&'static str, &'stati
         ProfileKind::Gl4 => GL4,
         ProfileKind::Webgl1 => ES2,
     };
-    table.iter().find(|(name, _, _)| *name == file).map(|(_, label, src)| (*label, *src))
+    table
+        .iter()
+        .find(|(name, _, _)| *name == file)
+        .map(|(_, label, src)| (*label, *src))
 }
 
 /// Every embedded source, for tests that check them all.

@@ -4,9 +4,10 @@
 //! [`Webgl1Gpu::float_targets`] and picks its documented fallback, and the run record says which
 //! ran.
 
-use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, Program, Target, Uniform};
+use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Target, Uniform};
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::scene::Mesh;
+use crate::tess::{index_plan, split_draws, IndexPlan};
 use crate::webgl1::gate::{Gate, ShaderFile};
 use anyhow::{anyhow, bail, Result};
 use std::sync::Arc;
@@ -38,8 +39,16 @@ impl Webgl1Gpu {
             && enabled.contains(&Extension::WEBGL_color_buffer_float);
         let fullscreen = gate.create_buffer()?;
         gate.bind_buffer(glow::ARRAY_BUFFER, Some(fullscreen))?;
-        gate.buffer_data(glow::ARRAY_BUFFER, &super::f32_bytes(&super::FULLSCREEN_TRIANGLE), glow::STATIC_DRAW)?;
-        Ok(Webgl1Gpu { gate, fullscreen, float_color })
+        gate.buffer_data(
+            glow::ARRAY_BUFFER,
+            &super::f32_bytes(&super::FULLSCREEN_TRIANGLE),
+            glow::STATIC_DRAW,
+        )?;
+        Ok(Webgl1Gpu {
+            gate,
+            fullscreen,
+            float_color,
+        })
     }
 
     pub fn gate(&mut self) -> &mut Gate {
@@ -48,6 +57,32 @@ impl Webgl1Gpu {
 
     pub fn tier(&self) -> &Tier {
         self.gate.tier()
+    }
+}
+
+impl Webgl1Gpu {
+    fn upload_draw(&mut self, mesh: &Mesh, index_type: IndexType) -> Result<MeshDraw> {
+        let vertices = self.gate.create_buffer()?;
+        self.gate.bind_buffer(glow::ARRAY_BUFFER, Some(vertices))?;
+        self.gate.buffer_data(
+            glow::ARRAY_BUFFER,
+            &super::interleave(mesh),
+            glow::STATIC_DRAW,
+        )?;
+        let indices = self.gate.create_buffer()?;
+        self.gate
+            .bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices))?;
+        self.gate.buffer_data(
+            glow::ELEMENT_ARRAY_BUFFER,
+            &super::index_bytes(&mesh.indices, index_type),
+            glow::STATIC_DRAW,
+        )?;
+        Ok(MeshDraw {
+            vertices,
+            indices,
+            index_count: mesh.indices.len() as u32,
+            index_type,
+        })
     }
 }
 
@@ -62,40 +97,51 @@ impl Gpu for Webgl1Gpu {
         let (fl, fs) = shaders::source(ProfileKind::Webgl1, fragment)
             .ok_or_else(|| anyhow!("glsl_es2/{fragment}: no such shader"))?;
         let raw = self.gate.create_program(
-            ShaderFile { label: vl, source: vs },
-            ShaderFile { label: fl, source: fs },
+            ShaderFile {
+                label: vl,
+                source: vs,
+            },
+            ShaderFile {
+                label: fl,
+                source: fs,
+            },
             attributes,
         )?;
         Ok(Program { raw })
     }
 
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
-        let index_type = if mesh.positions.len() <= 65536 {
-            IndexType::U16
-        } else if self.gate.enabled_extensions().contains(&Extension::OES_element_index_uint) {
-            IndexType::U32
-        } else {
-            bail!(
-                "webgl1 (tier `{}`): the mesh has {} vertices, more than 16-bit indices reach, and the tier \
-                 lacks OES_element_index_uint (split draws come with the tessellation work)",
-                self.gate.tier().name,
-                mesh.positions.len()
-            );
+        let has_uint = self
+            .gate
+            .enabled_extensions()
+            .contains(&Extension::OES_element_index_uint);
+        let draws = match index_plan(mesh.positions.len(), has_uint, &mesh.indices) {
+            IndexPlan::U16 => vec![self.upload_draw(mesh, IndexType::U16)?],
+            IndexPlan::U32 => vec![self.upload_draw(mesh, IndexType::U32)?],
+            IndexPlan::SplitDraws(ranges) => {
+                split_draws(&mesh.positions, &mesh.normals, &mesh.indices, &ranges)
+                    .into_iter()
+                    .map(|batch| {
+                        let part = Mesh {
+                            positions: batch.positions,
+                            normals: batch.normals,
+                            indices: batch.indices.iter().map(|&i| i as u32).collect(),
+                        };
+                        self.upload_draw(&part, IndexType::U16)
+                    })
+                    .collect::<Result<_>>()?
+            }
         };
-        let vertices = self.gate.create_buffer()?;
-        self.gate.bind_buffer(glow::ARRAY_BUFFER, Some(vertices))?;
-        self.gate.buffer_data(glow::ARRAY_BUFFER, &super::interleave(mesh), glow::STATIC_DRAW)?;
-        let indices = self.gate.create_buffer()?;
-        self.gate.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(indices))?;
-        self.gate.buffer_data(
-            glow::ELEMENT_ARRAY_BUFFER,
-            &super::index_bytes(&mesh.indices, index_type),
-            glow::STATIC_DRAW,
-        )?;
-        Ok(GpuMesh { vertices, indices, index_count: mesh.indices.len() as u32, index_type })
+        Ok(GpuMesh { draws })
     }
 
-    fn create_target(&mut self, width: u32, height: u32, colors: &[ColorFormat], depth: bool) -> Result<Target> {
+    fn create_target(
+        &mut self,
+        width: u32,
+        height: u32,
+        colors: &[ColorFormat],
+        depth: bool,
+    ) -> Result<Target> {
         let gate = &mut self.gate;
         if width == 0 || height == 0 {
             bail!("webgl1: a {width}x{height} target is empty");
@@ -112,7 +158,16 @@ impl Gpu for Webgl1Gpu {
                 ColorFormat::Rgba8 => glow::UNSIGNED_BYTE,
                 ColorFormat::RgbaF32 => glow::FLOAT,
             };
-            gate.tex_image_2d(glow::TEXTURE_2D, 0, glow::RGBA, width, height, glow::RGBA, ty, None)?;
+            gate.tex_image_2d(
+                glow::TEXTURE_2D,
+                0,
+                glow::RGBA,
+                width,
+                height,
+                glow::RGBA,
+                ty,
+                None,
+            )?;
             // NPOT-safe and exact: every pass reads texel centres.
             gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, glow::NEAREST)?;
             gate.tex_parameter_i(glow::TEXTURE_2D, glow::TEXTURE_MAG_FILTER, glow::NEAREST)?;
@@ -137,18 +192,27 @@ impl Gpu for Webgl1Gpu {
             None
         };
         gate.check_framebuffer_status()?;
-        Ok(Target { framebuffer, colors: textures, depth: depth_rb, width, height })
+        Ok(Target {
+            framebuffer,
+            colors: textures,
+            depth: depth_rb,
+            width,
+            height,
+        })
     }
 
     fn bind_target(&mut self, target: &Target) -> Result<()> {
         self.gate.bind_framebuffer(Some(target.framebuffer));
-        self.gate.viewport(0, 0, target.width as i32, target.height as i32)?;
+        self.gate
+            .viewport(0, 0, target.width as i32, target.height as i32)?;
         Ok(())
     }
 
     fn clear(&mut self, color: [f32; 4]) -> Result<()> {
-        self.gate.clear_color(color[0], color[1], color[2], color[3]);
-        self.gate.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT)?;
+        self.gate
+            .clear_color(color[0], color[1], color[2], color[3]);
+        self.gate
+            .clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT)?;
         Ok(())
     }
 
@@ -192,18 +256,20 @@ impl Gpu for Webgl1Gpu {
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
         let g = &mut self.gate;
-        g.bind_buffer(glow::ARRAY_BUFFER, Some(mesh.vertices))?;
-        g.enable_vertex_attrib_array(0)?;
-        g.vertex_attrib_pointer(0, 3, glow::FLOAT, false, 24, 0)?;
-        g.enable_vertex_attrib_array(1)?;
-        g.vertex_attrib_pointer(1, 3, glow::FLOAT, false, 24, 12)?;
-        g.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(mesh.indices))?;
-        let ty = match mesh.index_type {
-            IndexType::U16 => glow::UNSIGNED_SHORT,
-            IndexType::U32 => glow::UNSIGNED_INT,
-        };
-        g.draw_elements(glow::TRIANGLES, mesh.index_count as i32, ty, 0)?;
-        g.disable_vertex_attrib_array(1);
+        for draw in &mesh.draws {
+            g.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices))?;
+            g.enable_vertex_attrib_array(0)?;
+            g.vertex_attrib_pointer(0, 3, glow::FLOAT, false, 24, 0)?;
+            g.enable_vertex_attrib_array(1)?;
+            g.vertex_attrib_pointer(1, 3, glow::FLOAT, false, 24, 12)?;
+            g.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(draw.indices))?;
+            let ty = match draw.index_type {
+                IndexType::U16 => glow::UNSIGNED_SHORT,
+                IndexType::U32 => glow::UNSIGNED_INT,
+            };
+            g.draw_elements(glow::TRIANGLES, draw.index_count as i32, ty, 0)?;
+            g.disable_vertex_attrib_array(1);
+        }
         Ok(())
     }
 
@@ -218,12 +284,16 @@ impl Gpu for Webgl1Gpu {
 
     fn read_rgba8(&mut self, target: &Target) -> Result<Vec<u8>> {
         self.gate.bind_framebuffer(Some(target.framebuffer));
-        Ok(self.gate.read_pixels_rgba8(0, 0, target.width, target.height)?)
+        Ok(self
+            .gate
+            .read_pixels_rgba8(0, 0, target.width, target.height)?)
     }
 
     fn read_rgba_f32(&mut self, target: &Target) -> Result<Vec<f32>> {
         self.gate.bind_framebuffer(Some(target.framebuffer));
-        Ok(self.gate.read_pixels_rgba_f32(0, 0, target.width, target.height)?)
+        Ok(self
+            .gate
+            .read_pixels_rgba_f32(0, 0, target.width, target.height)?)
     }
 
     fn float_targets(&self) -> bool {
@@ -239,7 +309,9 @@ impl Gpu for Webgl1Gpu {
     }
 
     fn delete_mesh(&mut self, mesh: GpuMesh) {
-        self.gate.delete_buffer(mesh.vertices);
-        self.gate.delete_buffer(mesh.indices);
+        for draw in mesh.draws {
+            self.gate.delete_buffer(draw.vertices);
+            self.gate.delete_buffer(draw.indices);
+        }
     }
 }

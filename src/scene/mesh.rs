@@ -121,7 +121,7 @@ impl Mesh {
             let c = (p / eps).floor();
             // Beyond ±2^62 cells (or non-finite) there is no grid: such points merge only exactly.
             (c.is_finite() && c.abs().max_element() < 4.6e18)
-                .then(|| [c.x as i64, c.y as i64, c.z as i64])
+                .then_some([c.x as i64, c.y as i64, c.z as i64])
         };
         let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
         let mut exact: HashMap<[u32; 3], u32> = HashMap::new();
@@ -367,7 +367,7 @@ impl Mesh {
                 self.positions.len()
             ));
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return err(format!(
                 "{} indices is not a whole number of triangles",
                 self.indices.len()

@@ -2,7 +2,7 @@
 //!
 //! - [`description`]: [`Scene`] (TOML or built-in), [`CameraDesc`], [`Needs`], and
 //!   [`Scene::load_mesh`], which prepares the mesh for the pipeline ([`PreparedMesh`]).
-//! - [`procedural`]: the built-in meshes, `blob` (980 triangles) and `hall` (74 580).
+//! - [`procedural`]: the built-in meshes, `blob` (980 triangles) and `hall` (74 322).
 //! - [`obj`]: OBJ files through `tobj`, with `file:line` errors and warnings.
 //! - [`mesh`]: [`Mesh`], welding, normals, bounds, validation.
 

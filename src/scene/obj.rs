@@ -145,6 +145,8 @@ pub fn load_obj_bytes(
         }
         clean.push('\n');
     }
+    // `..Default::default()`: tobj features enabled elsewhere in the build add fields.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -186,8 +188,7 @@ pub fn load_obj_bytes(
                     .map(|c| Vec3::new(c[0], c[1], c[2])),
             );
         } else {
-            mesh.normals
-                .extend(std::iter::repeat(Vec3::ZERO).take(count));
+            mesh.normals.extend(std::iter::repeat_n(Vec3::ZERO, count));
         }
         mesh.indices.extend(tm.indices.iter().map(|&i| base + i));
     }

@@ -3,7 +3,7 @@
 //!
 //! - [`blob`]: a low-poly organic closed shape for PN tessellation, **980 triangles, 492
 //!   vertices** (Suzanne has 968 / 507), one smooth normal per position.
-//! - [`hall`]: an AO-heavy hall for ambient occlusion, **74 580 triangles** (Sibenik: 75 283
+//! - [`hall`]: an AO-heavy hall for ambient occlusion, **74 322 triangles** (Sibenik: 75 283
 //!   faces in the thesis), flat-shaded: one face normal per face (vertices split where the
 //!   normals differ), as hard-edged architecture should be.
 //!
@@ -22,7 +22,7 @@ pub const BLOB_TRIANGLES: usize = 980;
 /// Exact vertex count of [`blob`].
 pub const BLOB_VERTICES: usize = 492;
 /// Exact triangle count of [`hall`].
-pub const HALL_TRIANGLES: usize = 74_580;
+pub const HALL_TRIANGLES: usize = 74_322;
 
 /// The built-in meshes by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -240,7 +240,7 @@ pub mod hall_dims {
     pub const SPRING_Y: f64 = 6.6;
 }
 
-/// An AO-heavy hall, **74 580 triangles**, in metres: a 30 × 15 m floor with 15 m high walls and
+/// An AO-heavy hall, **74 322 triangles**, in metres: a 30 × 15 m floor with 15 m high walls and
 /// a flat ceiling (all seen from inside), a two-step dais at the +x end, two arcades of 8 fluted
 /// columns (square stepped plinths, torus mouldings, flared capitals under square abaci) carrying
 /// 7 semicircular extruded arches each under a solid spandrel wall with a cornice, transverse
@@ -422,7 +422,7 @@ impl Builder {
     fn quad(&mut self, p: [DVec3; 4]) {
         let n = (p[2] - p[0]).cross(p[3] - p[1]);
         let len = n.length();
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             return; // degenerate: nothing to see
         }
         let n = (n / len).as_vec3();
@@ -506,6 +506,7 @@ impl Builder {
     }
 
     /// A torus moulding around the vertical axis at height y: ring radius `big`, tube `small`.
+    #[allow(clippy::too_many_arguments)]
     fn torus(&mut self, cx: f64, cz: f64, y: f64, big: f64, small: f64, seg: u32, tube: u32) {
         // Only the outer, visible part: from straight down to straight up around the outside.
         let profile: Vec<(f64, f64)> = (0..=tube)

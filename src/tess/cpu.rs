@@ -13,7 +13,8 @@ use std::ops::Range;
 use glam::Vec3;
 
 use super::{TessCounts, TessError, TessMesh, TessMode, TessOptions, MAX_LEVEL};
-use crate::pn::{safe_normalize, EdgeBasis, PnBasis, PnEdge, PnPatch, FALLBACK_NORMAL};
+use crate::pn::lanes::{F4, V3};
+use crate::pn::{safe_normalize, EdgeBasis, EdgeL, PatchL, PnBasis, FALLBACK_NORMAL};
 use crate::scene::Mesh;
 
 /// Lattice tables of one level: which local lattice point is a corner, an edge point or an
@@ -124,6 +125,9 @@ pub struct Tessellator<'a> {
     positions: &'a [Vec3],
     indices: &'a [u32],
     normals: Vec<Vec3>,
+    /// Step 4 of the pn docs applied once per vertex: `safe_normalize(normals[i])`, the unit
+    /// normal every patch and edge uses for that vertex (and the corner vertex's output normal).
+    unit: Vec<Vec3>,
     /// Undirected edges `[lo, hi]`, `lo <= hi`, sorted by `(lo, hi)`.
     edges: Vec<[u32; 2]>,
     /// Edge id of half-edge `3t + e` (from corner `e` to corner `(e+1) % 3` of triangle `t`).
@@ -158,11 +162,16 @@ impl<'a> Tessellator<'a> {
             return Err(TessError::NonFinitePosition(i));
         }
         let normals = super::sanitize_normals_slices(positions, normals, indices);
+        let unit = normals
+            .iter()
+            .map(|&n| safe_normalize(n, FALLBACK_NORMAL))
+            .collect();
         let (edges, edge_of_halfedge) = build_edges(nv, indices);
         Ok(Tessellator {
             positions,
             indices,
             normals,
+            unit,
             edges,
             edge_of_halfedge,
         })
@@ -217,7 +226,12 @@ impl<'a> Tessellator<'a> {
     /// One-shot tessellation at `level` into `out`, reusing its allocations (a buffer that
     /// already has the right length is not touched before being overwritten).
     /// `threads`: 1 = this thread only, 0 = all cores; the output is the same for any value.
-    pub fn run_into(&self, level: u32, threads: usize, out: &mut TessMesh) -> Result<(), TessError> {
+    pub fn run_into(
+        &self,
+        level: u32,
+        threads: usize,
+        out: &mut TessMesh,
+    ) -> Result<(), TessError> {
         let counts = self.counts(level)?;
         out.level = level;
         out.mode = TessMode::OneShot;
@@ -229,9 +243,7 @@ impl<'a> Tessellator<'a> {
 
         if level == 0 {
             out.positions.copy_from_slice(self.positions);
-            for (o, &n) in out.normals.iter_mut().zip(&self.normals) {
-                *o = safe_normalize(n, FALLBACK_NORMAL);
-            }
+            out.normals.copy_from_slice(&self.unit);
             out.indices.copy_from_slice(self.indices);
             return Ok(());
         }
@@ -250,9 +262,7 @@ impl<'a> Tessellator<'a> {
 
         // Corners: input positions bit for bit; the normal the patches use (step 4 of pn docs).
         pos_c.copy_from_slice(self.positions);
-        for (o, &n) in nrm_c.iter_mut().zip(&self.normals) {
-            *o = safe_normalize(n, FALLBACK_NORMAL);
-        }
+        nrm_c.copy_from_slice(&self.unit);
 
         let threads = resolve_threads(threads).min(nt.max(1)).min(ne.max(1));
         let ctx = Ctx {
@@ -306,22 +316,30 @@ struct Ctx<'c, 'a> {
 }
 
 impl Ctx<'_, '_> {
-    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges).
+    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges). Four edges at
+    /// a time in the lanes of an `F4` (a last partial group repeats its last edge in the unused
+    /// lanes, which are not stored).
     fn edges(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
         let per_edge = self.lat.edge_basis.len();
         let p = self.t.positions;
-        let n = &self.t.normals;
-        let mut o = 0;
-        for &[lo, hi] in &self.t.edges[range] {
-            let (lo, hi) = (lo as usize, hi as usize);
-            let e = PnEdge::new(p[lo], n[lo], p[hi], n[hi]);
-            let (pos, nrm) = (&mut pos[o..o + per_edge], &mut nrm[o..o + per_edge]);
-            for ((k, op), on) in self.lat.edge_basis.iter().zip(pos).zip(nrm) {
-                let (q, m) = e.eval_basis(k);
-                *op = q;
-                *on = m;
+        let n = &self.t.unit;
+        for (g, group) in self.t.edges[range].chunks(4).enumerate() {
+            let e = |l: usize| group[l.min(group.len() - 1)];
+            let (e0, e1, e2, e3) = (e(0), e(1), e(2), e(3));
+            let lanes = |end: usize, of: &[Vec3]| {
+                let v = |x: [u32; 2]| of[x[end] as usize];
+                V3::gather([v(e0), v(e1), v(e2), v(e3)])
+            };
+            let edge =
+                EdgeL::<F4>::from_guarded(lanes(0, p), lanes(0, n), lanes(1, p), lanes(1, n));
+            let base = 4 * g * per_edge;
+            for (s, k) in self.lat.edge_basis.iter().enumerate() {
+                let (q, m) = edge.eval_l(k);
+                for l in 0..group.len() {
+                    pos[base + l * per_edge + s] = q.lane(l);
+                    nrm[base + l * per_edge + s] = m.lane(l);
+                }
             }
-            o += per_edge;
         }
     }
 
@@ -339,24 +357,39 @@ impl Ctx<'_, '_> {
         let per_patch = lat.interior_count();
         let tri_idx = 3 * lat.triangles.len();
         let p = self.t.positions;
-        let n = &self.t.normals;
+        let n = &self.t.unit;
         let eoh = &self.t.edge_of_halfedge;
-        for (r, t) in range.enumerate() {
-            let tri = &self.t.indices[3 * t..3 * t + 3];
-            let (a, b, c) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
+        let indices = self.t.indices;
 
-            // Interior vertices.
-            if per_patch > 0 {
-                let patch = PnPatch::new([p[a], p[b], p[c]], [n[a], n[b], n[c]]);
-                let o = r * per_patch;
-                let pos = &mut pos[o..o + per_patch];
-                let nrm = &mut nrm[o..o + per_patch];
-                for ((k, op), on) in lat.interior_basis.iter().zip(pos).zip(nrm) {
-                    let (q, m) = patch.eval_basis(k);
-                    *op = q;
-                    *on = m;
+        // Interior vertices, four patches at a time in the lanes of an `F4`.
+        if per_patch > 0 {
+            for g in 0..range.len().div_ceil(4) {
+                let t0 = range.start + 4 * g;
+                let count = (range.end - t0).min(4);
+                let t = |l: usize| t0 + l.min(count - 1);
+                let (t0_, t1, t2, t3) = (t(0), t(1), t(2), t(3));
+                let lanes = |c: usize, of: &[Vec3]| {
+                    let v = |t: usize| of[indices[3 * t + c] as usize];
+                    V3::gather([v(t0_), v(t1), v(t2), v(t3)])
+                };
+                let patch = PatchL::<F4>::from_guarded(
+                    [lanes(0, p), lanes(1, p), lanes(2, p)],
+                    [lanes(0, n), lanes(1, n), lanes(2, n)],
+                );
+                let base = 4 * g * per_patch;
+                for (k, basis) in lat.interior_basis.iter().enumerate() {
+                    let (q, m) = patch.eval_local_l(basis);
+                    let q = patch.origin + q;
+                    for l in 0..count {
+                        pos[base + l * per_patch + k] = q.lane(l);
+                        nrm[base + l * per_patch + k] = m.lane(l);
+                    }
                 }
             }
+        }
+
+        for (r, t) in range.enumerate() {
+            let tri = &indices[3 * t..3 * t + 3];
 
             // Local lattice id -> output vertex.
             for c in 0..3 {
@@ -465,7 +498,11 @@ pub fn tessellate(mesh: &Mesh, opts: &TessOptions) -> Result<TessMesh, TessError
 }
 
 /// Tessellates `mesh` as `opts` says into `out`, reusing its allocations.
-pub fn tessellate_into(mesh: &Mesh, opts: &TessOptions, out: &mut TessMesh) -> Result<(), TessError> {
+pub fn tessellate_into(
+    mesh: &Mesh,
+    opts: &TessOptions,
+    out: &mut TessMesh,
+) -> Result<(), TessError> {
     if opts.level > MAX_LEVEL {
         return Err(TessError::LevelTooHigh(opts.level));
     }
@@ -480,8 +517,11 @@ pub fn tessellate_into(mesh: &Mesh, opts: &TessOptions, out: &mut TessMesh) -> R
                 let mut tmp = TessMesh::default();
                 for _ in 1..opts.level {
                     std::mem::swap(out, &mut tmp);
-                    Tessellator::from_parts(&tmp.positions, &tmp.normals, &tmp.indices)?
-                        .run_into(1, opts.threads, out)?;
+                    Tessellator::from_parts(&tmp.positions, &tmp.normals, &tmp.indices)?.run_into(
+                        1,
+                        opts.threads,
+                        out,
+                    )?;
                 }
             }
             out.level = opts.level;
@@ -504,7 +544,10 @@ mod tests {
             let n = lat.n as usize;
             assert_eq!(lat.points, (n + 1) * (n + 2) / 2);
             assert_eq!(lat.triangles.len(), n * n);
-            assert_eq!(lat.interior_count(), if n >= 2 { (n - 1) * (n - 2) / 2 } else { 0 });
+            assert_eq!(
+                lat.interior_count(),
+                if n >= 2 { (n - 1) * (n - 2) / 2 } else { 0 }
+            );
             // Every point used, orientation positive in (j, k).
             let mut ij = vec![(0i64, 0i64); lat.points];
             for i in 0..=n {
@@ -526,7 +569,10 @@ mod tests {
         // Two triangles sharing edge (1, 2), one degenerate.
         let idx = [0, 1, 2, 2, 1, 3, 3, 3, 0];
         let (edges, eoh) = build_edges(4, &idx);
-        assert_eq!(edges, vec![[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3], [3, 3]]);
+        assert_eq!(
+            edges,
+            vec![[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3], [3, 3]]
+        );
         assert_eq!(eoh[1], eoh[3]);
         assert_eq!(edges[eoh[6] as usize], [3, 3]);
     }

@@ -119,27 +119,34 @@ pub const RULE_FOR_LOOP_FORM: &str = "GLSL ES 1.00 Appendix A §4: a `for` loop 
      and not assigned in the body";
 pub const RULE_TEXEL_FETCH: &str =
     "texelFetch does not exist in GLSL ES 1.00 (WebGL 1): sample with texture2D at texel centres";
-pub const RULE_ES3_BUILTIN: &str = "this is a GLSL ES 3.00 built-in; GLSL ES 1.00 (WebGL 1) has texture2D, \
+pub const RULE_ES3_BUILTIN: &str =
+    "this is a GLSL ES 3.00 built-in; GLSL ES 1.00 (WebGL 1) has texture2D, \
      texture2DProj, textureCube (and texture2DLodEXT etc. with EXT_shader_texture_lod)";
 pub const RULE_SAMPLER_INDEX: &str =
     "GLSL ES 1.00 Appendix A §5: samplers may be indexed only by constant-index-expressions";
-pub const RULE_INDEX: &str = "GLSL ES 1.00 Appendix A §5: in the fragment shader, uniforms and varyings may \
+pub const RULE_INDEX: &str =
+    "GLSL ES 1.00 Appendix A §5: in the fragment shader, uniforms and varyings may \
      be indexed only by constant-index-expressions (constants and for-loop indices)";
-pub const RULE_INDEX_OTHER: &str = "GLSL ES 1.00 Appendix A §5: arrays other than vertex-shader uniforms may be \
+pub const RULE_INDEX_OTHER: &str =
+    "GLSL ES 1.00 Appendix A §5: arrays other than vertex-shader uniforms may be \
      indexed only by constant-index-expressions (constants and for-loop indices)";
 pub const RULE_NO_DEFAULT_PRECISION: &str =
     "GLSL ES 1.00 §4.5.3: fragment shaders have no default float precision";
-pub const RULE_HIGHP: &str = "GLSL ES 1.00 §4.5.2: highp in fragment shaders only where GL_FRAGMENT_PRECISION_HIGH \
+pub const RULE_HIGHP: &str =
+    "GLSL ES 1.00 §4.5.2: highp in fragment shaders only where GL_FRAGMENT_PRECISION_HIGH \
      is defined (this tier has no fragment highp)";
-pub const RULE_EXTENSION: &str = "WebGL 1.0 §5.14.14: a shader extension is available only if the tier grants \
+pub const RULE_EXTENSION: &str =
+    "WebGL 1.0 §5.14.14: a shader extension is available only if the tier grants \
      it, the page enabled it with getExtension, and the shader has the matching #extension";
 pub const RULE_EXT_DERIVATIVES: &str = "dFdx, dFdy and fwidth need OES_standard_derivatives: granted by the tier, \
      enabled by the page (getExtension) and `#extension GL_OES_standard_derivatives : enable` in the shader";
 pub const RULE_EXT_TEXTURE_LOD: &str = "texture2DLodEXT and friends need EXT_shader_texture_lod: granted by the tier, \
      enabled by the page (getExtension) and `#extension GL_EXT_shader_texture_lod : enable` in the shader";
-pub const RULE_EXT_FRAG_DEPTH: &str = "gl_FragDepthEXT needs EXT_frag_depth: granted by the tier, enabled by the page \
+pub const RULE_EXT_FRAG_DEPTH: &str =
+    "gl_FragDepthEXT needs EXT_frag_depth: granted by the tier, enabled by the page \
      (getExtension) and `#extension GL_EXT_frag_depth : enable` in the shader";
-pub const RULE_DUNDER: &str = "GLSL ES 1.00 §3.8 as ANGLE applies it: identifiers containing `__` are reserved \
+pub const RULE_DUNDER: &str =
+    "GLSL ES 1.00 §3.8 as ANGLE applies it: identifiers containing `__` are reserved \
      (a later WebGL change allows them)";
 pub const RULE_VARYING_TYPE: &str =
     "GLSL ES 1.00 §4.3.5: varyings can be float, vec2-4, mat2-4 and arrays of these only";
@@ -148,9 +155,11 @@ pub const RULE_COMPLEXITY: &str =
 pub const RULE_VERSION: &str = "WebGL 1.0: shaders are GLSL ES 1.00 (`#version 100` or none)";
 pub const RULE_RESERVED: &str =
     "GLSL ES 1.00 §3.7: identifiers starting with gl_ or webgl_ are reserved";
-pub const RULE_UNIFORM_PACKING: &str = "GLSL ES 1.00 Appendix A §7: uniforms must fit MAX_VERTEX_UNIFORM_VECTORS / \
+pub const RULE_UNIFORM_PACKING: &str =
+    "GLSL ES 1.00 Appendix A §7: uniforms must fit MAX_VERTEX_UNIFORM_VECTORS / \
      MAX_FRAGMENT_UNIFORM_VECTORS by the spec's packing algorithm";
-pub const RULE_DRAW_BUFFERS: &str = "WebGL 1.0: gl_FragData[i] with i > 0 needs WEBGL_draw_buffers (#extension \
+pub const RULE_DRAW_BUFFERS: &str =
+    "WebGL 1.0: gl_FragData[i] with i > 0 needs WEBGL_draw_buffers (#extension \
      GL_EXT_draw_buffers), at most MAX_DRAW_BUFFERS";
 
 /// ESSL 3.00 built-in functions that do not exist in ESSL 1.00.
@@ -277,8 +286,12 @@ fn rule_for(
         return match token {
             "texelFetch" => Some(RULE_TEXEL_FETCH),
             "dFdx" | "dFdy" | "fwidth" => Some(RULE_EXT_DERIVATIVES),
-            "texture2DLodEXT" | "texture2DProjLodEXT" | "textureCubeLodEXT" | "texture2DGradEXT"
-            | "texture2DProjGradEXT" | "textureCubeGradEXT" => Some(RULE_EXT_TEXTURE_LOD),
+            "texture2DLodEXT"
+            | "texture2DProjLodEXT"
+            | "textureCubeLodEXT"
+            | "texture2DGradEXT"
+            | "texture2DProjGradEXT"
+            | "textureCubeGradEXT" => Some(RULE_EXT_TEXTURE_LOD),
             t if ES3_BUILTINS.contains(&t) => Some(RULE_ES3_BUILTIN),
             _ => None,
         };
@@ -292,7 +305,8 @@ fn rule_for(
     if token == "highp" && m.contains("precision is not supported") {
         return Some(RULE_HIGHP);
     }
-    if m.contains("extension is not supported") || m.contains("extension") && m.contains("disabled") {
+    if m.contains("extension is not supported") || m.contains("extension") && m.contains("disabled")
+    {
         return Some(if m.contains("gl_FragData") {
             RULE_DRAW_BUFFERS
         } else {
@@ -413,7 +427,10 @@ pub fn translate(
     };
     if source.contains('\0') {
         // WebGL 1.0 §6.20 (characters outside the ESSL set) would reject it; ANGLE cannot take it.
-        let line = source[..source.find('\0').unwrap_or(0)].matches('\n').count() as u32 + 1;
+        let line = source[..source.find('\0').unwrap_or(0)]
+            .matches('\n')
+            .count() as u32
+            + 1;
         return Err(fail(
             "NUL character in the shader source".into(),
             String::new(),
@@ -423,7 +440,14 @@ pub fn translate(
     }
     let res = resources(tier, enabled);
     let validator = ShaderValidator::new(stage.gl_enum(), ShaderSpec::WebGL, Output::Essl, &res)
-        .ok_or_else(|| fail("ANGLE could not construct a compiler".into(), String::new(), None, None))?;
+        .ok_or_else(|| {
+            fail(
+                "ANGLE could not construct a compiler".into(),
+                String::new(),
+                None,
+                None,
+            )
+        })?;
     let result = validator.compile(&[source], compile_options());
     let log = validator.info_log();
     match result {
@@ -447,9 +471,18 @@ mod tests {
 
     #[test]
     fn stage_from_names_and_paths() {
-        assert_eq!(Stage::from_path(Path::new("glsl_es2/a.vert")), Some(Stage::Vertex));
-        assert_eq!(Stage::from_path(Path::new("x/b.frag")), Some(Stage::Fragment));
-        assert_eq!(Stage::from_path(Path::new("x/b.frag.glsl")), Some(Stage::Fragment));
+        assert_eq!(
+            Stage::from_path(Path::new("glsl_es2/a.vert")),
+            Some(Stage::Vertex)
+        );
+        assert_eq!(
+            Stage::from_path(Path::new("x/b.frag")),
+            Some(Stage::Fragment)
+        );
+        assert_eq!(
+            Stage::from_path(Path::new("x/b.frag.glsl")),
+            Some(Stage::Fragment)
+        );
         assert_eq!(Stage::from_path(Path::new("x/b.glsl")), None);
         assert_eq!(Stage::parse("Fragment"), Some(Stage::Fragment));
         assert_eq!(Stage::Vertex.name(), "vertex");
@@ -469,18 +502,58 @@ mod tests {
         let src = "precision mediump float;\nuniform vec4 color;\nvoid main() { gl_FragColor = color; }\n";
         let t = translate(Stage::Fragment, "c.frag", src, &Tier::min(), &[]).unwrap();
         assert!(t.code.contains("gl_FragColor"), "{}", t.code);
-        assert!(t.uniform_names.contains_key("color"), "{:?}", t.uniform_names);
+        assert!(
+            t.uniform_names.contains_key("color"),
+            "{:?}",
+            t.uniform_names
+        );
     }
 
     #[test]
     fn extensions_need_the_tier_and_the_page() {
         let src = "#extension GL_OES_standard_derivatives : require\nprecision mediump float;\nvarying vec2 v;\nvoid main() { gl_FragColor = vec4(dFdx(v), 0.0, 1.0); }\n";
         let d = Tier::desktop();
-        assert!(translate(Stage::Fragment, "d.frag", src, &d, &[Extension::OES_standard_derivatives]).is_ok());
+        assert!(translate(
+            Stage::Fragment,
+            "d.frag",
+            src,
+            &d,
+            &[Extension::OES_standard_derivatives]
+        )
+        .is_ok());
         let e = translate(Stage::Fragment, "d.frag", src, &d, &[]).unwrap_err();
         assert_eq!(e.rule, Some(RULE_EXTENSION), "{e}");
-        let e = translate(Stage::Fragment, "d.frag", src, &Tier::min(), &[Extension::OES_standard_derivatives])
-            .unwrap_err();
+        let e = translate(
+            Stage::Fragment,
+            "d.frag",
+            src,
+            &Tier::min(),
+            &[Extension::OES_standard_derivatives],
+        )
+        .unwrap_err();
         assert_eq!(e.rule, Some(RULE_EXTENSION), "{e}");
+    }
+
+    #[test]
+    fn index_errors_name_what_was_indexed() {
+        let t = Tier::min();
+        let fs = |body: &str| {
+            format!("precision mediump float;\nuniform int k;\nuniform sampler2D s[2];\nuniform vec4 u[2];\nvarying vec4 v[2];\nvoid main() {{\n vec4 l[2];\n l[0] = vec4(0.0); l[1] = l[0];\n gl_FragColor = {body};\n}}\n")
+        };
+        let rule = |body: &str| {
+            translate(Stage::Fragment, "i.frag", &fs(body), &t, &[])
+                .unwrap_err()
+                .rule
+        };
+        assert_eq!(rule("texture2D(s[k], vec2(0.0))"), Some(RULE_SAMPLER_INDEX));
+        assert_eq!(rule("u[k]"), Some(RULE_INDEX));
+        assert_eq!(rule("v[k]"), Some(RULE_INDEX));
+        assert_eq!(rule("l[k]"), Some(RULE_INDEX_OTHER));
+        let e = translate(Stage::Fragment, "i.frag", &fs("u[k]"), &t, &[]).unwrap_err();
+        assert_eq!(e.line, Some(9));
+        // Derivatives with the #extension but without the page enabling it.
+        let src = "#extension GL_OES_standard_derivatives : enable\nprecision mediump float;\nvarying vec2 w;\nvoid main() { gl_FragColor = vec4(dFdx(w), 0.0, 1.0); }\n";
+        let e = translate(Stage::Fragment, "d.frag", src, &Tier::desktop(), &[]).unwrap_err();
+        assert_eq!(e.rule, Some(RULE_EXT_DERIVATIVES), "{e}");
     }
 }

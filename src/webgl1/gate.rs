@@ -150,9 +150,9 @@ fn texel_bytes(format: u32, ty: u32) -> Option<usize> {
     };
     match ty {
         glow::UNSIGNED_BYTE => Some(channels),
-        glow::UNSIGNED_SHORT_5_6_5 | glow::UNSIGNED_SHORT_4_4_4_4 | glow::UNSIGNED_SHORT_5_5_5_1 => {
-            Some(2)
-        }
+        glow::UNSIGNED_SHORT_5_6_5
+        | glow::UNSIGNED_SHORT_4_4_4_4
+        | glow::UNSIGNED_SHORT_5_5_5_1 => Some(2),
         glow::FLOAT => Some(channels * 4),
         HALF_FLOAT_OES => Some(channels * 2),
         _ => None,
@@ -198,7 +198,11 @@ impl Gate {
     }
 
     fn err<T>(&self, call: impl Into<String>, rule: impl Into<String>) -> GateResult<T> {
-        Err(GateError { call: call.into(), rule: rule.into(), tier: self.tier.name.clone() })
+        Err(GateError {
+            call: call.into(),
+            rule: rule.into(),
+            tier: self.tier.name.clone(),
+        })
     }
 
     fn require(&self, ext: Extension, call: &str, what: &str) -> GateResult<()> {
@@ -206,9 +210,16 @@ impl Gate {
             return Ok(());
         }
         let why = if self.tier.has(ext) {
-            format!("{what} needs {}: call getExtension('{}') first", ext.name(), ext.name())
+            format!(
+                "{what} needs {}: call getExtension('{}') first",
+                ext.name(),
+                ext.name()
+            )
         } else {
-            format!("{what} needs {}, which this tier does not grant", ext.name())
+            format!(
+                "{what} needs {}, which this tier does not grant",
+                ext.name()
+            )
         };
         self.err(call, why)
     }
@@ -228,7 +239,10 @@ impl Gate {
     pub fn viewport(&mut self, x: i32, y: i32, w: i32, h: i32) -> GateResult<()> {
         let max = self.tier.max_texture_size as i32;
         if w < 0 || h < 0 {
-            return self.err(format!("viewport({x}, {y}, {w}, {h})"), "width and height must be >= 0");
+            return self.err(
+                format!("viewport({x}, {y}, {w}, {h})"),
+                "width and height must be >= 0",
+            );
         }
         // The driver clamps to MAX_VIEWPORT_DIMS; WebGL pages see the tier's value, which for these
         // tiers equals MAX_TEXTURE_SIZE. Larger viewports would render differently, so refuse.
@@ -313,10 +327,17 @@ impl Gate {
             .or_else(|e| self.err("createBuffer()", format!("driver refused: {e}")))
     }
 
-    pub fn bind_buffer(&mut self, target: u32, buffer: Option<glow::NativeBuffer>) -> GateResult<()> {
+    pub fn bind_buffer(
+        &mut self,
+        target: u32,
+        buffer: Option<glow::NativeBuffer>,
+    ) -> GateResult<()> {
         let call = || format!("bindBuffer({})", enum_name(target));
         if target != glow::ARRAY_BUFFER && target != glow::ELEMENT_ARRAY_BUFFER {
-            return self.err(call(), "WebGL 1 has only ARRAY_BUFFER and ELEMENT_ARRAY_BUFFER targets");
+            return self.err(
+                call(),
+                "WebGL 1 has only ARRAY_BUFFER and ELEMENT_ARRAY_BUFFER targets",
+            );
         }
         if let Some(b) = buffer {
             match self.buffer_targets.get(&b) {
@@ -346,8 +367,14 @@ impl Gate {
 
     pub fn buffer_data(&mut self, target: u32, data: &[u8], usage: u32) -> GateResult<()> {
         let call = || format!("bufferData({}, {} bytes)", enum_name(target), data.len());
-        if !matches!(usage, glow::STATIC_DRAW | glow::DYNAMIC_DRAW | glow::STREAM_DRAW) {
-            return self.err(call(), "usage must be STATIC_DRAW, DYNAMIC_DRAW or STREAM_DRAW");
+        if !matches!(
+            usage,
+            glow::STATIC_DRAW | glow::DYNAMIC_DRAW | glow::STREAM_DRAW
+        ) {
+            return self.err(
+                call(),
+                "usage must be STATIC_DRAW, DYNAMIC_DRAW or STREAM_DRAW",
+            );
         }
         let bound = match target {
             glow::ARRAY_BUFFER => self.array_buffer,
@@ -385,15 +412,29 @@ impl Gate {
         stride: i32,
         offset: i32,
     ) -> GateResult<()> {
-        let call = || format!("vertexAttribPointer({index}, {size}, {}, {stride}, {offset})", enum_name(ty));
+        let call = || {
+            format!(
+                "vertexAttribPointer({index}, {size}, {}, {stride}, {offset})",
+                enum_name(ty)
+            )
+        };
         if index >= self.tier.max_vertex_attribs {
-            return self.err(call(), format!("index >= MAX_VERTEX_ATTRIBS {}", self.tier.max_vertex_attribs));
+            return self.err(
+                call(),
+                format!(
+                    "index >= MAX_VERTEX_ATTRIBS {}",
+                    self.tier.max_vertex_attribs
+                ),
+            );
         }
         if !(1..=4).contains(&size) {
             return self.err(call(), "size must be 1 to 4");
         }
         let Some(bytes) = type_size(ty) else {
-            return self.err(call(), "type must be BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT or FLOAT");
+            return self.err(
+                call(),
+                "type must be BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT or FLOAT",
+            );
         };
         if self.array_buffer.is_none() {
             return self.err(
@@ -407,10 +448,15 @@ impl Gate {
         if offset < 0 || offset as u32 % bytes != 0 || stride as u32 % bytes != 0 {
             return self.err(
                 call(),
-                format!("offset and stride must be multiples of the type size {bytes} (WebGL 1.0 §6.4)"),
+                format!(
+                    "offset and stride must be multiples of the type size {bytes} (WebGL 1.0 §6.4)"
+                ),
             );
         }
-        unsafe { self.gl.vertex_attrib_pointer_f32(index, size, ty, normalized, stride, offset) };
+        unsafe {
+            self.gl
+                .vertex_attrib_pointer_f32(index, size, ty, normalized, stride, offset)
+        };
         Ok(())
     }
 
@@ -418,7 +464,10 @@ impl Gate {
         if index >= self.tier.max_vertex_attribs {
             return self.err(
                 format!("enableVertexAttribArray({index})"),
-                format!("index >= MAX_VERTEX_ATTRIBS {}", self.tier.max_vertex_attribs),
+                format!(
+                    "index >= MAX_VERTEX_ATTRIBS {}",
+                    self.tier.max_vertex_attribs
+                ),
             );
         }
         unsafe { self.gl.enable_vertex_attrib_array(index) };
@@ -431,7 +480,11 @@ impl Gate {
 
     /// ANGLE_instanced_arrays' `vertexAttribDivisorANGLE`.
     pub fn vertex_attrib_divisor_angle(&mut self, index: u32, divisor: u32) -> GateResult<()> {
-        self.require(Extension::ANGLE_instanced_arrays, "vertexAttribDivisorANGLE", "instancing")?;
+        self.require(
+            Extension::ANGLE_instanced_arrays,
+            "vertexAttribDivisorANGLE",
+            "instancing",
+        )?;
         unsafe { self.gl.vertex_attrib_divisor(index, divisor) };
         Ok(())
     }
@@ -456,7 +509,11 @@ impl Gate {
         Ok(())
     }
 
-    pub fn bind_texture(&mut self, target: u32, texture: Option<glow::NativeTexture>) -> GateResult<()> {
+    pub fn bind_texture(
+        &mut self,
+        target: u32,
+        texture: Option<glow::NativeTexture>,
+    ) -> GateResult<()> {
         if target != glow::TEXTURE_2D {
             return self.err(
                 format!("bindTexture({})", enum_name(target)),
@@ -510,7 +567,10 @@ impl Gate {
             return self.err(call, "portloss's gate supports TEXTURE_2D only");
         }
         if internalformat != format {
-            return self.err(call, "internalformat must equal format in WebGL 1 (no sized formats)");
+            return self.err(
+                call,
+                "internalformat must equal format in WebGL 1 (no sized formats)",
+            );
         }
         let max = self.tier.max_texture_size;
         if width > max || height > max {
@@ -518,26 +578,46 @@ impl Gate {
         }
         let is_depth = matches!(format, glow::DEPTH_COMPONENT | glow::DEPTH_STENCIL);
         match (format, ty) {
-            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, glow::UNSIGNED_BYTE) => {}
+            (
+                glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA,
+                glow::UNSIGNED_BYTE,
+            ) => {}
             (glow::RGBA, glow::UNSIGNED_SHORT_4_4_4_4 | glow::UNSIGNED_SHORT_5_5_5_1)
             | (glow::RGB, glow::UNSIGNED_SHORT_5_6_5) => {}
-            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, glow::FLOAT) => {
-                self.require(Extension::OES_texture_float, &call, "a FLOAT texture")?
-            }
-            (glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA, HALF_FLOAT_OES) => {
-                self.require(Extension::OES_texture_half_float, &call, "a HALF_FLOAT_OES texture")?
-            }
+            (
+                glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA,
+                glow::FLOAT,
+            ) => self.require(Extension::OES_texture_float, &call, "a FLOAT texture")?,
+            (
+                glow::RGBA | glow::RGB | glow::ALPHA | glow::LUMINANCE | glow::LUMINANCE_ALPHA,
+                HALF_FLOAT_OES,
+            ) => self.require(
+                Extension::OES_texture_half_float,
+                &call,
+                "a HALF_FLOAT_OES texture",
+            )?,
             (glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT | glow::UNSIGNED_INT)
             | (glow::DEPTH_STENCIL, UNSIGNED_INT_24_8_WEBGL) => {
                 self.require(Extension::WEBGL_depth_texture, &call, "a depth texture")?
             }
             (_, glow::HALF_FLOAT) => {
-                return self.err(call, "HALF_FLOAT is ES 3; WebGL 1 uses HALF_FLOAT_OES (0x8D61)")
+                return self.err(
+                    call,
+                    "HALF_FLOAT is ES 3; WebGL 1 uses HALF_FLOAT_OES (0x8D61)",
+                )
             }
-            _ => return self.err(call, "format/type combination not allowed in WebGL 1 (§5.14.8)"),
+            _ => {
+                return self.err(
+                    call,
+                    "format/type combination not allowed in WebGL 1 (§5.14.8)",
+                )
+            }
         }
         if is_depth && (level != 0 || data.is_some()) {
-            return self.err(call, "depth textures take level 0 and no data (WEBGL_depth_texture)");
+            return self.err(
+                call,
+                "depth textures take level 0 and no data (WEBGL_depth_texture)",
+            );
         }
         if level > 0 && !(width.is_power_of_two() && height.is_power_of_two()) {
             return self.err(call, "mipmap levels need power-of-two sizes in WebGL 1");
@@ -545,9 +625,16 @@ impl Gate {
         if let (Some(bytes), Some(texel)) = (data, texel_bytes(format, ty)) {
             // WebGL's default UNPACK_ALIGNMENT is 4.
             let row = (width as usize * texel).div_ceil(4) * 4;
-            let need = if height == 0 { 0 } else { row * (height as usize - 1) + width as usize * texel };
+            let need = if height == 0 {
+                0
+            } else {
+                row * (height as usize - 1) + width as usize * texel
+            };
             if bytes.len() < need {
-                return self.err(call, format!("data has {} bytes, {need} needed", bytes.len()));
+                return self.err(
+                    call,
+                    format!("data has {} bytes, {need} needed", bytes.len()),
+                );
             }
         }
         let texture = self.bound_texture(&call)?;
@@ -557,13 +644,21 @@ impl Gate {
             (glow::RGB, glow::FLOAT) => (glow::RGB32F, glow::RGB, glow::FLOAT),
             (glow::RGBA, HALF_FLOAT_OES) => (glow::RGBA16F, glow::RGBA, glow::HALF_FLOAT),
             (glow::RGB, HALF_FLOAT_OES) => (glow::RGB16F, glow::RGB, glow::HALF_FLOAT),
-            (glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT) => {
-                (glow::DEPTH_COMPONENT16, glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT)
-            }
-            (glow::DEPTH_COMPONENT, glow::UNSIGNED_INT) => {
-                (glow::DEPTH_COMPONENT24, glow::DEPTH_COMPONENT, glow::UNSIGNED_INT)
-            }
-            (glow::DEPTH_STENCIL, _) => (glow::DEPTH24_STENCIL8, glow::DEPTH_STENCIL, glow::UNSIGNED_INT_24_8),
+            (glow::DEPTH_COMPONENT, glow::UNSIGNED_SHORT) => (
+                glow::DEPTH_COMPONENT16,
+                glow::DEPTH_COMPONENT,
+                glow::UNSIGNED_SHORT,
+            ),
+            (glow::DEPTH_COMPONENT, glow::UNSIGNED_INT) => (
+                glow::DEPTH_COMPONENT24,
+                glow::DEPTH_COMPONENT,
+                glow::UNSIGNED_INT,
+            ),
+            (glow::DEPTH_STENCIL, _) => (
+                glow::DEPTH24_STENCIL8,
+                glow::DEPTH_STENCIL,
+                glow::UNSIGNED_INT_24_8,
+            ),
             (f, t) => (f, f, t),
         };
         unsafe {
@@ -603,7 +698,11 @@ impl Gate {
     }
 
     pub fn tex_parameter_i(&mut self, target: u32, pname: u32, param: u32) -> GateResult<()> {
-        let call = format!("texParameteri({}, 0x{pname:04X}, {})", enum_name(target), enum_name(param));
+        let call = format!(
+            "texParameteri({}, 0x{pname:04X}, {})",
+            enum_name(target),
+            enum_name(param)
+        );
         if target != glow::TEXTURE_2D {
             return self.err(call, "portloss's gate supports TEXTURE_2D only");
         }
@@ -619,9 +718,17 @@ impl Gate {
             ),
             glow::TEXTURE_MAG_FILTER => matches!(param, glow::NEAREST | glow::LINEAR),
             glow::TEXTURE_WRAP_S | glow::TEXTURE_WRAP_T => {
-                matches!(param, glow::REPEAT | glow::CLAMP_TO_EDGE | glow::MIRRORED_REPEAT)
+                matches!(
+                    param,
+                    glow::REPEAT | glow::CLAMP_TO_EDGE | glow::MIRRORED_REPEAT
+                )
             }
-            _ => return self.err(call, "WebGL 1 texParameter takes MIN/MAG_FILTER and WRAP_S/T only"),
+            _ => {
+                return self.err(
+                    call,
+                    "WebGL 1 texParameter takes MIN/MAG_FILTER and WRAP_S/T only",
+                )
+            }
         };
         if !ok {
             return self.err(call, "value not allowed for this parameter");
@@ -660,17 +767,29 @@ impl Gate {
                     .into(),
             );
         }
-        if !info.is_pot() && (info.wrap_s != glow::CLAMP_TO_EDGE || info.wrap_t != glow::CLAMP_TO_EDGE) {
+        if !info.is_pot()
+            && (info.wrap_s != glow::CLAMP_TO_EDGE || info.wrap_t != glow::CLAMP_TO_EDGE)
+        {
             return Some(format!(
                 "it is {}x{} (not a power of two) and wraps with REPEAT/MIRRORED_REPEAT; NPOT textures need CLAMP_TO_EDGE",
                 info.width, info.height
             ));
         }
         let linear = info.min_filter == glow::LINEAR || info.mag_filter == glow::LINEAR;
-        if linear && info.ty == glow::FLOAT && !self.enabled.contains(&Extension::OES_texture_float_linear) {
-            return Some("it is FLOAT with LINEAR filtering, which needs OES_texture_float_linear".into());
+        if linear
+            && info.ty == glow::FLOAT
+            && !self.enabled.contains(&Extension::OES_texture_float_linear)
+        {
+            return Some(
+                "it is FLOAT with LINEAR filtering, which needs OES_texture_float_linear".into(),
+            );
         }
-        if linear && info.ty == HALF_FLOAT_OES && !self.enabled.contains(&Extension::OES_texture_half_float_linear) {
+        if linear
+            && info.ty == HALF_FLOAT_OES
+            && !self
+                .enabled
+                .contains(&Extension::OES_texture_half_float_linear)
+        {
             return Some(
                 "it is HALF_FLOAT_OES with LINEAR filtering, which needs OES_texture_half_float_linear".into(),
             );
@@ -709,22 +828,38 @@ impl Gate {
         };
         if let Some(i) = self.color_attachment_index(attachment) {
             if i > 0 {
-                self.require(Extension::WEBGL_draw_buffers, &call, "COLOR_ATTACHMENT1 and above")?;
+                self.require(
+                    Extension::WEBGL_draw_buffers,
+                    &call,
+                    "COLOR_ATTACHMENT1 and above",
+                )?;
                 if i >= self.tier.max_draw_buffers {
                     return self.err(
                         call,
-                        format!("COLOR_ATTACHMENT{i} >= MAX_COLOR_ATTACHMENTS_WEBGL {}", self.tier.max_draw_buffers),
+                        format!(
+                            "COLOR_ATTACHMENT{i} >= MAX_COLOR_ATTACHMENTS_WEBGL {}",
+                            self.tier.max_draw_buffers
+                        ),
                     );
                 }
             }
-        } else if attachment == glow::DEPTH_ATTACHMENT || attachment == glow::DEPTH_STENCIL_ATTACHMENT {
+        } else if attachment == glow::DEPTH_ATTACHMENT
+            || attachment == glow::DEPTH_STENCIL_ATTACHMENT
+        {
             if texture.is_some() {
-                self.require(Extension::WEBGL_depth_texture, &call, "a depth texture attachment")?;
+                self.require(
+                    Extension::WEBGL_depth_texture,
+                    &call,
+                    "a depth texture attachment",
+                )?;
             }
         } else {
             return self.err(call, "not a WebGL 1 attachment point");
         }
-        let info = self.framebuffers.get_mut(&fb).expect("bound framebuffers are tracked");
+        let info = self
+            .framebuffers
+            .get_mut(&fb)
+            .expect("bound framebuffers are tracked");
         match texture {
             Some(t) => {
                 info.textures.insert(attachment, t);
@@ -734,7 +869,13 @@ impl Gate {
             }
         }
         unsafe {
-            self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, glow::TEXTURE_2D, texture, 0)
+            self.gl.framebuffer_texture_2d(
+                glow::FRAMEBUFFER,
+                attachment,
+                glow::TEXTURE_2D,
+                texture,
+                0,
+            )
         };
         Ok(())
     }
@@ -749,11 +890,20 @@ impl Gate {
         unsafe { self.gl.bind_renderbuffer(glow::RENDERBUFFER, rb) };
     }
 
-    pub fn renderbuffer_storage(&mut self, internalformat: u32, width: u32, height: u32) -> GateResult<()> {
+    pub fn renderbuffer_storage(
+        &mut self,
+        internalformat: u32,
+        width: u32,
+        height: u32,
+    ) -> GateResult<()> {
         let call = format!("renderbufferStorage(0x{internalformat:04X}, {width}x{height})");
         let allowed = matches!(
             internalformat,
-            glow::RGBA4 | glow::RGB565 | glow::RGB5_A1 | glow::DEPTH_COMPONENT16 | glow::STENCIL_INDEX8
+            glow::RGBA4
+                | glow::RGB565
+                | glow::RGB5_A1
+                | glow::DEPTH_COMPONENT16
+                | glow::STENCIL_INDEX8
         ) || internalformat == glow::DEPTH_STENCIL;
         if !allowed {
             return self.err(call, "WebGL 1 renderbuffers: RGBA4, RGB565, RGB5_A1, DEPTH_COMPONENT16, STENCIL_INDEX8, DEPTH_STENCIL");
@@ -765,25 +915,50 @@ impl Gate {
         let Some(rb) = self.bound_renderbuffer else {
             return self.err(call, "no renderbuffer bound");
         };
-        self.renderbuffers.insert(rb, (internalformat, width, height));
-        let driver_format = if internalformat == glow::DEPTH_STENCIL { glow::DEPTH24_STENCIL8 } else { internalformat };
-        unsafe { self.gl.renderbuffer_storage(glow::RENDERBUFFER, driver_format, width as i32, height as i32) };
+        self.renderbuffers
+            .insert(rb, (internalformat, width, height));
+        let driver_format = if internalformat == glow::DEPTH_STENCIL {
+            glow::DEPTH24_STENCIL8
+        } else {
+            internalformat
+        };
+        unsafe {
+            self.gl.renderbuffer_storage(
+                glow::RENDERBUFFER,
+                driver_format,
+                width as i32,
+                height as i32,
+            )
+        };
         Ok(())
     }
 
-    pub fn framebuffer_renderbuffer(&mut self, attachment: u32, rb: Option<glow::NativeRenderbuffer>) -> GateResult<()> {
+    pub fn framebuffer_renderbuffer(
+        &mut self,
+        attachment: u32,
+        rb: Option<glow::NativeRenderbuffer>,
+    ) -> GateResult<()> {
         let call = format!("framebufferRenderbuffer(attachment 0x{attachment:04X})");
         let Some(fb) = self.bound_framebuffer else {
             return self.err(call, "the default framebuffer takes no attachments");
         };
         if !matches!(
             attachment,
-            glow::COLOR_ATTACHMENT0 | glow::DEPTH_ATTACHMENT | glow::STENCIL_ATTACHMENT | glow::DEPTH_STENCIL_ATTACHMENT
+            glow::COLOR_ATTACHMENT0
+                | glow::DEPTH_ATTACHMENT
+                | glow::STENCIL_ATTACHMENT
+                | glow::DEPTH_STENCIL_ATTACHMENT
         ) {
-            return self.err(call, "renderbuffers attach to COLOR_ATTACHMENT0, DEPTH, STENCIL or DEPTH_STENCIL");
+            return self.err(
+                call,
+                "renderbuffers attach to COLOR_ATTACHMENT0, DEPTH, STENCIL or DEPTH_STENCIL",
+            );
         }
         let storage = rb.and_then(|r| self.renderbuffers.get(&r).copied());
-        let info = self.framebuffers.get_mut(&fb).expect("bound framebuffers are tracked");
+        let info = self
+            .framebuffers
+            .get_mut(&fb)
+            .expect("bound framebuffers are tracked");
         match storage {
             Some(s) => {
                 info.renderbuffers.insert(attachment, s);
@@ -792,7 +967,10 @@ impl Gate {
                 info.renderbuffers.remove(&attachment);
             }
         }
-        unsafe { self.gl.framebuffer_renderbuffer(glow::FRAMEBUFFER, attachment, glow::RENDERBUFFER, rb) };
+        unsafe {
+            self.gl
+                .framebuffer_renderbuffer(glow::FRAMEBUFFER, attachment, glow::RENDERBUFFER, rb)
+        };
         Ok(())
     }
 
@@ -801,11 +979,20 @@ impl Gate {
         let call = format!("drawBuffersWEBGL({} buffers)", buffers.len());
         self.require(Extension::WEBGL_draw_buffers, &call, "drawBuffers")?;
         if buffers.len() as u32 > self.tier.max_draw_buffers {
-            return self.err(call, format!("more than MAX_DRAW_BUFFERS_WEBGL {}", self.tier.max_draw_buffers));
+            return self.err(
+                call,
+                format!(
+                    "more than MAX_DRAW_BUFFERS_WEBGL {}",
+                    self.tier.max_draw_buffers
+                ),
+            );
         }
         for (i, &b) in buffers.iter().enumerate() {
             if b != glow::NONE && b != glow::COLOR_ATTACHMENT0 + i as u32 {
-                return self.err(call, format!("entry {i} must be NONE or COLOR_ATTACHMENT{i}_WEBGL"));
+                return self.err(
+                    call,
+                    format!("entry {i} must be NONE or COLOR_ATTACHMENT{i}_WEBGL"),
+                );
             }
         }
         unsafe { self.gl.draw_buffers(buffers) };
@@ -814,7 +1001,9 @@ impl Gate {
 
     /// The WebGL renderability rules for the bound framebuffer (WebGL 1.0 §6.6).
     fn check_framebuffer_complete(&self, call: &str) -> GateResult<()> {
-        let Some(fb) = self.bound_framebuffer else { return Ok(()) };
+        let Some(fb) = self.bound_framebuffer else {
+            return Ok(());
+        };
         let info = &self.framebuffers[&fb];
         let mut size: Option<(u32, u32)> = None;
         let mut same_size = |w: u32, h: u32| -> bool {
@@ -828,21 +1017,28 @@ impl Gate {
         };
         for (&attachment, tex) in &info.textures {
             let Some(t) = self.textures.get(tex) else {
-                return self.err(call, "a framebuffer attachment has no image (FRAMEBUFFER_INCOMPLETE_ATTACHMENT)");
+                return self.err(
+                    call,
+                    "a framebuffer attachment has no image (FRAMEBUFFER_INCOMPLETE_ATTACHMENT)",
+                );
             };
             if let Some(i) = self.color_attachment_index(attachment) {
                 let renderable = match (t.format, t.ty) {
                     (glow::RGBA, glow::UNSIGNED_BYTE) | (glow::RGB, glow::UNSIGNED_BYTE) => true,
-                    (glow::RGBA, glow::FLOAT) => self.enabled.contains(&Extension::WEBGL_color_buffer_float),
-                    (glow::RGBA | glow::RGB, HALF_FLOAT_OES) => {
-                        self.enabled.contains(&Extension::EXT_color_buffer_half_float)
+                    (glow::RGBA, glow::FLOAT) => {
+                        self.enabled.contains(&Extension::WEBGL_color_buffer_float)
                     }
+                    (glow::RGBA | glow::RGB, HALF_FLOAT_OES) => self
+                        .enabled
+                        .contains(&Extension::EXT_color_buffer_half_float),
                     _ => false,
                 };
                 if !renderable {
                     let need = match t.ty {
                         glow::FLOAT => " (FLOAT colour attachments need WEBGL_color_buffer_float)",
-                        HALF_FLOAT_OES => " (HALF_FLOAT_OES colour attachments need EXT_color_buffer_half_float)",
+                        HALF_FLOAT_OES => {
+                            " (HALF_FLOAT_OES colour attachments need EXT_color_buffer_half_float)"
+                        }
                         _ => "",
                     };
                     return self.err(
@@ -856,17 +1052,26 @@ impl Gate {
                 }
             }
             if !same_size(t.width, t.height) {
-                return self.err(call, "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)");
+                return self.err(
+                    call,
+                    "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)",
+                );
             }
         }
         for &(_, w, h) in info.renderbuffers.values() {
             if !same_size(w, h) {
-                return self.err(call, "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)");
+                return self.err(
+                    call,
+                    "attachments differ in size (FRAMEBUFFER_INCOMPLETE_DIMENSIONS)",
+                );
             }
         }
         let status = unsafe { self.gl.check_framebuffer_status(glow::FRAMEBUFFER) };
         if status != glow::FRAMEBUFFER_COMPLETE {
-            return self.err(call, format!("framebuffer incomplete in the driver (status 0x{status:04X})"));
+            return self.err(
+                call,
+                format!("framebuffer incomplete in the driver (status 0x{status:04X})"),
+            );
         }
         Ok(())
     }
@@ -893,11 +1098,16 @@ impl Gate {
         let labels = format!("{} + {}", vs.label, fs.label);
         let gl = &self.gl;
         unsafe {
-            let program = gl.create_program().map_err(|e| anyhow::anyhow!("{labels}: createProgram: {e}"))?;
-            for (label, code, kind) in
-                [(vs.label, &vt.code, glow::VERTEX_SHADER), (fs.label, &ft.code, glow::FRAGMENT_SHADER)]
-            {
-                let shader = gl.create_shader(kind).map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
+            let program = gl
+                .create_program()
+                .map_err(|e| anyhow::anyhow!("{labels}: createProgram: {e}"))?;
+            for (label, code, kind) in [
+                (vs.label, &vt.code, glow::VERTEX_SHADER),
+                (fs.label, &ft.code, glow::FRAGMENT_SHADER),
+            ] {
+                let shader = gl
+                    .create_shader(kind)
+                    .map_err(|e| anyhow::anyhow!("{label}: {e}"))?;
                 gl.shader_source(shader, code);
                 gl.compile_shader(shader);
                 if !gl.get_shader_compile_status(shader) {
@@ -916,18 +1126,30 @@ impl Gate {
             }
             gl.link_program(program);
             if !gl.get_program_link_status(program) {
-                anyhow::bail!("{labels}: link failed in the driver:\n{}", gl.get_program_info_log(program));
+                anyhow::bail!(
+                    "{labels}: link failed in the driver:\n{}",
+                    gl.get_program_info_log(program)
+                );
             }
-            let mut info = ProgramInfo { labels, ..Default::default() };
+            let mut info = ProgramInfo {
+                labels,
+                ..Default::default()
+            };
             info.uniform_names.extend(vt.uniform_names);
             info.uniform_names.extend(ft.uniform_names);
             let count = gl.get_active_uniforms(program);
             for index in 0..count {
-                let Some(u) = gl.get_active_uniform(program, index) else { continue };
+                let Some(u) = gl.get_active_uniform(program, index) else {
+                    continue;
+                };
                 if u.utype == glow::SAMPLER_2D || u.utype == glow::SAMPLER_CUBE {
                     for element in 0..u.size.max(1) {
                         let base = u.name.trim_end_matches("[0]");
-                        let name = if u.size > 1 { format!("{base}[{element}]") } else { base.to_string() };
+                        let name = if u.size > 1 {
+                            format!("{base}[{element}]")
+                        } else {
+                            base.to_string()
+                        };
                         if let Some(loc) = gl.get_uniform_location(program, &name) {
                             info.samplers.push((loc, name, 0));
                         }
@@ -955,7 +1177,11 @@ impl Gate {
             Some(i) => (&name[..i], &name[i..]),
             None => (name, ""),
         };
-        let mapped_base = info.uniform_names.get(base).map(String::as_str).unwrap_or(base);
+        let mapped_base = info
+            .uniform_names
+            .get(base)
+            .map(String::as_str)
+            .unwrap_or(base);
         let mapped = format!("{mapped_base}{suffix}");
         unsafe { self.gl.get_uniform_location(program, &mapped) }
     }
@@ -967,11 +1193,18 @@ impl Gate {
         }
     }
 
-    pub fn uniform_1_i(&mut self, loc: Option<&glow::NativeUniformLocation>, v: i32) -> GateResult<()> {
+    pub fn uniform_1_i(
+        &mut self,
+        loc: Option<&glow::NativeUniformLocation>,
+        v: i32,
+    ) -> GateResult<()> {
         let program = self.current("uniform1i")?;
         if let Some(loc) = loc {
             let max = self.tier.max_combined_texture_image_units as i32;
-            let info = self.programs.get_mut(&program).expect("programs are tracked");
+            let info = self
+                .programs
+                .get_mut(&program)
+                .expect("programs are tracked");
             if let Some(s) = info.samplers.iter_mut().find(|s| &s.0 == loc) {
                 if !(0..max).contains(&v) {
                     let name = s.1.clone();
@@ -1008,7 +1241,11 @@ impl Gate {
     }
 
     /// `uniformMatrix4fv`; WebGL 1 requires `transpose = false`, so the gate takes none.
-    pub fn uniform_matrix_4_fv(&mut self, loc: Option<&glow::NativeUniformLocation>, m: &[f32; 16]) {
+    pub fn uniform_matrix_4_fv(
+        &mut self,
+        loc: Option<&glow::NativeUniformLocation>,
+        m: &[f32; 16],
+    ) {
         unsafe { self.gl.uniform_matrix_4_f32_slice(loc, false, m) };
     }
 
@@ -1022,6 +1259,8 @@ impl Gate {
         let program = self.current(call)?;
         self.check_framebuffer_complete(call)?;
         let info = &self.programs[&program];
+        let call = format!("{call} with program {}", info.labels);
+        let call = call.as_str();
         for (_, name, unit) in &info.samplers {
             let Some(tex) = self.bound_textures.get(unit) else {
                 return self.err(
@@ -1029,7 +1268,11 @@ impl Gate {
                     format!("sampler {name} reads unit {unit}, which has no texture (it would sample black)"),
                 );
             };
-            if let Some(reason) = self.textures.get(tex).and_then(|t| self.texture_incomplete_reason(t)) {
+            if let Some(reason) = self
+                .textures
+                .get(tex)
+                .and_then(|t| self.texture_incomplete_reason(t))
+            {
                 return self.err(
                     call,
                     format!("the texture on unit {unit} (sampler {name}) is incomplete in WebGL 1: {reason}"),
@@ -1048,7 +1291,10 @@ impl Gate {
             | glow::TRIANGLE_STRIP
             | glow::TRIANGLE_FAN
             | glow::TRIANGLES => Ok(()),
-            _ => self.err(call, "not a WebGL 1 primitive mode (no PATCHES, no adjacency)"),
+            _ => self.err(
+                call,
+                "not a WebGL 1 primitive mode (no PATCHES, no adjacency)",
+            ),
         }
     }
 
@@ -1062,26 +1308,42 @@ impl Gate {
     }
 
     pub fn draw_elements(&mut self, mode: u32, count: i32, ty: u32, offset: i32) -> GateResult<()> {
-        let call = format!("drawElements(0x{mode:X}, {count}, {}, {offset})", enum_name(ty));
+        let call = format!(
+            "drawElements(0x{mode:X}, {count}, {}, {offset})",
+            enum_name(ty)
+        );
         self.check_mode(&call, mode)?;
         let bytes = match ty {
             glow::UNSIGNED_BYTE => 1,
             glow::UNSIGNED_SHORT => 2,
             glow::UNSIGNED_INT => {
-                self.require(Extension::OES_element_index_uint, &call, "UNSIGNED_INT indices")?;
+                self.require(
+                    Extension::OES_element_index_uint,
+                    &call,
+                    "UNSIGNED_INT indices",
+                )?;
                 4
             }
             _ => return self.err(call, "index type must be UNSIGNED_BYTE or UNSIGNED_SHORT"),
         };
         let Some(buffer) = self.element_buffer else {
-            return self.err(call, "no ELEMENT_ARRAY_BUFFER bound: WebGL 1 has no client-side index arrays");
+            return self.err(
+                call,
+                "no ELEMENT_ARRAY_BUFFER bound: WebGL 1 has no client-side index arrays",
+            );
         };
         if offset < 0 || offset % bytes != 0 {
-            return self.err(call, format!("offset must be a multiple of the index size {bytes}"));
+            return self.err(
+                call,
+                format!("offset must be a multiple of the index size {bytes}"),
+            );
         }
         let size = self.buffer_sizes.get(&buffer).copied().unwrap_or(0);
         if offset as usize + count.max(0) as usize * bytes as usize > size {
-            return self.err(call, format!("reads past the end of the {size}-byte index buffer"));
+            return self.err(
+                call,
+                format!("reads past the end of the {size}-byte index buffer"),
+            );
         }
         self.check_draw(&call)?;
         self.draw_call_count += 1;
@@ -1090,9 +1352,19 @@ impl Gate {
     }
 
     /// ANGLE_instanced_arrays' `drawArraysInstancedANGLE`.
-    pub fn draw_arrays_instanced_angle(&mut self, mode: u32, first: i32, count: i32, instances: i32) -> GateResult<()> {
+    pub fn draw_arrays_instanced_angle(
+        &mut self,
+        mode: u32,
+        first: i32,
+        count: i32,
+        instances: i32,
+    ) -> GateResult<()> {
         let call = format!("drawArraysInstancedANGLE({count} x {instances})");
-        self.require(Extension::ANGLE_instanced_arrays, &call, "instanced drawing")?;
+        self.require(
+            Extension::ANGLE_instanced_arrays,
+            &call,
+            "instanced drawing",
+        )?;
         self.check_mode(&call, mode)?;
         self.check_draw(&call)?;
         self.draw_call_count += 1;

@@ -230,13 +230,13 @@ struct Token {
 }
 
 /// Tokens of the source with comments stripped and preprocessor lines removed; returns also the
-/// integer `#define`s.
+/// `#define`s whose value is a constant integer expression.
 fn tokenize(source: &str) -> (Vec<Token>, HashMap<String, u32>) {
     let text = strip_comments(source);
     let mut tokens = Vec::new();
     let mut defines = HashMap::new();
     let mut line_no = 0u32;
-    let mut lines = text.split('\n').peekable();
+    let mut lines = text.split('\n');
     while let Some(line) = lines.next() {
         line_no += 1;
         let trimmed = line.trim_start();
@@ -253,13 +253,21 @@ fn tokenize(source: &str) -> (Vec<Token>, HashMap<String, u32>) {
                     None => break,
                 }
             }
-            let words: Vec<&str> = directive[1..].split_whitespace().collect();
-            if words.len() == 3 && words[0] == "define" {
-                if let Some(v) = parse_int(words[2]) {
-                    defines.insert(words[1].to_string(), v);
+            let body = directive[1..].trim_start();
+            if let Some(rest) = body.strip_prefix("define") {
+                let rest = rest.trim_start();
+                let name_len = rest
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .unwrap_or(rest.len());
+                let (name, value) = rest.split_at(name_len);
+                // Object-like macros only (`#define N 4`, `#define N (2 * M)`).
+                if !name.is_empty() && !value.starts_with('(') {
+                    let mut value_tokens = Vec::new();
+                    lex_line(value, line_no, &mut value_tokens);
+                    if let Some(v) = eval_const(&value_tokens, &defines) {
+                        defines.insert(name.to_string(), v);
+                    }
                 }
-            } else if words.len() == 2 && words[0] == "define" {
-                // `# define` with the name glued: nothing to remember.
             }
             continue;
         }
@@ -294,7 +302,9 @@ fn lex_line(line: &str, line_no: u32, out: &mut Vec<Token>) {
                 tok: Tok::Ident(chars[start..i].iter().collect()),
                 line: line_no,
             });
-        } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit())) {
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit()))
+        {
             let start = i;
             while i < chars.len() && (chars[i].is_ascii_alphanumeric() || chars[i] == '.') {
                 // exponent sign
@@ -313,7 +323,7 @@ fn lex_line(line: &str, line_no: u32, out: &mut Vec<Token>) {
             };
             out.push(Token { tok, line: line_no });
         } else {
-            let tok = if "{}()[];,=".contains(c) {
+            let tok = if "{}()[];,=+-*/".contains(c) {
                 Tok::Punct(c)
             } else {
                 Tok::Other
@@ -414,19 +424,32 @@ fn parse_statement(
         Some("uniform") => Qualifier::Uniform,
         Some("varying") => Qualifier::Varying,
         Some("const") => {
-            // `const int N = 4;` — remember integer constants for array sizes.
-            if words.get(i + 1) == Some(&Some("int")) || words.get(i + 1).is_some_and(|w| w.is_some_and(|w| PRECISIONS.contains(&w))) {
-                let mut j = i + 1;
-                while j < st.len() {
-                    if let (Some(Some(name)), Some(Token { tok: Tok::Punct('='), .. }), Some(Token { tok: Tok::Int(v), .. })) =
-                        (words.get(j), st.get(j + 1), st.get(j + 2))
-                    {
-                        if matches!(st.get(j + 3).map(|t| &t.tok), Some(Tok::Punct(';')) | Some(Tok::Punct(','))) {
-                            constants.insert(name.to_string(), *v);
-                        }
-                    }
-                    j += 1;
+            // `const int N = <constant integer expression>, M = ...;`: remember the values for
+            // array sizes.
+            let mut j = i + 1;
+            if words
+                .get(j)
+                .copied()
+                .flatten()
+                .is_some_and(|w| PRECISIONS.contains(&w))
+            {
+                j += 1;
+            }
+            if words.get(j) != Some(&Some("int")) {
+                return Ok(());
+            }
+            j += 1;
+            while j + 1 < st.len() {
+                let (Some(name), Tok::Punct('=')) = (words[j], &st[j + 1].tok) else {
+                    break;
+                };
+                let end = (j + 2..st.len())
+                    .find(|&k| matches!(st[k].tok, Tok::Punct(',') | Tok::Punct(';')))
+                    .unwrap_or(st.len());
+                if let Some(v) = eval_const(&st[j + 2..end], constants) {
+                    constants.insert(name.to_string(), v);
                 }
+                j = end + 1;
             }
             return Ok(());
         }
@@ -443,7 +466,12 @@ fn parse_statement(
     let ty = match words.get(i).copied().flatten() {
         Some("struct") => {
             // `uniform struct S { ... } s;`: skip the body.
-            let name = words.get(i + 1).copied().flatten().unwrap_or("struct").to_string();
+            let name = words
+                .get(i + 1)
+                .copied()
+                .flatten()
+                .unwrap_or("struct")
+                .to_string();
             let close = st.iter().rposition(|t| t.tok == Tok::Punct('}'));
             match close {
                 Some(c) => {
@@ -483,7 +511,9 @@ fn parse_statement(
                 })?;
             let size = eval_const(&st[i + 1..close], constants).ok_or_else(|| ParseError {
                 line,
-                message: format!("array size of '{name}' is not a constant integer this checker can read"),
+                message: format!(
+                    "array size of '{name}' is not a constant integer this checker can read"
+                ),
             })?;
             array_size = Some(size);
             i = close + 1;
@@ -519,16 +549,71 @@ fn parse_statement(
     Ok(())
 }
 
-/// A constant array size: an integer, a known constant, or a product/sum of those.
+/// A constant integer expression of integers, known constants, `+ - * /` and parentheses.
 fn eval_const(tokens: &[Token], constants: &HashMap<String, u32>) -> Option<u32> {
-    match tokens {
-        [t] => match &t.tok {
-            Tok::Int(v) => Some(*v),
-            Tok::Ident(n) => constants.get(n).copied(),
-            _ => None,
-        },
-        _ => None,
+    struct P<'a> {
+        t: &'a [Token],
+        i: usize,
+        c: &'a HashMap<String, u32>,
     }
+    impl P<'_> {
+        fn peek(&self) -> Option<&Tok> {
+            self.t.get(self.i).map(|t| &t.tok)
+        }
+        fn expr(&mut self) -> Option<i64> {
+            let mut v = self.term()?;
+            while let Some(Tok::Punct(op @ ('+' | '-'))) = self.peek().cloned() {
+                self.i += 1;
+                let r = self.term()?;
+                v = if op == '+' {
+                    v.checked_add(r)?
+                } else {
+                    v.checked_sub(r)?
+                };
+            }
+            Some(v)
+        }
+        fn term(&mut self) -> Option<i64> {
+            let mut v = self.atom()?;
+            while let Some(Tok::Punct(op @ ('*' | '/'))) = self.peek().cloned() {
+                self.i += 1;
+                let r = self.atom()?;
+                v = if op == '*' {
+                    v.checked_mul(r)?
+                } else {
+                    v.checked_div(r)?
+                };
+            }
+            Some(v)
+        }
+        fn atom(&mut self) -> Option<i64> {
+            let tok = self.peek()?.clone();
+            self.i += 1;
+            match tok {
+                Tok::Int(v) => Some(v as i64),
+                Tok::Ident(n) => self.c.get(&n).map(|v| *v as i64),
+                Tok::Punct('-') => self.atom().map(|v| -v),
+                Tok::Punct('+') => self.atom(),
+                Tok::Punct('(') => {
+                    let v = self.expr()?;
+                    (self.peek() == Some(&Tok::Punct(')'))).then_some(())?;
+                    self.i += 1;
+                    Some(v)
+                }
+                _ => None,
+            }
+        }
+    }
+    let mut p = P {
+        t: tokens,
+        i: 0,
+        c: constants,
+    };
+    let v = p.expr()?;
+    if p.i != tokens.len() {
+        return None;
+    }
+    u32::try_from(v).ok()
 }
 
 #[cfg(test)]
@@ -540,8 +625,10 @@ mod tests {
         let src = r#"
             #version 100
             #define N 3
+            #define TWO_N (N * 2)
+            #define F(x) x
             precision mediump float; // default
-            const int K = 2;
+            const int K = 2, K2 = K * (1 + 1);
             attribute vec4 a_pos;
             attribute mat3 a_m; /* a comment with varying vec4 fake; */
             uniform highp sampler2D u_tex[4];
@@ -550,6 +637,7 @@ mod tests {
             varying vec2 v_a, v_b[2];
             varying lowp vec3 v_c[N];
             invariant varying float v_d[K];
+            uniform vec4 u_k[K2 + TWO_N - 1];
             struct S { float x; };
             uniform S u_s;
             void main() { gl_Position = a_pos + vec4(v_a, v_b[1]) + texture2D(u_tex[0], v_a) * a_m[0].x; }
@@ -558,21 +646,47 @@ mod tests {
         let names: Vec<_> = i.variables.iter().map(|v| v.name.as_str()).collect();
         assert_eq!(
             names,
-            ["a_pos", "a_m", "u_tex", "u_env", "u_unused", "v_a", "v_b", "v_c", "v_d", "u_s"]
+            [
+                "a_pos", "a_m", "u_tex", "u_env", "u_unused", "v_a", "v_b", "v_c", "v_d", "u_k",
+                "u_s"
+            ]
         );
         let t = i.get(Qualifier::Uniform, "u_tex").unwrap();
-        assert_eq!((t.ty.clone(), t.array_size, t.statically_used), (GlslType::Sampler2D, Some(4), true));
+        assert_eq!(
+            (t.ty.clone(), t.array_size, t.statically_used),
+            (GlslType::Sampler2D, Some(4), true)
+        );
         assert_eq!(t.precision.as_deref(), Some("highp"));
         assert!(!i.get(Qualifier::Uniform, "u_env").unwrap().statically_used);
-        assert!(!i.get(Qualifier::Uniform, "u_unused").unwrap().statically_used);
+        assert!(
+            !i.get(Qualifier::Uniform, "u_unused")
+                .unwrap()
+                .statically_used
+        );
         let vb = i.get(Qualifier::Varying, "v_b").unwrap();
         assert_eq!((vb.ty.clone(), vb.array_size), (GlslType::Vec(2), Some(2)));
-        assert_eq!(i.get(Qualifier::Varying, "v_c").unwrap().array_size, Some(3));
-        assert_eq!(i.get(Qualifier::Varying, "v_d").unwrap().array_size, Some(2));
+        assert_eq!(
+            i.get(Qualifier::Varying, "v_c").unwrap().array_size,
+            Some(3)
+        );
+        assert_eq!(
+            i.get(Qualifier::Varying, "v_d").unwrap().array_size,
+            Some(2)
+        );
+        assert_eq!(
+            i.get(Qualifier::Uniform, "u_k").unwrap().array_size,
+            Some(9)
+        );
         assert!(!i.get(Qualifier::Varying, "v_c").unwrap().statically_used);
-        assert_eq!(i.get(Qualifier::Attribute, "a_m").unwrap().ty, GlslType::Mat(3));
-        assert_eq!(i.get(Qualifier::Uniform, "u_s").unwrap().ty, GlslType::Other("S".into()));
-        assert_eq!(i.get(Qualifier::Attribute, "a_pos").unwrap().line, 6);
+        assert_eq!(
+            i.get(Qualifier::Attribute, "a_m").unwrap().ty,
+            GlslType::Mat(3)
+        );
+        assert_eq!(
+            i.get(Qualifier::Uniform, "u_s").unwrap().ty,
+            GlslType::Other("S".into())
+        );
+        assert_eq!(i.get(Qualifier::Attribute, "a_pos").unwrap().line, 8);
     }
 
     #[test]

@@ -10,21 +10,26 @@ use super::packing::{self, PackVar, Packing};
 use crate::profile::Tier;
 use std::fmt;
 
-pub const RULE_VARYING_MISSING: &str = "GLSL ES 1.00 §4.3.5: a varying the fragment shader statically uses must be declared \
+pub const RULE_VARYING_MISSING: &str =
+    "GLSL ES 1.00 §4.3.5: a varying the fragment shader statically uses must be declared \
      by the vertex shader";
 pub const RULE_VARYING_TYPE: &str =
     "GLSL ES 1.00 §4.3.5: a varying must be declared with the same type in both shaders";
 pub const RULE_UNIFORM_TYPE: &str =
     "GLSL ES 1.00 §4.3.4: a uniform declared in both shaders must have the same type";
-pub const RULE_VARYING_PACKING: &str = "GLSL ES 1.00 Appendix A §7: the varyings the fragment shader uses must fit \
+pub const RULE_VARYING_PACKING: &str =
+    "GLSL ES 1.00 Appendix A §7: the varyings the fragment shader uses must fit \
      MAX_VARYING_VECTORS rows by the spec's packing algorithm";
-pub const RULE_FRAGMENT_SAMPLERS: &str = "OpenGL ES 2.0 §3.8: the fragment shader may use at most MAX_TEXTURE_IMAGE_UNITS \
+pub const RULE_FRAGMENT_SAMPLERS: &str =
+    "OpenGL ES 2.0 §3.8: the fragment shader may use at most MAX_TEXTURE_IMAGE_UNITS \
      samplers (an array counts its size)";
 pub const RULE_VERTEX_SAMPLERS: &str = "OpenGL ES 2.0 §2.10.5: the vertex shader may use at most \
      MAX_VERTEX_TEXTURE_IMAGE_UNITS samplers (an array counts its size)";
-pub const RULE_COMBINED_SAMPLERS: &str = "OpenGL ES 2.0 §2.10.5: both shaders together may use at most \
+pub const RULE_COMBINED_SAMPLERS: &str =
+    "OpenGL ES 2.0 §2.10.5: both shaders together may use at most \
      MAX_COMBINED_TEXTURE_IMAGE_UNITS samplers";
-pub const RULE_ATTRIBUTES: &str = "OpenGL ES 2.0 §2.10.4: active attributes may take at most MAX_VERTEX_ATTRIBS \
+pub const RULE_ATTRIBUTES: &str =
+    "OpenGL ES 2.0 §2.10.4: active attributes may take at most MAX_VERTEX_ATTRIBS \
      slots (a matN takes N)";
 pub const RULE_PARSE: &str = "the link checker could not read a global declaration";
 
@@ -101,6 +106,8 @@ fn same_type(a: &Variable, b: &Variable) -> bool {
 }
 
 /// Check that a vertex and a fragment shader would link under `tier`.
+// A link error is rare and carries everything a report needs; boxing it buys nothing here.
+#[allow(clippy::result_large_err)]
 pub fn check_link(
     vs_label: &str,
     vs_source: &str,
@@ -108,15 +115,16 @@ pub fn check_link(
     fs_source: &str,
     tier: &Tier,
 ) -> Result<LinkInfo, LinkError> {
-    let err = |kind, files: &[&str], limit, variable: Option<&str>, message: String, rule| LinkError {
-        kind,
-        files: files.iter().map(|s| s.to_string()).collect(),
-        tier: tier.name.clone(),
-        limit,
-        variable: variable.map(str::to_string),
-        message,
-        rule,
-    };
+    let err =
+        |kind, files: &[&str], limit, variable: Option<&str>, message: String, rule| LinkError {
+            kind,
+            files: files.iter().map(|s| s.to_string()).collect(),
+            tier: tier.name.clone(),
+            limit,
+            variable: variable.map(str::to_string),
+            message,
+            rule,
+        };
     let parse = |label: &str, src: &str| {
         interface::parse(src).map_err(|e| {
             err(
@@ -291,7 +299,14 @@ mod tests {
                   void main() { gl_FragColor = texture2D(t[0], uv) + texture2D(t[2], uv); }";
         let info = check_link("a.vert", VS, "a.frag", fs, &Tier::min()).unwrap();
         assert_eq!(info.varying_rows, 1);
-        assert_eq!((info.vertex_samplers, info.fragment_samplers, info.combined_samplers), (0, 3, 3));
+        assert_eq!(
+            (
+                info.vertex_samplers,
+                info.fragment_samplers,
+                info.combined_samplers
+            ),
+            (0, 3, 3)
+        );
         assert_eq!(info.attribute_slots, 5);
     }
 
@@ -324,6 +339,11 @@ mod tests {
         let e = check_link("m.vert", vs, "m.frag", fs, &Tier::min()).unwrap_err();
         assert_eq!(e.kind, LinkErrorKind::Attributes);
         assert!(e.to_string().contains("9 slots"), "{e}");
-        assert_eq!(check_link("m.vert", vs, "m.frag", fs, &Tier::desktop()).unwrap().attribute_slots, 9);
+        assert_eq!(
+            check_link("m.vert", vs, "m.frag", fs, &Tier::desktop())
+                .unwrap()
+                .attribute_slots,
+            9
+        );
     }
 }

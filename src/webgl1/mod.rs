@@ -2,7 +2,7 @@
 //! (sampler counts, varying packing), and the API gate that is the webgl1 profile's one door to GL.
 
 pub mod angle;
+pub mod gate;
 pub mod interface;
 pub mod link;
 pub mod packing;
-pub mod gate;

@@ -272,7 +272,9 @@ mod tests {
     }
 
     fn many(prefix: &str, ty: GlslType, count: usize) -> Vec<PackVar> {
-        (0..count).map(|i| v(&format!("{prefix}{i}"), ty.clone(), 1)).collect()
+        (0..count)
+            .map(|i| v(&format!("{prefix}{i}"), ty.clone(), 1))
+            .collect()
     }
 
     #[test]
@@ -286,7 +288,10 @@ mod tests {
         assert_eq!(e.varying, "extra", "equal types keep declaration order");
         assert_eq!(e.unpacked_rows, 9);
         let msg = e.to_string();
-        assert!(msg.contains("MAX_VARYING_VECTORS = 8") && msg.contains("tier min"), "{msg}");
+        assert!(
+            msg.contains("MAX_VARYING_VECTORS = 8") && msg.contains("tier min"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -335,7 +340,11 @@ mod tests {
     fn mat4_comes_first_then_mat2_then_vec4() {
         let vars = vec![v("a", V(4), 1), v("b", Mat(2), 1), v("c", Mat(4), 1)];
         let p = pack(&vars, 8, "min").unwrap();
-        let rows: Vec<_> = p.placements.iter().map(|p| (p.name.as_str(), p.row)).collect();
+        let rows: Vec<_> = p
+            .placements
+            .iter()
+            .map(|p| (p.name.as_str(), p.row))
+            .collect();
         assert_eq!(rows, [("c", 0), ("b", 4), ("a", 6)]);
     }
 

@@ -1,0 +1,141 @@
+//! The `portloss` binary as a user types it.
+
+use std::process::Command;
+
+fn portloss() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_portloss"))
+}
+
+#[test]
+fn run_with_no_arguments_writes_the_default_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = portloss()
+        .arg("run")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}\n{stderr}", out.status);
+    assert!(
+        stderr.contains("portloss: scene `blob`"),
+        "progress lines on stderr: {stderr}"
+    );
+    let base = dir.path().join("portloss-out");
+    for f in [
+        "gl4/final.png",
+        "webgl1/final.png",
+        "side-by-side.png",
+        "run.json",
+    ] {
+        assert!(base.join(f).is_file(), "{f} missing");
+    }
+    let png = image::open(base.join("gl4/final.png")).unwrap();
+    assert_eq!(
+        (png.width(), png.height()),
+        (1920, 1080),
+        "thesis default size"
+    );
+    let sbs = image::open(base.join("side-by-side.png")).unwrap();
+    assert_eq!(sbs.width(), 3 * 1920 + 2 * 4);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("final image webgl1 vs gl4"), "{stdout}");
+}
+
+#[test]
+fn check_rejects_a_while_loop_and_names_the_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("loop.frag");
+    std::fs::write(
+        &bad,
+        "precision mediump float;\nvoid main() {\n    float x = 0.0;\n    while (x < 1.0) { x += 0.25; }\n    gl_FragColor = vec4(x);\n}\n",
+    )
+    .unwrap();
+    let good = dir.path().join("ok.vert");
+    std::fs::write(
+        &good,
+        "attribute vec4 p;\nvoid main() { gl_Position = p; }\n",
+    )
+    .unwrap();
+
+    let out = portloss()
+        .arg("check")
+        .arg(&good)
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "one line per file: {stdout}");
+    assert!(
+        lines[0].contains("ok.vert: ok (vertex, tier min)"),
+        "{stdout}"
+    );
+    assert!(
+        lines[1].contains("loop.frag: rejected") && lines[1].contains("line 4"),
+        "{stdout}"
+    );
+    assert!(
+        lines[1].contains("Appendix A"),
+        "the WebGL rule is named: {stdout}"
+    );
+
+    let only_good = portloss().arg("check").arg(&good).output().unwrap();
+    assert_eq!(only_good.status.code(), Some(0));
+}
+
+#[test]
+fn check_extension_flag_enables_what_the_shader_needs() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("deriv.frag");
+    std::fs::write(
+        &f,
+        "#extension GL_OES_standard_derivatives : enable\nprecision mediump float;\nvarying vec2 uv;\nvoid main() { gl_FragColor = vec4(dFdx(uv), 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let without = portloss().arg("check").arg(&f).output().unwrap();
+    assert_eq!(
+        without.status.code(),
+        Some(1),
+        "min grants no OES_standard_derivatives"
+    );
+    let with = portloss()
+        .args(["check", "--ext", "OES_standard_derivatives"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(
+        with.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&with.stdout)
+    );
+}
+
+#[test]
+fn bad_arguments_are_clear_errors_not_panics() {
+    let out = portloss()
+        .args(["run", "--tier", "ultra"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown tier 'ultra'"));
+
+    let out = portloss()
+        .args(["run", "--scene", "/nonexistent/scene.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent/scene.toml") && !err.contains("panicked"),
+        "{err}"
+    );
+
+    let out = portloss()
+        .args(["run", "--size", "12xabc"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'abc' is not a whole number"));
+}

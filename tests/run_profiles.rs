@@ -1,0 +1,137 @@
+//! `portloss run` end to end on llvmpipe: both profiles render the default scene, the images
+//! agree within the stated tolerance, and the outputs are complete and replaced atomically.
+
+use portloss::run::{run, RunOptions};
+use std::path::Path;
+
+fn options(out: &Path, tier: &str) -> RunOptions {
+    RunOptions {
+        tier: tier.into(),
+        size: Some((320, 180)),
+        out: out.to_path_buf(),
+        warmup_frames: 1,
+        frames: 2,
+        progress: false,
+        ..RunOptions::default()
+    }
+}
+
+/// Tolerances for the default scene (plain shading, no AO): the desktop tier renders the same
+/// float G-buffer as gl4, so only shader rounding differs (measured: max 1/255); the min tier
+/// stores normals in RGBA8 (measured: max 1/255, RMSE 0.0008 at 640x360).
+const DESKTOP_MAX_ABS: f64 = 2.0 / 255.0;
+const DESKTOP_RMSE: f64 = 0.001;
+const MIN_MAX_ABS: f64 = 4.0 / 255.0;
+const MIN_RMSE: f64 = 0.002;
+
+#[test]
+fn default_scene_agrees_between_profiles_within_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    for (tier, max_abs, rmse) in [
+        ("desktop", DESKTOP_MAX_ABS, DESKTOP_RMSE),
+        ("min", MIN_MAX_ABS, MIN_RMSE),
+    ] {
+        let out = dir.path().join(tier);
+        let summary = run(&options(&out, tier)).unwrap();
+        let d = summary.final_diff.expect("both profiles ran");
+        assert_eq!(
+            (d.nonfinite_a, d.nonfinite_b),
+            (0, 0),
+            "{tier}: NaN/Inf pixels"
+        );
+        assert!(
+            d.max_abs <= max_abs,
+            "{tier}: max abs {} > {max_abs}",
+            d.max_abs
+        );
+        assert!(d.rmse <= rmse, "{tier}: RMSE {} > {rmse}", d.rmse);
+        // The scene is actually drawn: a good share of pixels is not background.
+        let gl4 = &summary.profiles[0].final_image;
+        let covered = gl4.rgba.chunks_exact(4).filter(|p| p[0] > 0.2).count();
+        assert!(
+            covered > gl4.pixel_count() / 10,
+            "{tier}: only {covered} pixels show the mesh"
+        );
+    }
+}
+
+#[test]
+fn run_record_names_passes_fallbacks_times_and_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run(&options(&out, "min")).unwrap();
+    for f in [
+        "gl4/final.png",
+        "webgl1/final.png",
+        "gl4/normals.png",
+        "webgl1/depth.png",
+        "side-by-side.png",
+        "diff/final-heat.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let profiles = record["profiles"].as_array().unwrap();
+    assert_eq!(profiles.len(), 2);
+    assert!(profiles[0]["context"].as_str().unwrap().contains("4.5"));
+    assert!(profiles[1]["context"]
+        .as_str()
+        .unwrap()
+        .contains("OpenGL ES"));
+    assert_eq!(profiles[1]["tier"]["name"], "min");
+    let geometry = &profiles[1]["passes_run"][0];
+    assert_eq!(geometry["pass"], "geometry");
+    assert!(
+        geometry["fallback"].as_str().unwrap().contains("RGBA8"),
+        "min has no float targets: {geometry}"
+    );
+    assert!(profiles[0]["passes_run"][0]["fallback"].is_null());
+    for p in profiles {
+        for t in p["times"].as_array().unwrap() {
+            assert!(t["median_ms"].as_f64().unwrap() > 0.0);
+            assert_eq!(t["samples_ms"].as_array().unwrap().len(), 2);
+        }
+    }
+    assert!(record["timing"]["clock"]
+        .as_str()
+        .unwrap()
+        .contains("glFinish"));
+    let left_out: Vec<&str> = record["pass_plan"]["left_out"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["pass"].as_str().unwrap())
+        .collect();
+    assert!(left_out.contains(&"ssao") && left_out.contains(&"blur"));
+    let diff = &record["difference"]["final"];
+    for key in ["rmse", "psnr_db", "max_abs", "nonfinite_a", "nonfinite_b"] {
+        assert!(diff.get(key).is_some(), "difference.final.{key} missing");
+    }
+    assert_eq!(record["scene"]["normals"], "rebuilt_area_weighted");
+}
+
+#[test]
+fn a_failed_run_leaves_the_previous_output_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run(&options(&out, "desktop")).unwrap();
+    let before = std::fs::read(out.join("run.json")).unwrap();
+    // Wider than the min tier's MAX_TEXTURE_SIZE: the webgl1 profile must refuse it.
+    let mut too_big = options(&out, "min");
+    too_big.size = Some((4097, 8));
+    let err = match run(&too_big) {
+        Ok(_) => panic!("a target over the tier limit must be refused"),
+        Err(e) => format!("{e:#}"),
+    };
+    assert!(
+        err.contains("MAX_TEXTURE_SIZE 4096") && err.contains("min"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("run.json")).unwrap(), before);
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "staging folder left behind"
+    );
+}

@@ -1,0 +1,100 @@
+//! GLSL ES 1.00 cases from the Khronos WebGL conformance suite (/work/shared/webgl1-cts): every
+//! case goes through `webgl1::angle::translate` under tier `min` with the case's extensions
+//! granted and enabled, and the verdict (compiles or is rejected) is compared with the suite's.
+
+use portloss::profile::{Extension, Tier};
+use portloss::webgl1::angle::{translate, Stage};
+
+const CASES: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/webgl1-cts/cases.jsonl"
+);
+
+/// Agreement the translator must reach with the suite.
+const MIN_AGREEMENT: f64 = 0.99;
+
+#[test]
+fn webgl1_conformance_cases_agree_with_the_suite() {
+    let text = match std::fs::read_to_string(CASES) {
+        Ok(t) => t,
+        Err(e) => {
+            println!("skipping: {CASES}: {e}");
+            return;
+        }
+    };
+    let mut total = 0usize;
+    let mut agree = 0usize;
+    let mut exceptions = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let case: serde_json::Value =
+            serde_json::from_str(line).unwrap_or_else(|e| panic!("{CASES}:{}: {e}", n + 1));
+        let field = |k: &str| {
+            case[k]
+                .as_str()
+                .unwrap_or_else(|| panic!("line {}: no '{k}'", n + 1))
+        };
+        let id = field("id");
+        let stage = Stage::parse(field("stage")).unwrap_or_else(|| panic!("{id}: bad stage"));
+        let expect_compile = match field("expect") {
+            "compile" => true,
+            "reject" => false,
+            other => panic!("{id}: bad expect '{other}'"),
+        };
+        let exts: Vec<Extension> = case["extensions"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|e| {
+                        let name = e.as_str().unwrap_or_default();
+                        Extension::from_name(name)
+                            .unwrap_or_else(|| panic!("{id}: unknown extension '{name}'"))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let tier = Tier::min().with_extensions(&exts);
+        let result = translate(stage, id, field("source"), &tier, &exts);
+        total += 1;
+        if result.is_ok() == expect_compile {
+            agree += 1;
+        } else {
+            let why = match &result {
+                Ok(_) => "ANGLE accepts it".to_string(),
+                Err(e) => format!("ANGLE rejects it: {e}"),
+            };
+            let double_underscore = field("path").contains("double-underscore");
+            exceptions.push(format!(
+                "{id} ({}, {} {}, expect {}){}: {why}",
+                field("path"),
+                field("kind"),
+                stage,
+                field("expect"),
+                if double_underscore {
+                    " [known: `__` identifiers, a later spec change]"
+                } else {
+                    ""
+                }
+            ));
+        }
+    }
+    let agreement = agree as f64 / total.max(1) as f64;
+    println!(
+        "WebGL 1 CTS: {agree}/{total} agree ({:.2}%), {} exceptions",
+        agreement * 100.0,
+        exceptions.len()
+    );
+    for e in &exceptions {
+        println!("  {e}");
+    }
+    assert!(total > 0, "no cases in {CASES}");
+    assert!(
+        agreement >= MIN_AGREEMENT,
+        "agreement {:.2}% below {:.0}%:\n{}",
+        agreement * 100.0,
+        MIN_AGREEMENT * 100.0,
+        exceptions.join("\n")
+    );
+}
