@@ -12,6 +12,7 @@
 //! - [`output`]: atomic output directories, PNGs, the run record.
 //! - [`run`]: `portloss run`, the side-by-side profile run.
 //! - [`check`]: `portloss check`, GLSL ES 1.00 validation as a WebGL 1 page sees it.
+//! - [`pn`], [`tess`]: the PN-triangle surface and the CPU tessellator; [`tess_table`]: `portloss tess`.
 
 pub mod check;
 pub mod context;
@@ -24,4 +25,6 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod tess;
+pub mod tess_table;
+pub mod truth;
 pub mod webgl1;

@@ -47,6 +47,35 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// PN tessellation accuracy against cost: one row per profile, mode and level.
+    Tess {
+        /// A built-in scene or scene TOML file (its mesh and camera).
+        #[arg(long, conflicts_with = "mesh")]
+        scene: Option<String>,
+        /// An OBJ file, welded and given area-weighted normals as PN needs.
+        #[arg(long)]
+        mesh: Option<PathBuf>,
+        /// Levels (repeatable). Default: webgl1 0-3, gl4 1,2,3,4,6,8,16,32,64.
+        #[arg(long = "level")]
+        level: Vec<f32>,
+        #[arg(long, default_value = "both")]
+        profile: String,
+        /// webgl1 path: oneshot (the original patch; default) or recursive (the thesis' re-fit).
+        #[arg(long = "tess-mode", default_value = "oneshot")]
+        tess_mode: String,
+        /// gl4 spacing: equal, fractional-odd, fractional-even.
+        #[arg(long, default_value = "equal")]
+        spacing: String,
+        #[arg(long, default_value = "desktop")]
+        tier: String,
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Print the rows as a JSON array instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate GLSL ES 1.00 shaders as a WebGL 1 page would (exit 1 if any is rejected).
     Check {
         /// Shader files; the stage comes from .vert / .frag unless --stage is given.
@@ -132,6 +161,57 @@ fn real_main() -> Result<ExitCode> {
                 );
             }
             println!("wrote {}", summary.out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Tess {
+            scene,
+            mesh,
+            level,
+            profile,
+            tess_mode,
+            spacing,
+            tier,
+            size,
+            frames,
+            json,
+        } => {
+            let scene = match (scene, mesh) {
+                (_, Some(path)) => portloss::scene::Scene::for_tessellating_obj(&path)?,
+                (Some(name), None) => portloss::scene::Scene::resolve(&name)?,
+                (None, None) => portloss::scene::Scene::resolve(DEFAULT_SCENE)?,
+            };
+            let prepared = scene.load_mesh()?;
+            let mode = match tess_mode.as_str() {
+                "oneshot" => portloss::tess::TessMode::OneShot,
+                "recursive" => portloss::tess::TessMode::Recursive,
+                other => bail!("--tess-mode '{other}': use oneshot or recursive"),
+            };
+            let spacing = match spacing.as_str() {
+                "equal" => portloss::render::Spacing::EqualSpacing,
+                "fractional-odd" => portloss::render::Spacing::FractionalOdd,
+                "fractional-even" => portloss::render::Spacing::FractionalEven,
+                other => bail!("--spacing '{other}': use equal, fractional-odd or fractional-even"),
+            };
+            let opts = portloss::tess_table::TessTableOptions {
+                profiles: parse_profiles(&profile)?,
+                mode,
+                levels: (!level.is_empty()).then_some(level),
+                spacing,
+                tier: portloss::profile::Tier::resolve(&tier)?,
+                size: parse_size(&size)?,
+                frames,
+            };
+            let rows = portloss::tess_table::tess_table(&prepared.mesh, &prepared.camera, &opts)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                eprintln!(
+                    "portloss: {} ({} triangles); errors relative to the bounding-box diagonal; times are medians of {frames} frames at {size}",
+                    prepared.source,
+                    prepared.mesh.triangle_count()
+                );
+                print!("{}", portloss::tess_table::format_table(&rows));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Check {

@@ -13,7 +13,6 @@ use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
 use crate::scene::{CameraDesc, NormalSource, PreparedMesh, Scene};
 use anyhow::{bail, Context, Result};
-use glam::Mat3;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -312,17 +311,7 @@ fn render_profile(
     say: &dyn Fn(String),
 ) -> Result<ProfileRun> {
     let (width, height) = scene.size;
-    let camera = prepared.camera;
-    let view = camera.view_matrix();
-    let frame = FrameParams {
-        model_view: view,
-        projection: camera.projection_matrix(width as f32 / height as f32),
-        normal_matrix: Mat3::from_mat4(view).inverse().transpose(),
-        near: camera.near,
-        far: camera.far,
-        width,
-        height,
-    };
+    let frame = FrameParams::from_camera(&prepared.camera, width, height);
     let geometry_pass = GeometryPass::new(gpu, width, height)?;
     let shade_pass = ShadePass::new(gpu, width, height)?;
     let mesh = gpu.upload_mesh(&prepared.mesh)?;

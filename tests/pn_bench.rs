@@ -19,9 +19,6 @@ fn asset(name: &str) -> Option<PathBuf> {
 
 /// Crude loader for these tests: triangulated positions, welded by bit-identical position,
 /// area-weighted normals (f64).
-pub fn load_pub(name: &str) -> Option<Mesh> {
-    load(name)
-}
 fn load(name: &str) -> Option<Mesh> {
     let path = asset(name)?;
     let opts = tobj::LoadOptions {
@@ -94,6 +91,32 @@ fn suzanne_is_watertight_where_its_input_is() {
         assert!(t.positions.iter().all(|p| p.is_finite()));
         assert!(t.normals.iter().all(|n| (n.length() - 1.0).abs() <= 1e-6));
     }
+}
+
+#[test]
+fn bench_runs_on_a_small_mesh() {
+    let m = Mesh {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z],
+        normals: vec![Vec3::ONE, Vec3::X, Vec3::Y, Vec3::Z],
+        indices: vec![0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3],
+    };
+    let cfg = BenchConfig {
+        levels: vec![0, 2],
+        threads: vec![1, 0],
+        runs: 2,
+        warmup: 1,
+        ..Default::default()
+    };
+    let rows = bench_tess(&[("tet", &m)], &cfg).unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert_eq!(r.output_triangles, 4 << (2 * r.level));
+        assert!(r.time_ms >= 0.0 && r.floor_ms >= 0.0);
+        assert_eq!(r.threads, 1, "tiny outputs run on one thread");
+    }
+    let table = format_bench_table(&rows);
+    assert_eq!(table.lines().count(), 5);
+    assert!(table.contains("tet") && table.contains("1/1"));
 }
 
 #[test]

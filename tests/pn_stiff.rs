@@ -265,8 +265,8 @@ fn corners_reproduce_inputs() {
     for level in 0..=3 {
         let t = tessellate(&mesh, &TessOptions::new(level)).unwrap();
         assert_eq!(&t.positions[..3], &p[..]);
-        for c in 0..3 {
-            assert!((t.normals[c] - n[c].normalize()).length() <= 1e-7);
+        for (tn, n) in t.normals.iter().zip(n) {
+            assert!((*tn - n.normalize()).length() <= 1e-7);
         }
     }
 }
@@ -448,9 +448,10 @@ fn vertices_lie_on_every_adjacent_patch() {
 #[test]
 fn thread_count_does_not_change_output() {
     let mut mesh = lumpy();
-    // Make it bigger: several copies, so that every thread gets work.
+    // Make it bigger: 400 copies, so that levels 2 and 3 (26k and 103k vertices) are split
+    // across threads (at least 16k output vertices a thread).
     let base = mesh.clone();
-    for c in 1..20u32 {
+    for c in 1..400u32 {
         let off = mesh.positions.len() as u32;
         mesh.positions.extend(
             base.positions

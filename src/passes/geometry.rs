@@ -20,6 +20,14 @@ pub enum GBufferLayout {
     Rgba8Packed,
 }
 
+/// What the geometry pass rasterizes.
+pub enum Surface {
+    /// The mesh's triangles as uploaded (webgl1's CPU tessellation arrives this way).
+    Triangles,
+    /// gl4: the mesh as 3-vertex patches through the PN tessellation program at `level`.
+    Patches { program: Program, level: f32 },
+}
+
 pub struct GeometryPass {
     program: Program,
     pub layout: GBufferLayout,
@@ -91,6 +99,7 @@ impl GeometryPass {
         &self,
         gpu: &mut dyn Gpu,
         target: &Target,
+        surface: &Surface,
         mesh: &GpuMesh,
         frame: &FrameParams,
         output: i32,
@@ -98,8 +107,11 @@ impl GeometryPass {
         gpu.bind_target(target)?;
         gpu.clear([0.0, 0.0, 0.0, 0.0])?;
         gpu.set_depth_test(true)?;
-        gpu.use_program(&self.program);
-        let p = &self.program;
+        let p = match surface {
+            Surface::Triangles => &self.program,
+            Surface::Patches { program, .. } => program,
+        };
+        gpu.use_program(p);
         gpu.set_uniform(
             p,
             "uModelView",
@@ -119,22 +131,39 @@ impl GeometryPass {
             gpu.set_uniform(p, "uOutput", Uniform::Int(output))?;
             gpu.set_uniform(p, "uFar", Uniform::Float(frame.far))?;
         }
-        gpu.draw_mesh(mesh)?;
+        match surface {
+            Surface::Triangles => gpu.draw_mesh(mesh)?,
+            Surface::Patches { program, level } => {
+                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
+                gpu.draw_patches(mesh)?
+            }
+        }
         gpu.set_depth_test(false)
     }
 
-    pub fn draw(&self, gpu: &mut dyn Gpu, mesh: &GpuMesh, frame: &FrameParams) -> Result<()> {
+    /// Draw the mesh into the G-buffer: as triangles, or (gl4) as PN patches.
+    pub fn draw_surface(
+        &self,
+        gpu: &mut dyn Gpu,
+        mesh: &GpuMesh,
+        frame: &FrameParams,
+        surface: &Surface,
+    ) -> Result<()> {
         match self.layout {
-            GBufferLayout::Float => self.draw_into(gpu, &self.gbuffer, mesh, frame, 0),
+            GBufferLayout::Float => self.draw_into(gpu, &self.gbuffer, surface, mesh, frame, 0),
             GBufferLayout::Rgba8Packed => {
-                self.draw_into(gpu, &self.gbuffer, mesh, frame, 1)?;
+                self.draw_into(gpu, &self.gbuffer, surface, mesh, frame, 1)?;
                 let packed = self
                     .packed_depth
                     .as_ref()
                     .expect("packed layout has a depth target");
-                self.draw_into(gpu, packed, mesh, frame, 2)
+                self.draw_into(gpu, packed, surface, mesh, frame, 2)
             }
         }
+    }
+
+    pub fn draw(&self, gpu: &mut dyn Gpu, mesh: &GpuMesh, frame: &FrameParams) -> Result<()> {
+        self.draw_surface(gpu, mesh, frame, &Surface::Triangles)
     }
 
     /// Read the G-buffer back and decode it into normals and depths.

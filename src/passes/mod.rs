@@ -3,8 +3,10 @@
 //! Each pass is written once against [`crate::render::Gpu`]; where a profile lacks a feature the
 //! pass picks its documented fallback and says so in [`PassRecord::fallback`].
 
+pub mod ao;
 pub mod geometry;
 pub mod shade;
+pub mod tessellate;
 
 use glam::{Mat3, Mat4};
 use serde::Serialize;
@@ -94,6 +96,22 @@ pub struct FrameParams {
     pub far: f32,
     pub width: u32,
     pub height: u32,
+}
+
+impl FrameParams {
+    /// The frame a camera gives at `width`×`height` (the model matrix is the identity).
+    pub fn from_camera(camera: &crate::scene::CameraDesc, width: u32, height: u32) -> FrameParams {
+        let view = camera.view_matrix();
+        FrameParams {
+            model_view: view,
+            projection: camera.projection_matrix(width as f32 / height as f32),
+            normal_matrix: Mat3::from_mat4(view).inverse().transpose(),
+            near: camera.near,
+            far: camera.far,
+            width,
+            height,
+        }
+    }
 }
 
 /// What ran in a pass, for the run record.

@@ -1,8 +1,8 @@
 //! Lane types for the PN formulas: the formulas in [`super`] are written once, generic over a
-//! [`Lane`], and instantiated with `f32` (one patch: the public API, the reference) and [`F4`]
-//! (four patches or edges side by side: the tessellator). Every operation is a lane-wise IEEE
+//! [`Lane`], and instantiated with `f32` (one patch: the public API, the reference) and [`Fx`]
+//! (`N` patches or edges side by side: the tessellator). Every operation is a lane-wise IEEE
 //! f32 operation (`+ - * /`, `sqrt`, `abs`, `f32::max`, comparisons, bit selects), so lane `l`
-//! of an `F4` computation is bit-identical to the `f32` computation on lane `l`'s inputs; plain
+//! of an `Fx` computation is bit-identical to the `f32` computation on lane `l`'s inputs; plain
 //! arrays are enough for LLVM to emit packed SSE (`addps`, `divps`, `sqrtps`, ...).
 
 use std::fmt::Debug;
@@ -96,108 +96,127 @@ impl Lane for f32 {
     }
 }
 
-/// Four f32 lanes.
+/// `N` f32 lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
-pub struct F4(pub [f32; 4]);
+pub struct Fx<const N: usize>(pub [f32; N]);
 
-/// Four lane masks (all ones = true).
+/// `N` lane masks (all ones = true).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(C, align(16))]
-pub struct M4(pub [u32; 4]);
+pub struct Mx<const N: usize>(pub [u32; N]);
+
+/// Four lanes: one SSE register.
+pub type F4 = Fx<4>;
+/// Eight lanes: two SSE registers per operation, two independent dependency chains
+/// (div → sqrt → div) in flight at once.
+pub type F8 = Fx<8>;
 
 #[inline(always)]
-fn f4(f: impl Fn(usize) -> f32) -> F4 {
-    F4([f(0), f(1), f(2), f(3)])
+fn fx<const N: usize>(f: impl Fn(usize) -> f32) -> Fx<N> {
+    let mut r = [0.0f32; N];
+    for (i, x) in r.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    Fx(r)
 }
 
 #[inline(always)]
-fn m4(f: impl Fn(usize) -> bool) -> M4 {
-    let b = |i| if f(i) { u32::MAX } else { 0 };
-    M4([b(0), b(1), b(2), b(3)])
+fn mx<const N: usize>(f: impl Fn(usize) -> u32) -> Mx<N> {
+    let mut r = [0u32; N];
+    for (i, x) in r.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    Mx(r)
 }
 
-impl Add for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn add(self, o: F4) -> F4 {
-        f4(|i| self.0[i] + o.0[i])
-    }
-}
-impl Sub for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn sub(self, o: F4) -> F4 {
-        f4(|i| self.0[i] - o.0[i])
-    }
-}
-impl Mul for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn mul(self, o: F4) -> F4 {
-        f4(|i| self.0[i] * o.0[i])
-    }
-}
-impl Div for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn div(self, o: F4) -> F4 {
-        f4(|i| self.0[i] / o.0[i])
+#[inline(always)]
+fn mask(b: bool) -> u32 {
+    if b {
+        u32::MAX
+    } else {
+        0
     }
 }
 
-impl Lane for F4 {
-    type Mask = M4;
+impl<const N: usize> Add for Fx<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        fx(|i| self.0[i] + o.0[i])
+    }
+}
+impl<const N: usize> Sub for Fx<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        fx(|i| self.0[i] - o.0[i])
+    }
+}
+impl<const N: usize> Mul for Fx<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        fx(|i| self.0[i] * o.0[i])
+    }
+}
+impl<const N: usize> Div for Fx<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        fx(|i| self.0[i] / o.0[i])
+    }
+}
+
+impl<const N: usize> Lane for Fx<N> {
+    type Mask = Mx<N>;
     #[inline(always)]
     fn splat(x: f32) -> Self {
-        F4([x; 4])
+        Fx([x; N])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        f4(|i| self.0[i].sqrt())
+        fx(|i| self.0[i].sqrt())
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        f4(|i| self.0[i].abs())
+        fx(|i| self.0[i].abs())
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        f4(|i| self.0[i].max(o.0[i]))
+        fx(|i| self.0[i].max(o.0[i]))
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> M4 {
-        m4(|i| self.0[i] > o.0[i])
+    fn gt(self, o: Self) -> Mx<N> {
+        mx(|i| mask(self.0[i] > o.0[i]))
     }
     #[inline(always)]
-    fn in_range(self, lo: f32, hi: f32) -> M4 {
-        m4(|i| lo <= self.0[i] && self.0[i] <= hi)
+    fn in_range(self, lo: f32, hi: f32) -> Mx<N> {
+        mx(|i| mask(lo <= self.0[i] && self.0[i] <= hi))
     }
     #[inline(always)]
-    fn is_nan(self) -> M4 {
-        m4(|i| self.0[i].is_nan())
+    fn is_nan(self) -> Mx<N> {
+        mx(|i| mask(self.0[i].is_nan()))
     }
     #[inline(always)]
-    fn select(m: M4, a: Self, b: Self) -> Self {
-        f4(|i| f32::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i])))
+    fn select(m: Mx<N>, a: Self, b: Self) -> Self {
+        fx(|i| f32::from_bits((a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i])))
     }
     #[inline(always)]
-    fn and(a: M4, b: M4) -> M4 {
-        let (a, b) = (a.0, b.0);
-        M4([a[0] & b[0], a[1] & b[1], a[2] & b[2], a[3] & b[3]])
+    fn and(a: Mx<N>, b: Mx<N>) -> Mx<N> {
+        mx(|i| a.0[i] & b.0[i])
     }
     #[inline(always)]
-    fn or(a: M4, b: M4) -> M4 {
-        let (a, b) = (a.0, b.0);
-        M4([a[0] | b[0], a[1] | b[1], a[2] | b[2], a[3] | b[3]])
+    fn or(a: Mx<N>, b: Mx<N>) -> Mx<N> {
+        mx(|i| a.0[i] | b.0[i])
     }
     #[inline(always)]
-    fn not(a: M4) -> M4 {
-        let a = a.0;
-        M4([!a[0], !a[1], !a[2], !a[3]])
+    fn not(a: Mx<N>) -> Mx<N> {
+        mx(|i| !a.0[i])
     }
     #[inline(always)]
-    fn all(m: M4) -> bool {
-        (m.0[0] & m.0[1] & m.0[2] & m.0[3]) == u32::MAX
+    fn all(m: Mx<N>) -> bool {
+        m.0.iter().fold(u32::MAX, |a, &b| a & b) == u32::MAX
     }
 }
 
@@ -294,15 +313,20 @@ impl From<V3<f32>> for Vec3 {
     }
 }
 
-impl V3<F4> {
-    /// Lane `l` holds `v[l]`.
+impl<const N: usize> V3<Fx<N>> {
+    /// Lane `l` holds `v(l)`.
     #[inline(always)]
-    pub fn gather(v: [Vec3; 4]) -> Self {
-        V3::new(
-            F4([v[0].x, v[1].x, v[2].x, v[3].x]),
-            F4([v[0].y, v[1].y, v[2].y, v[3].y]),
-            F4([v[0].z, v[1].z, v[2].z, v[3].z]),
-        )
+    pub fn gather(v: impl Fn(usize) -> Vec3) -> Self {
+        let mut x = [0.0f32; N];
+        let mut y = [0.0f32; N];
+        let mut z = [0.0f32; N];
+        for l in 0..N {
+            let p = v(l);
+            x[l] = p.x;
+            y[l] = p.y;
+            z[l] = p.z;
+        }
+        V3::new(Fx(x), Fx(y), Fx(z))
     }
     /// Lane `l` as a `Vec3`.
     #[inline(always)]
@@ -319,7 +343,7 @@ mod tests {
     fn f4_lanes_match_f32() {
         let a = [1.5f32, -0.0, f32::NAN, 3e38];
         let b = [0.1f32, 2.0, 1.0, f32::INFINITY];
-        let (fa, fb) = (F4(a), F4(b));
+        let (fa, fb) = (Fx(a), Fx(b));
         for i in 0..4 {
             let same = |x: f32, y: f32| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
             assert!(same((fa + fb).0[i], a[i] + b[i]));
@@ -333,11 +357,14 @@ mod tests {
             assert_eq!(fa.in_range(0.0, 2.0).0[i] != 0, (0.0..=2.0).contains(&a[i]));
             let m = fa.gt(fb);
             assert!(same(
-                F4::select(m, fa, fb).0[i],
+                Fx::select(m, fa, fb).0[i],
                 if a[i] > b[i] { a[i] } else { b[i] }
             ));
         }
-        assert!(!F4::all(fa.gt(fb)));
-        assert!(F4::all(F4::splat(1.0).gt(F4::splat(0.0))));
+        assert!(!Fx::all(fa.gt(fb)));
+        assert!(F8::all(F8::splat(1.0).gt(F8::splat(0.0))));
+        assert!(!F8::all(
+            F8::splat(1.0).gt(Fx(std::array::from_fn(|i| i as f32)))
+        ));
     }
 }

@@ -3,7 +3,10 @@
 //! This module is the single definition of the PN surface in portloss. The CPU tessellator
 //! ([`crate::tess`]) evaluates it; the GL 4.5 TCS/TES must implement **the same steps in the same
 //! order, in f32**, so that the two paths agree to rounding. Everything below is written so that
-//! it can be transcribed into GLSL line by line (no SIMD, no fused ops, explicit parentheses).
+//! it can be transcribed into GLSL line by line (scalar operations, no fused multiply-add,
+//! explicit parentheses; `dot(a, b) = (a.x*b.x + a.y*b.y) + a.z*b.z`). The implementation runs
+//! the same operations on 4 patches (8 edges) at a time in SIMD lanes ([`lanes`]); every lane equals
+//! the scalar evaluation bit for bit.
 //!
 //! # Conventions
 //!
@@ -57,14 +60,14 @@
 //!    the face normal. (The mesh tessellator first replaces bad vertex normals per *vertex*, see
 //!    [`crate::tess::sanitize_vertex_normals`], so that neighbouring patches agree; feed the GL
 //!    path those same normals.)
-//! 5. Edge control points ([`edge_control_point`]):
+//! 5. Edge control points ([`edge_control_point_l`]):
 //!    `ctrl(qi, qj, Ni) = ((qi * 2.0 + qj) - Ni * dot(qj - qi, Ni)) * ONE_THIRD`;
 //!    `b210 = ctrl(q0,q1,N0)`, `b120 = ctrl(q1,q0,N1)`, `b021 = ctrl(q1,q2,N1)`,
 //!    `b012 = ctrl(q2,q1,N2)`, `b102 = ctrl(q2,q0,N2)`, `b201 = ctrl(q0,q2,N0)`.
 //!    No division: a zero-length edge simply gives `b = qi`.
 //! 6. Centre: `E = (b210 + b120 + b021 + b012 + b102 + b201) * ONE_SIXTH` (summed left to right),
 //!    `V = (q0 + q1 + q2) * ONE_THIRD`, `b111 = E + (E - V) * 0.5`.
-//! 7. Edge normal coefficients ([`edge_normal_coeff`]), for edge (i, j) with `d = qj - qi`,
+//! 7. Edge normal coefficients ([`edge_normal_coeff_l`]), for edge (i, j) with `d = qj - qi`,
 //!    `s = Ni + Nj`:
 //!    - `skip = !(dot(d,d) > max(EDGE_MIN_LEN2, (EDGE_REL_EPS * m)²))` with
 //!      `m = max(maxabs(Pi), maxabs(Pj))` over the **world** positions ([`skip_reflection`]);
@@ -154,12 +157,12 @@ pub const N110: usize = 3;
 pub const N011: usize = 4;
 pub const N101: usize = 5;
 
-// Implementation note: the formulas below are generic over a `Lane` (`f32`, or `lanes::F4` =
-// four patches/edges at once in the tessellator). Branches of the documented steps become
+// Implementation note: the formulas below are generic over a `Lane` (`f32`, or `lanes::Fx` =
+// several patches/edges at once in the tessellator). Branches of the documented steps become
 // per-lane selects; both sides of a select are computed, the unselected one may be NaN/inf
 // (e.g. `0/0` for a skipped reflection term) and is discarded. Only lane-wise IEEE operations
 // are used and no fused multiply-add (none without `-C target-feature=+fma`), so every lane of
-// an `F4` evaluation equals the `f32` evaluation bit for bit.
+// an `Fx` evaluation equals the `f32` evaluation bit for bit.
 
 // ---------------------------------------------------------------------------------------------
 // Generic steps.

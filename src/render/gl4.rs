@@ -1,6 +1,8 @@
 //! The gl4 backend: desktop OpenGL 4.5 core through glow, no restrictions beyond the driver's.
 
-use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Target, Uniform};
+use super::{
+    shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Spacing, Target, Uniform,
+};
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
 use anyhow::{anyhow, bail, Result};
@@ -46,11 +48,15 @@ impl Gl4Gpu {
         }
     }
 
-    /// Link shaders given as (GL stage, file name) from `glsl_gl4/`.
+    /// Link shaders given as (GL stage, file name) from `glsl_gl4/`. `feedback` names the
+    /// varyings transform feedback captures (interleaved), empty for none; `spacing` replaces the
+    /// TES's `equal_spacing`.
     pub fn program_from_files(
         &mut self,
         files: &[(u32, &str)],
         attributes: &[&str],
+        feedback: &[&str],
+        spacing: Spacing,
     ) -> Result<Program> {
         unsafe {
             let program = self
@@ -61,13 +67,23 @@ impl Gl4Gpu {
             for &(kind, file) in files {
                 let (label, source) = shaders::source(ProfileKind::Gl4, file)
                     .ok_or_else(|| anyhow!("glsl_gl4/{file}: no such shader"))?;
-                let shader = self.compile(kind, label, source)?;
+                let source = if kind == glow::TESS_EVALUATION_SHADER {
+                    source.replacen("equal_spacing", spacing.glsl(), 1)
+                } else {
+                    source.to_string()
+                };
+                let shader = self.compile(kind, label, &source)?;
                 self.gl.attach_shader(program, shader);
                 self.gl.delete_shader(shader);
                 labels.push(label);
             }
             for (i, name) in attributes.iter().enumerate() {
                 self.gl.bind_attrib_location(program, i as u32, name);
+            }
+            if !feedback.is_empty() {
+                let names: Vec<&str> = feedback.to_vec();
+                self.gl
+                    .transform_feedback_varyings(program, &names, glow::INTERLEAVED_ATTRIBS);
             }
             self.gl.link_program(program);
             if !self.gl.get_program_link_status(program) {
@@ -78,6 +94,39 @@ impl Gl4Gpu {
                 );
             }
             Ok(Program { raw: program })
+        }
+    }
+}
+
+/// The stages of the PN tessellation program.
+pub const PN_PROGRAM: [(u32, &str); 4] = [
+    (glow::VERTEX_SHADER, "pn.vert"),
+    (glow::TESS_CONTROL_SHADER, "pn.tesc"),
+    (glow::TESS_EVALUATION_SHADER, "pn.tese"),
+    (glow::FRAGMENT_SHADER, "geometry.frag"),
+];
+
+impl Gl4Gpu {
+    /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3).
+    pub fn draw_indexed(&mut self, mesh: &GpuMesh, mode: u32) {
+        for draw in &mesh.draws {
+            unsafe {
+                self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
+                self.gl.enable_vertex_attrib_array(0);
+                self.gl
+                    .vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
+                self.gl.enable_vertex_attrib_array(1);
+                self.gl
+                    .vertex_attrib_pointer_f32(1, 3, glow::FLOAT, false, 24, 12);
+                self.gl
+                    .bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(draw.indices));
+                let ty = match draw.index_type {
+                    IndexType::U16 => glow::UNSIGNED_SHORT,
+                    IndexType::U32 => glow::UNSIGNED_INT,
+                };
+                self.gl.draw_elements(mode, draw.index_count as i32, ty, 0);
+                self.gl.disable_vertex_attrib_array(1);
+            }
         }
     }
 }
@@ -102,7 +151,13 @@ impl Gpu for Gl4Gpu {
                 (glow::FRAGMENT_SHADER, fragment),
             ],
             attributes,
+            &[],
+            Spacing::EqualSpacing,
         )
+    }
+
+    fn tess_program(&mut self, spacing: Spacing) -> Result<Program> {
+        self.program_from_files(&PN_PROGRAM, &super::MESH_ATTRIBUTES, &[], spacing)
     }
 
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
@@ -173,6 +228,7 @@ impl Gpu for Gl4Gpu {
                 let internal = match format {
                     ColorFormat::Rgba8 => glow::RGBA8,
                     ColorFormat::RgbaF32 => glow::RGBA32F,
+                    ColorFormat::R32F => glow::R32F,
                 };
                 self.gl
                     .tex_storage_2d(glow::TEXTURE_2D, 1, internal, width as i32, height as i32);
@@ -298,26 +354,13 @@ impl Gpu for Gl4Gpu {
     }
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
-        for draw in &mesh.draws {
-            unsafe {
-                self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
-                self.gl.enable_vertex_attrib_array(0);
-                self.gl
-                    .vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
-                self.gl.enable_vertex_attrib_array(1);
-                self.gl
-                    .vertex_attrib_pointer_f32(1, 3, glow::FLOAT, false, 24, 12);
-                self.gl
-                    .bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(draw.indices));
-                let ty = match draw.index_type {
-                    IndexType::U16 => glow::UNSIGNED_SHORT,
-                    IndexType::U32 => glow::UNSIGNED_INT,
-                };
-                self.gl
-                    .draw_elements(glow::TRIANGLES, draw.index_count as i32, ty, 0);
-                self.gl.disable_vertex_attrib_array(1);
-            }
-        }
+        self.draw_indexed(mesh, glow::TRIANGLES);
+        Ok(())
+    }
+
+    fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()> {
+        unsafe { self.gl.patch_parameter_i32(glow::PATCH_VERTICES, 3) };
+        self.draw_indexed(mesh, glow::PATCHES);
         Ok(())
     }
 
@@ -396,5 +439,69 @@ impl Gpu for Gl4Gpu {
                 self.gl.delete_buffer(draw.indices);
             }
         }
+    }
+
+    // The AO passes' additions: see aux_gl4.rs.
+
+    fn program_with_defines(
+        &mut self,
+        vertex: &str,
+        fragment: &str,
+        attributes: &[&str],
+        defines: &[(&str, String)],
+    ) -> Result<Program> {
+        super::aux_gl4::program_with_defines(self, vertex, fragment, attributes, defines)
+    }
+
+    fn create_texture_array(
+        &mut self,
+        width: u32,
+        height: u32,
+        layers: u32,
+        format: ColorFormat,
+    ) -> Result<super::TextureArray> {
+        super::aux_gl4::create_texture_array(self, width, height, layers, format)
+    }
+
+    fn create_layer_target(
+        &mut self,
+        array: &super::TextureArray,
+        first_layer: u32,
+        count: u32,
+    ) -> Result<super::LayerTarget> {
+        super::aux_gl4::create_layer_target(self, array, first_layer, count)
+    }
+
+    fn bind_layer_target(&mut self, target: &super::LayerTarget) -> Result<()> {
+        super::aux_gl4::bind_layer_target(self, target)
+    }
+
+    fn bind_texture_array(&mut self, unit: u32, array: &super::TextureArray) -> Result<()> {
+        super::aux_gl4::bind_texture_array(self, unit, array)
+    }
+
+    fn create_data_texture(
+        &mut self,
+        width: u32,
+        height: u32,
+        texels: super::DataTexels<'_>,
+    ) -> Result<glow::NativeTexture> {
+        super::aux_gl4::create_data_texture(self, width, height, texels)
+    }
+
+    fn float_textures(&self) -> bool {
+        true
+    }
+
+    fn max_draw_buffers(&self) -> u32 {
+        super::aux_gl4::get_u32(self, glow::MAX_DRAW_BUFFERS)
+    }
+
+    fn max_texture_units(&self) -> u32 {
+        super::aux_gl4::get_u32(self, glow::MAX_TEXTURE_IMAGE_UNITS)
+    }
+
+    fn fragment_highp(&self) -> bool {
+        true
     }
 }

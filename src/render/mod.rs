@@ -5,6 +5,8 @@
 //! [`webgl1::Webgl1Gpu`] implements it only through the WebGL 1 gate, so every call a pass makes
 //! under the webgl1 profile is checked as a page's call would be.
 
+pub mod aux_gl4;
+pub mod aux_webgl1;
 pub mod gl4;
 pub mod shaders;
 pub mod webgl1;
@@ -21,6 +23,9 @@ pub enum ColorFormat {
     Rgba8,
     /// 32-bit float RGBA (gl4; webgl1 with OES_texture_float + WEBGL_color_buffer_float).
     RgbaF32,
+    /// One 32-bit float channel (gl4 only: WebGL 1 has no one-channel colour-renderable format;
+    /// the webgl1 backend refuses it with that rule).
+    R32F,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,6 +90,26 @@ pub const MESH_ATTRIBUTES: [&str; 2] = ["aPosition", "aNormal"];
 /// The one attribute of full-screen programs (webgl1 has no `gl_VertexID`).
 pub const FULLSCREEN_ATTRIBUTES: [&str; 1] = ["aCorner"];
 
+/// Tessellation spacing of the gl4 TES (`layout(triangles, SPACING, ccw)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    #[default]
+    EqualSpacing,
+    FractionalOdd,
+    FractionalEven,
+}
+
+impl Spacing {
+    pub fn glsl(self) -> &'static str {
+        match self {
+            Spacing::EqualSpacing => "equal_spacing",
+            Spacing::FractionalOdd => "fractional_odd_spacing",
+            Spacing::FractionalEven => "fractional_even_spacing",
+        }
+    }
+}
+
 /// Uniform values the passes set.
 #[derive(Debug, Clone, Copy)]
 pub enum Uniform {
@@ -102,6 +127,10 @@ pub trait Gpu {
 
     /// Compile and link `NAME.vert` + `NAME.frag` from the profile's shader folder.
     fn program(&mut self, vertex: &str, fragment: &str, attributes: &[&str]) -> Result<Program>;
+
+    /// The PN tessellation program (`pn.vert`, `pn.tesc`, `pn.tese`, `geometry.frag`) with the
+    /// given spacing. Only gl4 has tessellation shaders; webgl1 refuses with the rule.
+    fn tess_program(&mut self, spacing: Spacing) -> Result<Program>;
 
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh>;
 
@@ -130,6 +159,9 @@ pub trait Gpu {
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()>;
 
+    /// Draw a mesh's triangles as 3-vertex GL_PATCHES (gl4 only; webgl1 refuses).
+    fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()>;
+
     /// One triangle covering the viewport.
     fn draw_fullscreen(&mut self) -> Result<()>;
 
@@ -148,6 +180,122 @@ pub trait Gpu {
     fn delete_target(&mut self, target: Target);
 
     fn delete_mesh(&mut self, mesh: GpuMesh);
+
+    // ---- added for the AO passes (implemented in aux_gl4.rs / aux_webgl1.rs) -------------
+
+    /// [`Gpu::program`] with `#define NAME VALUE` lines inserted right after the `#version`
+    /// line: compile-time constants (loop bounds, variants), as a page builds its sources by
+    /// string concatenation. Compiler line numbers after the `#version` line shift by
+    /// `defines.len()`; the file label says so.
+    fn program_with_defines(
+        &mut self,
+        vertex: &str,
+        fragment: &str,
+        attributes: &[&str],
+        defines: &[(&str, String)],
+    ) -> Result<Program>;
+
+    /// A `width`×`height`×`layers` 2D texture array (NEAREST, clamped). gl4 only: webgl1
+    /// refuses (WebGL 1 has no texture arrays).
+    fn create_texture_array(
+        &mut self,
+        width: u32,
+        height: u32,
+        layers: u32,
+        format: ColorFormat,
+    ) -> Result<TextureArray>;
+
+    /// A framebuffer whose colour attachment `i` is layer `first_layer + i` of `array`, for
+    /// `i < count` (`glFramebufferTextureLayer`), all of them draw buffers. gl4 only.
+    fn create_layer_target(
+        &mut self,
+        array: &TextureArray,
+        first_layer: u32,
+        count: u32,
+    ) -> Result<LayerTarget>;
+
+    /// Draw into a layer target and set the viewport to it. gl4 only.
+    fn bind_layer_target(&mut self, target: &LayerTarget) -> Result<()>;
+
+    /// Bind a texture array to texture unit `unit`. gl4 only.
+    fn bind_texture_array(&mut self, unit: u32, array: &TextureArray) -> Result<()>;
+
+    /// A small RGBA data texture (kernels, noise), NEAREST and clamped, uploaded with
+    /// `texImage2D`; texels row by row from the bottom (GL order). Float texels need
+    /// [`Gpu::float_textures`].
+    fn create_data_texture(
+        &mut self,
+        width: u32,
+        height: u32,
+        texels: DataTexels<'_>,
+    ) -> Result<glow::NativeTexture>;
+
+    /// Whether float textures can be sampled (gl4; webgl1 with OES_texture_float).
+    fn float_textures(&self) -> bool;
+
+    /// Colour attachments one draw may write (gl4: GL_MAX_DRAW_BUFFERS; webgl1: the tier's
+    /// MAX_DRAW_BUFFERS_WEBGL with WEBGL_draw_buffers, else 1).
+    fn max_draw_buffers(&self) -> u32;
+
+    /// Fragment-shader texture units (MAX_TEXTURE_IMAGE_UNITS).
+    fn max_texture_units(&self) -> u32;
+
+    /// Whether fragment shaders get `highp` (gl4: always; webgl1: the tier's
+    /// GL_FRAGMENT_PRECISION_HIGH).
+    fn fragment_highp(&self) -> bool;
+}
+
+/// A 2D texture array (gl4 only).
+#[derive(Debug)]
+pub struct TextureArray {
+    pub texture: glow::NativeTexture,
+    pub width: u32,
+    pub height: u32,
+    pub layers: u32,
+    pub format: ColorFormat,
+}
+
+/// A framebuffer drawing into `count` consecutive layers of a texture array (gl4 only).
+#[derive(Debug)]
+pub struct LayerTarget {
+    pub framebuffer: glow::NativeFramebuffer,
+    pub first_layer: u32,
+    pub count: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// The texels of a data texture, RGBA, 4 values a texel.
+#[derive(Debug, Clone, Copy)]
+pub enum DataTexels<'a> {
+    RgbaF32(&'a [f32]),
+    Rgba8(&'a [u8]),
+}
+
+/// `source` with `#define` lines inserted after its `#version` line (or at the top if it has
+/// none).
+pub fn with_defines(source: &str, defines: &[(&str, String)]) -> String {
+    let block: String = defines
+        .iter()
+        .map(|(name, value)| format!("#define {name} {value}\n"))
+        .collect();
+    match source.find("#version") {
+        Some(start) => {
+            let end = source[start..]
+                .find('\n')
+                .map(|i| start + i + 1)
+                .unwrap_or(source.len());
+            let mut out = String::with_capacity(source.len() + block.len() + 1);
+            out.push_str(&source[..end]);
+            if !out.ends_with('\n') {
+                out.push('\n');
+            }
+            out.push_str(&block);
+            out.push_str(&source[end..]);
+            out
+        }
+        None => format!("{block}{source}"),
+    }
 }
 
 /// Interleave positions and normals as 6 floats a vertex (stride 24 bytes).

@@ -14,10 +14,18 @@ type Table = &'static [(&'static str, &'static str, &'static str)];
 
 const GL4: Table = shader_table!("glsl_gl4":
     "geometry.vert", "geometry.frag", "fullscreen.vert", "shade.frag",
+    "pn.vert", "pn.tesc", "pn.tese",
+    // AO passes (src/passes/ao/).
+    "linearize.frag", "ssao.frag", "hbao.frag", "hbao_deinterleave.frag", "hbao_layer.frag",
+    "hbao_reinterleave.frag", "blur.frag", "composite.frag", "slice_ids.frag", "slice_check.frag",
 );
 
 const ES2: Table = shader_table!("glsl_es2":
     "geometry.vert", "geometry.frag", "fullscreen.vert", "shade.frag",
+    // AO passes (src/passes/ao/).
+    "linearize.frag", "ssao.frag", "hbao.frag", "hbao_deinterleave.frag", "hbao_layer.frag",
+    "hbao_reinterleave.frag", "blur.frag", "composite.frag", "slice_ids.frag", "slice_check.frag",
+    "hbao_reinterleave_half.frag",
 );
 
 /// The label and source of `file` (e.g. `geometry.frag`) for a profile.

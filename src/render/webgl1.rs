@@ -4,7 +4,9 @@
 //! [`Webgl1Gpu::float_targets`] and picks its documented fallback, and the run record says which
 //! ran.
 
-use super::{shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Target, Uniform};
+use super::{
+    shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, Spacing, Target, Uniform,
+};
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::scene::Mesh;
 use crate::tess::{index_plan, split_draws, IndexPlan};
@@ -110,6 +112,13 @@ impl Gpu for Webgl1Gpu {
         Ok(Program { raw })
     }
 
+    fn tess_program(&mut self, _spacing: Spacing) -> Result<Program> {
+        bail!(
+            "webgl1 (tier `{}`): WebGL 1 has no tessellation shaders; tessellate on the CPU or in the vertex shader",
+            self.gate.tier().name
+        )
+    }
+
     fn upload_mesh(&mut self, mesh: &Mesh) -> Result<GpuMesh> {
         let has_uint = self
             .gate
@@ -157,6 +166,11 @@ impl Gpu for Webgl1Gpu {
             let ty = match format {
                 ColorFormat::Rgba8 => glow::UNSIGNED_BYTE,
                 ColorFormat::RgbaF32 => glow::FLOAT,
+                ColorFormat::R32F => bail!(
+                    "webgl1 (tier `{}`): createTarget(R32F): WebGL 1 has no one-channel colour-renderable \
+                     format (R32F is ES 3 / WebGL 2); use RGBA (float with WEBGL_color_buffer_float) or RGBA8",
+                    gate.tier().name
+                ),
             };
             gate.tex_image_2d(
                 glow::TEXTURE_2D,
@@ -273,6 +287,12 @@ impl Gpu for Webgl1Gpu {
         Ok(())
     }
 
+    fn draw_patches(&mut self, _mesh: &GpuMesh) -> Result<()> {
+        // The gate refuses GL_PATCHES like any mode WebGL 1 lacks.
+        self.gate.draw_arrays(glow::PATCHES, 0, 3)?;
+        unreachable!("the gate refuses GL_PATCHES")
+    }
+
     fn draw_fullscreen(&mut self) -> Result<()> {
         let g = &mut self.gate;
         g.bind_buffer(glow::ARRAY_BUFFER, Some(self.fullscreen))?;
@@ -313,5 +333,88 @@ impl Gpu for Webgl1Gpu {
             self.gate.delete_buffer(draw.vertices);
             self.gate.delete_buffer(draw.indices);
         }
+    }
+
+    // The AO passes' additions: see aux_webgl1.rs (all through the gate).
+
+    fn program_with_defines(
+        &mut self,
+        vertex: &str,
+        fragment: &str,
+        attributes: &[&str],
+        defines: &[(&str, String)],
+    ) -> Result<Program> {
+        super::aux_webgl1::program_with_defines(self, vertex, fragment, attributes, defines)
+    }
+
+    fn create_texture_array(
+        &mut self,
+        width: u32,
+        height: u32,
+        layers: u32,
+        _format: ColorFormat,
+    ) -> Result<super::TextureArray> {
+        super::aux_webgl1::refuse_texture_array(
+            self,
+            &format!("createTextureArray({width}x{height}x{layers})"),
+        )
+    }
+
+    fn create_layer_target(
+        &mut self,
+        _array: &super::TextureArray,
+        first_layer: u32,
+        count: u32,
+    ) -> Result<super::LayerTarget> {
+        super::aux_webgl1::refuse_texture_array(
+            self,
+            &format!(
+                "framebufferTextureLayer(layers {first_layer}..{})",
+                first_layer + count
+            ),
+        )
+    }
+
+    fn bind_layer_target(&mut self, _target: &super::LayerTarget) -> Result<()> {
+        super::aux_webgl1::refuse_texture_array(self, "bindLayerTarget")
+    }
+
+    fn bind_texture_array(&mut self, unit: u32, _array: &super::TextureArray) -> Result<()> {
+        super::aux_webgl1::refuse_texture_array(
+            self,
+            &format!("bindTexture(TEXTURE_2D_ARRAY) on unit {unit}"),
+        )
+    }
+
+    fn create_data_texture(
+        &mut self,
+        width: u32,
+        height: u32,
+        texels: super::DataTexels<'_>,
+    ) -> Result<glow::NativeTexture> {
+        super::aux_webgl1::create_data_texture(self, width, height, texels)
+    }
+
+    fn float_textures(&self) -> bool {
+        super::aux_webgl1::float_textures(self)
+    }
+
+    fn max_draw_buffers(&self) -> u32 {
+        super::aux_webgl1::max_draw_buffers(self)
+    }
+
+    fn max_texture_units(&self) -> u32 {
+        self.tier().max_texture_image_units
+    }
+
+    fn fragment_highp(&self) -> bool {
+        self.tier().fragment_precision_high
+    }
+}
+
+impl Webgl1Gpu {
+    /// The gate, read-only (for queries from `&self`).
+    pub fn gate_ref(&self) -> &Gate {
+        &self.gate
     }
 }

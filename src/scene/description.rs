@@ -274,6 +274,25 @@ pub struct Scene {
 const BUILTIN_SCENES: [&str; 3] = ["blob", "blob-ao", "hall"];
 
 impl Scene {
+    /// A scene around one OBJ file that tessellates (so its normals are rebuilt per welded
+    /// position), with a camera framing the mesh: what `portloss tess --mesh FILE` uses.
+    pub fn for_tessellating_obj(path: &Path) -> Result<Scene, SceneError> {
+        let absolute = path.canonicalize().map_err(|_| SceneError::NotFound {
+            path: path.to_path_buf(),
+            what: "OBJ file",
+            referenced_by: Some("--mesh".into()),
+        })?;
+        Ok(Scene {
+            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into()),
+            mesh_source: MeshSource::Obj(absolute),
+            camera: CameraDesc::default(),
+            frame_camera: true,
+            size: DEFAULT_SIZE,
+            needs: Needs { tessellation: Some(TessNeeds { levels: vec![1, 2, 3] }), ao: vec![] },
+            file: None,
+        })
+    }
+
     /// Names of the built-in scenes.
     pub fn builtin_names() -> &'static [&'static str] {
         &BUILTIN_SCENES

@@ -21,7 +21,8 @@ use super::mesh::Mesh;
 pub const BLOB_TRIANGLES: usize = 980;
 /// Exact vertex count of [`blob`].
 pub const BLOB_VERTICES: usize = 492;
-/// Exact triangle count of [`hall`].
+/// Exact triangle count of [`hall`] (134 592 vertices: more than 16-bit indices address, so
+/// webgl1 needs OES_element_index_uint or split draws).
 pub const HALL_TRIANGLES: usize = 74_322;
 
 /// The built-in meshes by name.
@@ -75,7 +76,7 @@ impl BuiltinMesh {
 /// Frequency of the geodesic subdivision: each icosahedron face becomes `F * F` triangles.
 const BLOB_FREQUENCY: u32 = 7;
 
-/// A low-poly organic closed shape, Suzanne-sized (about 2.4 × 2.3 × 2.3 units, centred near the
+/// A low-poly organic closed shape, Suzanne-sized (about 2.6 × 2.2 × 2.4 units, centred near the
 /// origin): a frequency-7 geodesic icosphere (**980 triangles, 492 vertices**) displaced along
 /// its radii by fixed gaussian bulges (a dome, two ears, a snout), two deep eye-socket pockets
 /// and a chin dent (concave), a sharp V-shaped crease and a sharp ridge (|x| profiles), and a

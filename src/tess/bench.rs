@@ -8,7 +8,9 @@
 //! - `floor_ms`: the time to write the same number of output bytes (positions + normals +
 //!   32-bit indices) with a plain `fill` into a preallocated buffer, with the same number of
 //!   threads, measured in the same run;
-//! - `ratio = time_ms / floor_ms` (1 would mean tessellation is as fast as writing its output).
+//! - `ratio = time_ms / floor_ms` (1 would mean tessellation is as fast as writing its output);
+//! - `thr` in the table: threads used / requested (small outputs use fewer threads than
+//!   requested, see [`threads_for`]; the floor uses the same number).
 //!
 //! Output buffers are reused across runs in both the tessellation and the floor, so neither pays
 //! for page faults of fresh allocations.
@@ -17,7 +19,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::cpu::resolve_threads;
+use super::cpu::{resolve_threads, threads_for};
 use super::{tessellate_into, TessError, TessMesh, TessMode, TessOptions, Tessellator};
 use crate::scene::Mesh;
 
@@ -51,7 +53,10 @@ pub struct BenchRow {
     pub input_triangles: usize,
     pub level: u32,
     pub mode: TessMode,
-    /// Actual thread count (0 resolved to the core count).
+    /// Requested thread count (0 resolved to the core count).
+    pub threads_requested: usize,
+    /// Threads the evaluation actually used (fewer for small outputs, see
+    /// [`super::cpu::threads_for`]); the floor is measured with as many.
     pub threads: usize,
     pub output_vertices: usize,
     pub output_triangles: usize,
@@ -150,15 +155,22 @@ pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<Ben
                     TessMode::Recursive => time,
                 };
                 let bytes = out.vertex_count() * 24 + out.indices.len() * 4;
+                // The threads the one-shot evaluation really used (small outputs run on fewer);
+                // the floor uses the same number.
+                let used = match cfg.mode {
+                    TessMode::OneShot => threads_for(&out.counts, threads),
+                    TessMode::Recursive => threads,
+                };
                 let mut buf = vec![1u64; bytes.div_ceil(8)];
-                let floor = floor_ms(&mut buf, threads, cfg.runs, cfg.warmup);
+                let floor = floor_ms(&mut buf, used, cfg.runs, cfg.warmup);
                 drop(buf);
                 rows.push(BenchRow {
                     mesh: label.to_string(),
                     input_triangles: mesh.indices.len() / 3,
                     level,
                     mode: cfg.mode,
-                    threads,
+                    threads_requested: threads,
+                    threads: used,
                     output_vertices: out.vertex_count(),
                     output_triangles: out.triangle_count(),
                     output_bytes: bytes,
@@ -178,7 +190,7 @@ pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<Ben
 /// The rows as a fixed-width text table.
 pub fn format_bench_table(rows: &[BenchRow]) -> String {
     let mut s = format!(
-        "{:<12} {:>7} {:>2} {:<9} {:>3} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6}\n",
+        "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6}\n",
         "mesh",
         "in_tris",
         "L",
@@ -195,12 +207,12 @@ pub fn format_bench_table(rows: &[BenchRow]) -> String {
     );
     for r in rows {
         s += &format!(
-            "{:<12} {:>7} {:>2} {:<9} {:>3} {:>9} {:>9} {:>8.2} {:>9.3} {:>9.3} {:>9.1} {:>9.3} {:>6.1}\n",
+            "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8.2} {:>9.3} {:>9.3} {:>9.1} {:>9.3} {:>6.1}\n",
             r.mesh,
             r.input_triangles,
             r.level,
             r.mode.name(),
-            r.threads,
+            format!("{}/{}", r.threads, r.threads_requested),
             r.output_vertices,
             r.output_triangles,
             r.output_bytes as f64 / 1e6,

@@ -13,9 +13,19 @@ use std::ops::Range;
 use glam::Vec3;
 
 use super::{TessCounts, TessError, TessMesh, TessMode, TessOptions, MAX_LEVEL};
-use crate::pn::lanes::{F4, V3};
+use crate::pn::lanes::{Fx, V3};
 use crate::pn::{safe_normalize, EdgeBasis, EdgeL, PatchL, PnBasis, FALLBACK_NORMAL};
 use crate::scene::Mesh;
+
+/// Edges evaluated side by side in SIMD lanes (8: two SSE registers, so two latency-bound
+/// chains overlap; measured ~15% faster than 4 at level 1).
+pub const EDGE_LANES: usize = 8;
+/// Patches evaluated side by side in SIMD lanes (4: a patch holds 48 lane values; 8 spill
+/// registers and measured ~15% slower at level 3).
+pub const PATCH_LANES: usize = 4;
+
+/// Threads are only used for this many output vertices each (the output does not depend on it).
+pub const MIN_VERTICES_PER_THREAD: usize = 16_384;
 
 /// Lattice tables of one level: which local lattice point is a corner, an edge point or an
 /// interior point, the basis weights of the edge and interior points, and the sub-triangles.
@@ -43,8 +53,9 @@ pub struct Lattice {
     /// PN basis at the interior points, same order (`u = i/n, v = j/n, w = k/n`, exact).
     pub interior_basis: Vec<PnBasis>,
     /// The `n²` sub-triangles as local ids, counter-clockwise like the patch, in the order
-    /// given at [`Lattice::new`].
-    pub triangles: Vec<[u32; 3]>,
+    /// given at [`Lattice::new`]. (`u16`: at most 33 153 points at level 8, and a `u16` index
+    /// keeps the table compact.)
+    pub triangles: Vec<[u16; 3]>,
 }
 
 impl Lattice {
@@ -88,11 +99,13 @@ impl Lattice {
         let mut triangles = Vec::with_capacity((n * n) as usize);
         for i in 1..=n {
             for j in 0..=n - i {
-                triangles.push([pid(i, j), pid(i - 1, j + 1), pid(i - 1, j)]);
+                triangles.push([pid(i, j), pid(i - 1, j + 1), pid(i - 1, j)].map(|x| x as u16));
             }
             if i >= 2 {
                 for j in 0..=n - i {
-                    triangles.push([pid(i - 1, j + 1), pid(i - 2, j + 1), pid(i - 1, j)]);
+                    triangles.push(
+                        [pid(i - 1, j + 1), pid(i - 2, j + 1), pid(i - 1, j)].map(|x| x as u16),
+                    );
                 }
             }
         }
@@ -128,7 +141,7 @@ pub struct Tessellator<'a> {
     /// Step 4 of the pn docs applied once per vertex: `safe_normalize(normals[i])`, the unit
     /// normal every patch and edge uses for that vertex (and the corner vertex's output normal).
     unit: Vec<Vec3>,
-    /// Undirected edges `[lo, hi]`, `lo <= hi`, sorted by `(lo, hi)`.
+    /// Undirected edges `[lo, hi]`, `lo <= hi`, by `lo`, then first occurrence.
     edges: Vec<[u32; 2]>,
     /// Edge id of half-edge `3t + e` (from corner `e` to corner `(e+1) % 3` of triangle `t`).
     edge_of_halfedge: Vec<u32>,
@@ -147,7 +160,7 @@ impl<'a> Tessellator<'a> {
         normals: &[Vec3],
         indices: &'a [u32],
     ) -> Result<Self, TessError> {
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(TessError::PartialTriangle(indices.len()));
         }
         let nv = positions.len();
@@ -264,7 +277,7 @@ impl<'a> Tessellator<'a> {
         pos_c.copy_from_slice(self.positions);
         nrm_c.copy_from_slice(&self.unit);
 
-        let threads = resolve_threads(threads).min(nt.max(1)).min(ne.max(1));
+        let threads = threads_for(&counts, threads);
         let ctx = Ctx {
             t: self,
             lat: &lat,
@@ -272,7 +285,7 @@ impl<'a> Tessellator<'a> {
             interior_base: (nv + ne * per_edge) as u32,
         };
         if threads <= 1 {
-            let mut local = vec![0u32; lat.points];
+            let mut local = LocalMap::new(&lat);
             ctx.edges(0..ne, pos_e, nrm_e);
             ctx.patches(0..nt, pos_i, nrm_i, &mut out.indices, &mut local);
             return Ok(());
@@ -290,7 +303,7 @@ impl<'a> Tessellator<'a> {
             for (r, ((((pe, ne_), pi), ni), ix)) in parts {
                 let (er, tr) = (eb[r]..eb[r + 1], tb[r]..tb[r + 1]);
                 s.spawn(move || {
-                    let mut local = vec![0u32; ctx.lat.points];
+                    let mut local = LocalMap::new(ctx.lat);
                     ctx.edges(er, pe, ne_);
                     ctx.patches(tr, pi, ni, ix, &mut local);
                 });
@@ -316,23 +329,23 @@ struct Ctx<'c, 'a> {
 }
 
 impl Ctx<'_, '_> {
-    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges). Four edges at
-    /// a time in the lanes of an `F4` (a last partial group repeats its last edge in the unused
+    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges). [`EDGE_LANES`]
+    /// edges at a time in SIMD lanes (a last partial group repeats its last edge in the unused
     /// lanes, which are not stored).
     fn edges(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
         let per_edge = self.lat.edge_basis.len();
         let p = self.t.positions;
         let n = &self.t.unit;
-        for (g, group) in self.t.edges[range].chunks(4).enumerate() {
+        for (g, group) in self.t.edges[range].chunks(EDGE_LANES).enumerate() {
             let e = |l: usize| group[l.min(group.len() - 1)];
-            let (e0, e1, e2, e3) = (e(0), e(1), e(2), e(3));
-            let lanes = |end: usize, of: &[Vec3]| {
-                let v = |x: [u32; 2]| of[x[end] as usize];
-                V3::gather([v(e0), v(e1), v(e2), v(e3)])
-            };
-            let edge =
-                EdgeL::<F4>::from_guarded(lanes(0, p), lanes(0, n), lanes(1, p), lanes(1, n));
-            let base = 4 * g * per_edge;
+            let lanes = |end: usize, of: &[Vec3]| V3::gather(|l| of[e(l)[end] as usize]);
+            let edge = EdgeL::<Fx<EDGE_LANES>>::from_guarded(
+                lanes(0, p),
+                lanes(0, n),
+                lanes(1, p),
+                lanes(1, n),
+            );
+            let base = EDGE_LANES * g * per_edge;
             for (s, k) in self.lat.edge_basis.iter().enumerate() {
                 let (q, m) = edge.eval_l(k);
                 for l in 0..group.len() {
@@ -350,8 +363,9 @@ impl Ctx<'_, '_> {
         pos: &mut [Vec3],
         nrm: &mut [Vec3],
         idx: &mut [u32],
-        local: &mut [u32],
+        local: &mut LocalMap,
     ) {
+        let local = &mut local.0;
         let lat = self.lat;
         let per_edge = lat.edge_basis.len() as u32;
         let per_patch = lat.interior_count();
@@ -361,22 +375,19 @@ impl Ctx<'_, '_> {
         let eoh = &self.t.edge_of_halfedge;
         let indices = self.t.indices;
 
-        // Interior vertices, four patches at a time in the lanes of an `F4`.
+        // Interior vertices, `PATCH_LANES` patches at a time in SIMD lanes.
         if per_patch > 0 {
-            for g in 0..range.len().div_ceil(4) {
-                let t0 = range.start + 4 * g;
-                let count = (range.end - t0).min(4);
+            for g in 0..range.len().div_ceil(PATCH_LANES) {
+                let t0 = range.start + PATCH_LANES * g;
+                let count = (range.end - t0).min(PATCH_LANES);
                 let t = |l: usize| t0 + l.min(count - 1);
-                let (t0_, t1, t2, t3) = (t(0), t(1), t(2), t(3));
-                let lanes = |c: usize, of: &[Vec3]| {
-                    let v = |t: usize| of[indices[3 * t + c] as usize];
-                    V3::gather([v(t0_), v(t1), v(t2), v(t3)])
-                };
-                let patch = PatchL::<F4>::from_guarded(
+                let lanes =
+                    |c: usize, of: &[Vec3]| V3::gather(|l| of[indices[3 * t(l) + c] as usize]);
+                let patch = PatchL::<Fx<PATCH_LANES>>::from_guarded(
                     [lanes(0, p), lanes(1, p), lanes(2, p)],
                     [lanes(0, n), lanes(1, n), lanes(2, n)],
                 );
-                let base = 4 * g * per_patch;
+                let base = PATCH_LANES * g * per_patch;
                 for (k, basis) in lat.interior_basis.iter().enumerate() {
                     let (q, m) = patch.eval_local_l(basis);
                     let q = patch.origin + q;
@@ -425,6 +436,25 @@ impl Ctx<'_, '_> {
     }
 }
 
+/// Per-thread table from local lattice id to output vertex (`(n+1)(n+2)/2` entries).
+struct LocalMap(Vec<u32>);
+
+impl LocalMap {
+    fn new(lat: &Lattice) -> Self {
+        LocalMap(vec![0u32; lat.points])
+    }
+}
+
+/// The threads a one-shot run with these output sizes really uses for a requested `threads`
+/// (0 = all cores): at most one per [`MIN_VERTICES_PER_THREAD`] output vertices (a thread costs
+/// more to start than it saves below that) and one per patch.
+pub fn threads_for(counts: &TessCounts, threads: usize) -> usize {
+    resolve_threads(threads)
+        .min(counts.vertices.div_ceil(MIN_VERTICES_PER_THREAD))
+        .min(counts.input_triangles)
+        .max(1)
+}
+
 /// Threads for `threads` (0 = all available cores).
 pub fn resolve_threads(threads: usize) -> usize {
     if threads == 0 {
@@ -447,44 +477,48 @@ fn split_parts<'s, T>(mut s: &'s mut [T], bounds: &[usize], unit: usize) -> Vec<
     out
 }
 
-/// Numbers the undirected edges of `indices` by `(lo, hi)`: a counting sort of the half-edges by
-/// lower vertex, then a sort of each (small) bucket by the higher vertex. Returns the edges and
-/// the edge id of every half-edge `3t + e`.
+/// Numbers the undirected edges of `indices`: a counting sort of the half-edges by lower vertex
+/// `lo` (stable, so half-edge order within a bucket), then one pass per bucket that gives each
+/// new higher vertex `hi` the next edge id (a stamp array replaces a sort). Edge order: `lo`
+/// ascending, then order of the first half-edge. Returns the edges and the edge id of every
+/// half-edge `3t + e`. Linear time and memory; no hashing.
 fn build_edges(nv: usize, indices: &[u32]) -> (Vec<[u32; 2]>, Vec<u32>) {
     let nh = indices.len();
-    let halfedge = |h: usize| {
-        let t = h / 3 * 3;
-        let e = h % 3;
-        let (a, b) = (indices[t + e], indices[t + (e + 1) % 3]);
-        (a.min(b), a.max(b))
-    };
     let mut start = vec![0u32; nv + 1];
-    for h in 0..nh {
-        start[halfedge(h).0 as usize + 1] += 1;
+    let mut lohi = Vec::with_capacity(nh);
+    for t in indices.chunks_exact(3) {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let (lo, hi) = (a.min(b), a.max(b));
+            start[lo as usize + 1] += 1;
+            lohi.push((lo, hi));
+        }
     }
     for v in 0..nv {
         start[v + 1] += start[v];
     }
     let mut fill: Vec<u32> = start[..nv].to_vec();
     let mut slots = vec![(0u32, 0u32); nh];
-    for h in 0..nh {
-        let (lo, hi) = halfedge(h);
+    for (h, &(lo, hi)) in lohi.iter().enumerate() {
         let f = &mut fill[lo as usize];
         slots[*f as usize] = (hi, h as u32);
         *f += 1;
     }
+    drop(lohi);
     let mut edges = Vec::with_capacity(nh / 2 + 1);
     let mut eoh = vec![0u32; nh];
+    // stamp[hi] = lo + 1 when edge (lo, hi) got its id, which is then id_of[hi].
+    let mut stamp = vec![0u32; nv];
+    let mut id_of = vec![0u32; nv];
     for v in 0..nv {
-        let bucket = &mut slots[start[v] as usize..start[v + 1] as usize];
-        bucket.sort_unstable();
-        let mut prev = None;
-        for &(hi, h) in bucket.iter() {
-            if prev != Some(hi) {
+        let tag = v as u32 + 1;
+        for &(hi, h) in &slots[start[v] as usize..start[v + 1] as usize] {
+            let hi_ = hi as usize;
+            if stamp[hi_] != tag {
+                stamp[hi_] = tag;
+                id_of[hi_] = edges.len() as u32;
                 edges.push([v as u32, hi]);
-                prev = Some(hi);
             }
-            eoh[h as usize] = (edges.len() - 1) as u32;
+            eoh[h as usize] = id_of[hi_];
         }
     }
     (edges, eoh)

@@ -16,8 +16,9 @@
 //! Vertices, in this order (so the layout is deterministic and independent of thread count):
 //! 1. `V` corner vertices: output vertex `i` is input vertex `i` (position bit-identical, normal
 //!    = its sanitized unit normal), including unreferenced input vertices.
-//! 2. `E·(n-1)` edge vertices: the mesh's undirected edges are numbered in order of
-//!    `(lo, hi)` (lower vertex index first, both ascending); edge `e`'s interior points occupy
+//! 2. `E·(n-1)` edge vertices: the mesh's undirected edges `(lo, hi)` (lower vertex index
+//!    first) are numbered by `lo` ascending, then by the first half-edge (triangle order, edges
+//!    0→1, 1→2, 2→0 of each) that uses them; edge `e`'s interior points occupy
 //!    the block `V + e·(n-1) ..`, point `s = 1..n-1` at offset `s-1`, at parameter `t = s/n`
 //!    from `lo`. Evaluated once with [`crate::pn::PnEdge`] built from `(lo, hi)`: watertight and
 //!    bit-identical for every triangle on that edge (see the `pn` module docs for why the

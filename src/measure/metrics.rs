@@ -1,0 +1,499 @@
+//! Error metrics between a reference and a test image (DESIGN.md §4): FLIP (mean and 99th
+//! percentile), SSIM / DSSIM, PSNR, RMSE, max abs error, and non-finite pixel counts.
+//!
+//! Conventions:
+//! - Both images are [`Image`]s of the same size, RGB used, alpha ignored. Single-channel buffers
+//!   (AO, depth) become grey images through [`grey_image`].
+//! - **FLIP** is LDR FLIP (Andersson et al. 2020) through the `nv-flip` crate. Its input is 8-bit
+//!   sRGB: each channel is clamped to [0, 1], scaled by 255 and rounded, i.e. the values are taken
+//!   as display-encoded, exactly what a PNG of the image holds. Pixels per degree:
+//!   [`FLIP_PIXELS_PER_DEGREE`] = `nv_flip::DEFAULT_PIXELS_PER_DEGREE` = 67 (FLIP's default,
+//!   roughly a 31.6" 3840×2160 monitor seen from 0.7 m). The mean and the 99th percentile
+//!   (linear interpolation between order statistics) are computed here from the error map.
+//! - **SSIM** (Wang et al. 2004) on luminance Y = 0.2126 R + 0.7152 G + 0.0722 B of the values
+//!   as given (for a grey image, Y is the value), 11×11 Gaussian window with σ = 1.5,
+//!   K1 = 0.01, K2 = 0.03, dynamic range L = 1. At the borders the window is truncated to the
+//!   image and renormalized, and every pixel's SSIM enters the mean (so images smaller than the
+//!   window still get a figure). DSSIM = (1 − SSIM) / 2.
+//! - **PSNR** = 20·log10(1 / RMSE) dB over the RGB channels (peak 1); `None` when the images are
+//!   identical over the finite pixels.
+//! - **Non-finite pixels** (a NaN or ±Inf in R, G or B) are counted per image and kept out of
+//!   RMSE, PSNR and max abs error. For FLIP and SSIM, which need a full image, a pixel that is
+//!   non-finite in the test only takes the reference's value (it contributes no error there); a
+//!   pixel non-finite in the reference is set to black in both images. The counts are what
+//!   reports a broken pixel; the other figures describe the rest of the image.
+
+use anyhow::{bail, Result};
+use serde::Serialize;
+
+use super::image_diff::Image;
+
+/// Pixels per degree of visual angle used for FLIP.
+pub const FLIP_PIXELS_PER_DEGREE: f32 = nv_flip::DEFAULT_PIXELS_PER_DEGREE;
+
+/// SSIM window: Gaussian σ and size (11×11), constants K1, K2 and dynamic range L.
+pub const SSIM_SIGMA: f64 = 1.5;
+pub const SSIM_WINDOW: usize = 11;
+pub const SSIM_K1: f64 = 0.01;
+pub const SSIM_K2: f64 = 0.03;
+pub const SSIM_L: f64 = 1.0;
+
+/// All error figures of a test image against a reference.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ErrorMetrics {
+    /// Mean of the FLIP error map, in [0, 1].
+    pub flip_mean: f64,
+    /// 99th percentile of the FLIP error map.
+    pub flip_p99: f64,
+    /// Pixels per degree FLIP ran with ([`FLIP_PIXELS_PER_DEGREE`]).
+    pub flip_pixels_per_degree: f32,
+    /// Mean SSIM on luminance, 1 = identical.
+    pub ssim: f64,
+    /// (1 − SSIM) / 2.
+    pub dssim: f64,
+    /// PSNR in dB (peak 1); `None` when identical.
+    pub psnr_db: Option<f64>,
+    /// Largest absolute RGB channel difference over pixels finite in both.
+    pub max_abs: f64,
+    /// Root mean square RGB difference over pixels finite in both.
+    pub rmse: f64,
+    /// Pixels with a non-finite R, G or B channel in the reference / in the test.
+    pub nonfinite_ref: usize,
+    pub nonfinite_test: usize,
+}
+
+/// A grey image (R = G = B = value, alpha 1) from a single-channel buffer, rows top-down.
+///
+/// # Panics
+/// If `values.len() != width * height`.
+pub fn grey_image(width: u32, height: u32, values: &[f32]) -> Image {
+    assert_eq!(
+        values.len(),
+        width as usize * height as usize,
+        "grey_image: {} values for a {width}x{height} image",
+        values.len()
+    );
+    let mut rgba = Vec::with_capacity(values.len() * 4);
+    for &v in values {
+        rgba.extend_from_slice(&[v, v, v, 1.0]);
+    }
+    Image {
+        width,
+        height,
+        rgba,
+    }
+}
+
+fn check_pair(reference: &Image, test: &Image) -> Result<()> {
+    if (reference.width, reference.height) != (test.width, test.height) {
+        bail!(
+            "cannot compare a {}x{} reference with a {}x{} test image",
+            reference.width,
+            reference.height,
+            test.width,
+            test.height
+        );
+    }
+    if reference.width == 0 || reference.height == 0 {
+        bail!(
+            "cannot compare empty {}x{} images",
+            reference.width,
+            reference.height
+        );
+    }
+    let n = reference.pixel_count() * 4;
+    for (name, im) in [("reference", reference), ("test", test)] {
+        if im.rgba.len() != n {
+            bail!(
+                "{name} image claims {}x{} but holds {} values, not {n}",
+                im.width,
+                im.height,
+                im.rgba.len()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn finite_rgb(px: &[f32]) -> bool {
+    px[..3].iter().all(|v| v.is_finite())
+}
+
+/// The two images as FLIP and SSIM see them: RGB, with non-finite pixels replaced as the module
+/// documentation says.
+fn sanitized_rgb(reference: &Image, test: &Image) -> (Vec<f32>, Vec<f32>) {
+    let n = reference.pixel_count();
+    let (mut r, mut t) = (Vec::with_capacity(n * 3), Vec::with_capacity(n * 3));
+    for (pr, pt) in reference
+        .rgba
+        .chunks_exact(4)
+        .zip(test.rgba.chunks_exact(4))
+    {
+        if !finite_rgb(pr) {
+            r.extend_from_slice(&[0.0; 3]);
+            t.extend_from_slice(&[0.0; 3]);
+        } else if !finite_rgb(pt) {
+            r.extend_from_slice(&pr[..3]);
+            t.extend_from_slice(&pr[..3]);
+        } else {
+            r.extend_from_slice(&pr[..3]);
+            t.extend_from_slice(&pt[..3]);
+        }
+    }
+    (r, t)
+}
+
+fn to_srgb8(rgb: &[f32]) -> Vec<u8> {
+    rgb.iter()
+        .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect()
+}
+
+fn flip_map(width: u32, height: u32, r: &[f32], t: &[f32]) -> nv_flip::FlipImageFloat {
+    let ref_img = nv_flip::FlipImageRgb8::with_data(width, height, &to_srgb8(r));
+    let test_img = nv_flip::FlipImageRgb8::with_data(width, height, &to_srgb8(t));
+    nv_flip::flip(ref_img, test_img, FLIP_PIXELS_PER_DEGREE)
+}
+
+/// The `p`-quantile (p in [0, 1]) of `values`, linear interpolation between order statistics
+/// (the "R-7" / numpy default definition). Non-finite values are ignored; 0 when none remain.
+pub fn percentile(values: &[f32], p: f64) -> f64 {
+    let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f32::total_cmp);
+    let pos = p.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = pos.ceil() as usize;
+    let frac = pos - lo as f64;
+    v[lo] as f64 * (1.0 - frac) + v[hi] as f64 * frac
+}
+
+/// Normalized 1-D Gaussian taps of the SSIM window.
+fn gaussian_taps() -> Vec<f64> {
+    let half = (SSIM_WINDOW / 2) as i64;
+    let taps: Vec<f64> = (-half..=half)
+        .map(|i| (-(i * i) as f64 / (2.0 * SSIM_SIGMA * SSIM_SIGMA)).exp())
+        .collect();
+    let sum: f64 = taps.iter().sum();
+    taps.into_iter().map(|t| t / sum).collect()
+}
+
+/// Separable Gaussian filter with the window truncated at the borders and renormalized.
+fn blur(width: usize, height: usize, src: &[f64], taps: &[f64]) -> Vec<f64> {
+    let half = (taps.len() / 2) as i64;
+    let mut tmp = vec![0.0; src.len()];
+    for y in 0..height {
+        for x in 0..width {
+            let (mut s, mut wsum) = (0.0, 0.0);
+            for (k, w) in taps.iter().enumerate() {
+                let xx = x as i64 + k as i64 - half;
+                if xx >= 0 && (xx as usize) < width {
+                    s += w * src[y * width + xx as usize];
+                    wsum += w;
+                }
+            }
+            tmp[y * width + x] = s / wsum;
+        }
+    }
+    let mut out = vec![0.0; src.len()];
+    for y in 0..height {
+        for x in 0..width {
+            let (mut s, mut wsum) = (0.0, 0.0);
+            for (k, w) in taps.iter().enumerate() {
+                let yy = y as i64 + k as i64 - half;
+                if yy >= 0 && (yy as usize) < height {
+                    s += w * tmp[yy as usize * width + x];
+                    wsum += w;
+                }
+            }
+            out[y * width + x] = s / wsum;
+        }
+    }
+    out
+}
+
+fn luminance(rgb: &[f32]) -> Vec<f64> {
+    rgb.chunks_exact(3)
+        .map(|p| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64)
+        .collect()
+}
+
+/// Mean SSIM of two luminance planes (see the module documentation for the exact variant).
+pub fn ssim_luma(width: usize, height: usize, x: &[f64], y: &[f64]) -> f64 {
+    let n = width * height;
+    assert!(x.len() == n && y.len() == n && n > 0);
+    let taps = gaussian_taps();
+    let xx: Vec<f64> = x.iter().map(|v| v * v).collect();
+    let yy: Vec<f64> = y.iter().map(|v| v * v).collect();
+    let xy: Vec<f64> = x.iter().zip(y).map(|(a, b)| a * b).collect();
+    let mx = blur(width, height, x, &taps);
+    let my = blur(width, height, y, &taps);
+    let sxx = blur(width, height, &xx, &taps);
+    let syy = blur(width, height, &yy, &taps);
+    let sxy = blur(width, height, &xy, &taps);
+    let c1 = (SSIM_K1 * SSIM_L).powi(2);
+    let c2 = (SSIM_K2 * SSIM_L).powi(2);
+    let mut sum = 0.0;
+    for i in 0..n {
+        let (ux, uy) = (mx[i], my[i]);
+        let vx = sxx[i] - ux * ux;
+        let vy = syy[i] - uy * uy;
+        let cxy = sxy[i] - ux * uy;
+        sum +=
+            ((2.0 * ux * uy + c1) * (2.0 * cxy + c2)) / ((ux * ux + uy * uy + c1) * (vx + vy + c2));
+    }
+    sum / n as f64
+}
+
+/// Compare `test` against `reference` with every metric of this module.
+pub fn compare(reference: &Image, test: &Image) -> Result<ErrorMetrics> {
+    check_pair(reference, test)?;
+    let (w, h) = (reference.width, reference.height);
+
+    // Pixel-wise figures over pixels finite in both.
+    let (mut nonfinite_ref, mut nonfinite_test) = (0, 0);
+    let (mut sum_sq, mut channels, mut max_abs) = (0.0f64, 0usize, 0.0f64);
+    for (pr, pt) in reference
+        .rgba
+        .chunks_exact(4)
+        .zip(test.rgba.chunks_exact(4))
+    {
+        let (fr, ft) = (finite_rgb(pr), finite_rgb(pt));
+        nonfinite_ref += usize::from(!fr);
+        nonfinite_test += usize::from(!ft);
+        if fr && ft {
+            for c in 0..3 {
+                let d = (pr[c] as f64 - pt[c] as f64).abs();
+                max_abs = max_abs.max(d);
+                sum_sq += d * d;
+                channels += 1;
+            }
+        }
+    }
+    let rmse = if channels == 0 {
+        0.0
+    } else {
+        (sum_sq / channels as f64).sqrt()
+    };
+
+    let (r, t) = sanitized_rgb(reference, test);
+    let errors = flip_map(w, h, &r, &t).to_vec();
+    let flip_mean = errors.iter().map(|&e| e as f64).sum::<f64>() / errors.len() as f64;
+    let flip_p99 = percentile(&errors, 0.99);
+    let ssim = ssim_luma(w as usize, h as usize, &luminance(&r), &luminance(&t));
+
+    Ok(ErrorMetrics {
+        flip_mean,
+        flip_p99,
+        flip_pixels_per_degree: FLIP_PIXELS_PER_DEGREE,
+        ssim,
+        dssim: (1.0 - ssim) / 2.0,
+        psnr_db: (rmse > 0.0).then(|| 20.0 * (1.0 / rmse).log10()),
+        max_abs,
+        rmse,
+        nonfinite_ref,
+        nonfinite_test,
+    })
+}
+
+/// [`compare`] of two single-channel buffers (AO) of `width`×`height`, rows top-down.
+pub fn compare_grey(
+    width: u32,
+    height: u32,
+    reference: &[f32],
+    test: &[f32],
+) -> Result<ErrorMetrics> {
+    let n = width as usize * height as usize;
+    if reference.len() != n || test.len() != n {
+        bail!(
+            "compare_grey: {width}x{height} needs {n} values, got {} (reference) and {} (test)",
+            reference.len(),
+            test.len()
+        );
+    }
+    compare(
+        &grey_image(width, height, reference),
+        &grey_image(width, height, test),
+    )
+}
+
+/// The FLIP error map of `test` against `reference` through nv-flip's magma colour map: RGBA8,
+/// rows top-down, alpha 255 (black = no error, light yellow = error 1).
+pub fn flip_heat_map(reference: &Image, test: &Image) -> Result<Vec<u8>> {
+    check_pair(reference, test)?;
+    let (r, t) = sanitized_rgb(reference, test);
+    let map = flip_map(reference.width, reference.height, &r, &t);
+    let rgb = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
+    let mut out = Vec::with_capacity(rgb.len() / 3 * 4);
+    for px in rgb.chunks_exact(3) {
+        out.extend_from_slice(&[px[0], px[1], px[2], 255]);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::ao::SplitMix64;
+
+    fn noise(w: u32, h: u32, seed: u64, amp: f32) -> Vec<f32> {
+        let mut g = SplitMix64(seed);
+        (0..w * h)
+            .map(|_| 0.5 + amp * (g.next_f32() - 0.5))
+            .collect()
+    }
+
+    fn ramp(w: u32, h: u32) -> Vec<f32> {
+        (0..w * h)
+            .map(|i| (i % w) as f32 / w as f32 * 0.8 + 0.1)
+            .collect()
+    }
+
+    #[test]
+    fn identical_images_are_perfect() {
+        let (w, h) = (40, 30);
+        let a = grey_image(w, h, &ramp(w, h));
+        let m = compare(&a, &a).unwrap();
+        assert_eq!(m.flip_mean, 0.0);
+        assert_eq!(m.flip_p99, 0.0);
+        assert!((m.ssim - 1.0).abs() < 1e-12, "ssim {}", m.ssim);
+        assert!(m.dssim.abs() < 1e-12);
+        assert_eq!(m.psnr_db, None);
+        assert_eq!((m.max_abs, m.rmse), (0.0, 0.0));
+        assert_eq!((m.nonfinite_ref, m.nonfinite_test), (0, 0));
+        assert_eq!(m.flip_pixels_per_degree, 67.0);
+    }
+
+    #[test]
+    fn constant_offset_gives_known_psnr() {
+        let (w, h) = (32, 24);
+        let a = ramp(w, h);
+        let b: Vec<f32> = a.iter().map(|v| v + 0.1).collect();
+        let m = compare_grey(w, h, &a, &b).unwrap();
+        // RMSE 0.1 → PSNR 20 dB (up to f32 rounding of the offset).
+        assert!((m.rmse - 0.1).abs() < 1e-6, "rmse {}", m.rmse);
+        assert!((m.psnr_db.unwrap() - 20.0).abs() < 1e-4);
+        assert!((m.max_abs - 0.1).abs() < 1e-6);
+        // A constant offset changes only the luminance term of SSIM: l = (2μx μy + C1)/(μx²+μy²+C1).
+        assert!(m.ssim < 1.0 && m.ssim > 0.9, "ssim {}", m.ssim);
+        assert!(m.flip_mean > 0.0);
+        // Uniform offset of one exact 8-bit step pattern: every pixel has about the same error.
+        assert!(m.flip_p99 >= m.flip_mean);
+    }
+
+    #[test]
+    fn ssim_of_a_constant_offset_matches_the_closed_form() {
+        // Constant images: σ = 0, so SSIM = (2 a b + C1) / (a² + b² + C1) exactly.
+        let (w, h) = (16, 16);
+        let (a, b) = (0.3f32, 0.5f32);
+        let m = compare_grey(w, h, &vec![a; 256], &vec![b; 256]).unwrap();
+        let c1 = (SSIM_K1 * SSIM_L).powi(2);
+        let (a, b) = (a as f64, b as f64);
+        let expected = (2.0 * a * b + c1) / (a * a + b * b + c1);
+        assert!((m.ssim - expected).abs() < 1e-6, "{} vs {expected}", m.ssim);
+    }
+
+    #[test]
+    fn ssim_of_noise_is_below_one_and_symmetric() {
+        let (w, h) = (48, 32);
+        let a = noise(w, h, 1, 0.6);
+        let b = noise(w, h, 2, 0.6);
+        let ab = compare_grey(w, h, &a, &b).unwrap();
+        let ba = compare_grey(w, h, &b, &a).unwrap();
+        assert!(ab.ssim < 0.5, "independent noise: ssim {}", ab.ssim);
+        assert!((ab.ssim - ba.ssim).abs() < 1e-12);
+        assert!((ab.rmse - ba.rmse).abs() < 1e-12);
+        // Adding a little noise lowers SSIM a little.
+        let c: Vec<f32> = a
+            .iter()
+            .zip(noise(w, h, 3, 0.05))
+            .map(|(x, n)| x + n - 0.5)
+            .collect();
+        let ac = compare_grey(w, h, &a, &c).unwrap();
+        assert!(ac.ssim < 1.0 && ac.ssim > ab.ssim);
+        assert!(ac.flip_mean < ab.flip_mean);
+    }
+
+    #[test]
+    fn nonfinite_pixels_are_counted_and_left_out() {
+        let (w, h) = (20, 20);
+        let a = ramp(w, h);
+        let mut b = a.clone();
+        b[5] = f32::NAN;
+        b[17] = f32::INFINITY;
+        b[100] = f32::NEG_INFINITY;
+        let mut a2 = a.clone();
+        a2[200] = f32::NAN;
+        let m = compare_grey(w, h, &a2, &b).unwrap();
+        assert_eq!((m.nonfinite_ref, m.nonfinite_test), (1, 3));
+        // Everything else is identical: no error in any figure.
+        assert_eq!(m.rmse, 0.0);
+        assert_eq!(m.psnr_db, None);
+        assert_eq!(m.flip_mean, 0.0);
+        assert!((m.ssim - 1.0).abs() < 1e-12);
+        assert!(m.flip_mean.is_finite() && m.ssim.is_finite());
+    }
+
+    #[test]
+    fn percentile_interpolates() {
+        let v: Vec<f32> = (0..=100).map(|i| i as f32).collect();
+        assert!((percentile(&v, 0.99) - 99.0).abs() < 1e-9);
+        assert!((percentile(&v, 0.5) - 50.0).abs() < 1e-9);
+        assert!((percentile(&[1.0, 2.0], 0.99) - 1.99).abs() < 1e-6);
+        assert_eq!(percentile(&[], 0.99), 0.0);
+        assert_eq!(percentile(&[f32::NAN, 3.0], 0.99), 3.0);
+    }
+
+    #[test]
+    fn a_single_bad_pixel_shows_in_the_p99_not_much_in_the_mean() {
+        let (w, h) = (30, 30);
+        let a = vec![0.5f32; 900];
+        let mut b = a.clone();
+        for px in b.iter_mut().take(30) {
+            *px = 1.0;
+        }
+        let m = compare_grey(w, h, &a, &b).unwrap();
+        assert!(m.flip_p99 > 0.2, "p99 {}", m.flip_p99);
+        assert!(m.flip_mean < m.flip_p99);
+    }
+
+    #[test]
+    fn heat_map_is_rgba8_and_black_where_equal() {
+        let (w, h) = (8, 6);
+        let a = grey_image(w, h, &[0.5; 48]);
+        let mut bv = vec![0.5f32; 48];
+        bv[47] = 1.0;
+        let b = grey_image(w, h, &bv);
+        let hm = flip_heat_map(&a, &b).unwrap();
+        assert_eq!(hm.len(), 48 * 4);
+        assert!(hm.chunks_exact(4).all(|p| p[3] == 255));
+        let same = flip_heat_map(&a, &a).unwrap();
+        let black = &same[..4];
+        assert!(same.chunks_exact(4).all(|p| p == black));
+        assert_ne!(&hm[47 * 4..48 * 4], black);
+    }
+
+    #[test]
+    fn tiny_and_mismatched_images() {
+        let one = grey_image(1, 1, &[0.25]);
+        let m = compare(&one, &one).unwrap();
+        assert_eq!(m.psnr_db, None);
+        assert!(m.ssim.is_finite());
+        let two = grey_image(2, 1, &[0.25, 0.5]);
+        assert!(compare(&one, &two).unwrap_err().to_string().contains("1x1"));
+        let empty = Image {
+            width: 0,
+            height: 0,
+            rgba: vec![],
+        };
+        assert!(compare(&empty, &empty).is_err());
+        let short = Image {
+            width: 2,
+            height: 2,
+            rgba: vec![0.0; 4],
+        };
+        assert!(compare(&short, &short).is_err());
+    }
+}

@@ -1,0 +1,108 @@
+//! Cross-bilateral (depth-aware) blur of the AO, two passes: x, then y. Weight of a tap at r
+//! pixels with depth d against the centre's d0: `exp2(-r²/(2σ²) - ((d - d0)·sharpness)²)`,
+//! σ = radius / 2 (nvpro-samples gl_ssao's bilateral blur, depth in view units). Math:
+//! `glsl_gl4/blur.frag` = `glsl_es2/blur.frag`.
+
+use super::{set_uniforms, AoParams, Storage, ViewUniforms};
+use crate::passes::PassRecord;
+use crate::profile::ProfileKind;
+use crate::render::{Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use anyhow::Result;
+use serde_json::json;
+
+pub struct BlurPass {
+    program: Program,
+    params: AoParams,
+    storage: Storage,
+    /// After the x pass, after the y pass.
+    targets: [Target; 2],
+}
+
+impl BlurPass {
+    pub fn new(
+        gpu: &mut dyn Gpu,
+        storage: Storage,
+        params: &AoParams,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        let mut defines = storage.defines();
+        defines.push(("BLUR_RADIUS", params.blur_radius.to_string()));
+        let program =
+            gpu.program_with_defines("fullscreen.vert", "blur.frag", &FULLSCREEN_ATTRIBUTES, &defines)?;
+        let a = gpu.create_target(width, height, &[storage.ao], false)?;
+        let b = gpu.create_target(width, height, &[storage.ao], false)?;
+        Ok(BlurPass {
+            program,
+            params: *params,
+            storage,
+            targets: [a, b],
+        })
+    }
+
+    /// The blurred AO.
+    pub fn output(&self) -> &Target {
+        &self.targets[1]
+    }
+
+    pub fn texture(&self) -> glow::NativeTexture {
+        self.targets[1].colors[0].0
+    }
+
+    pub fn draw(
+        &self,
+        gpu: &mut dyn Gpu,
+        ao: glow::NativeTexture,
+        depth: glow::NativeTexture,
+        view: &ViewUniforms,
+    ) -> Result<()> {
+        let passes = [
+            (ao, &self.targets[0], [1.0f32, 0.0]),
+            (self.targets[0].colors[0].0, &self.targets[1], [0.0, 1.0]),
+        ];
+        for (source, target, direction) in passes {
+            gpu.bind_target(target)?;
+            gpu.use_program(&self.program);
+            gpu.bind_texture(0, source)?;
+            gpu.bind_texture(1, depth)?;
+            set_uniforms(
+                gpu,
+                &self.program,
+                &[
+                    ("uAo", Uniform::Int(0)),
+                    ("uDepth", Uniform::Int(1)),
+                    ("uSize", Uniform::Vec4(view.size)),
+                    ("uDirection", Uniform::Vec2(direction)),
+                    ("uBlur", Uniform::Vec2([self.params.blur_sharpness, view.far])),
+                ],
+            )?;
+            gpu.draw_fullscreen()?;
+        }
+        Ok(())
+    }
+
+    pub fn record(&self) -> PassRecord {
+        let a = &self.params;
+        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
+            format!(
+                "WebGL 1: constant loop bound (BLUR_RADIUS = {} as a #define), texture2D at texel \
+                 centres (NEAREST); AO targets {}",
+                a.blur_radius,
+                self.storage.ao_description()
+            )
+        });
+        PassRecord {
+            pass: "blur",
+            fallback,
+            params: json!({
+                "passes": ["x", "y"],
+                "radius_pixels": a.blur_radius,
+                "sigma_pixels": a.blur_radius as f32 * 0.5,
+                "sharpness": a.blur_sharpness,
+                "weight": "exp2(-r² / (2 sigma²) - ((depth - centre depth) * sharpness)²)",
+                "skipped_taps": "off-image and background",
+                "storage": self.storage.json(),
+            }),
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! Composite: the shade pass's directional lighting (same constants as `shade.frag`) times the
+//! blurred AO, into RGBA8: the final image of AO scenes.
+
+use super::{set_uniforms, Storage};
+use crate::passes::geometry::GeometryPass;
+use crate::passes::PassRecord;
+use crate::profile::ProfileKind;
+use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use anyhow::Result;
+use serde_json::json;
+
+pub struct CompositePass {
+    program: Program,
+    storage: Storage,
+    pub output: Target,
+}
+
+impl CompositePass {
+    pub fn new(gpu: &mut dyn Gpu, storage: Storage, width: u32, height: u32) -> Result<Self> {
+        let program = gpu.program_with_defines(
+            "fullscreen.vert",
+            "composite.frag",
+            &FULLSCREEN_ATTRIBUTES,
+            &storage.defines(),
+        )?;
+        let output = gpu.create_target(width, height, &[ColorFormat::Rgba8], false)?;
+        Ok(CompositePass {
+            program,
+            storage,
+            output,
+        })
+    }
+
+    pub fn draw(&self, gpu: &mut dyn Gpu, geometry: &GeometryPass, ao: glow::NativeTexture) -> Result<()> {
+        gpu.bind_target(&self.output)?;
+        gpu.use_program(&self.program);
+        gpu.bind_texture(0, geometry.gbuffer.colors[0].0)?;
+        gpu.bind_texture(1, ao)?;
+        let p = &self.program;
+        set_uniforms(
+            gpu,
+            p,
+            &[("uGBuffer", Uniform::Int(0)), ("uAo", Uniform::Int(1))],
+        )?;
+        if gpu.profile() == ProfileKind::Webgl1 {
+            let (w, h) = (self.output.width as f32, self.output.height as f32);
+            gpu.set_uniform(p, "uInvSize", Uniform::Vec2([1.0 / w, 1.0 / h]))?;
+        }
+        gpu.draw_fullscreen()
+    }
+
+    pub fn record(&self) -> PassRecord {
+        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
+            if self.storage.normals_packed {
+                "WebGL 1: texture2D at texel centres (NEAREST); normals from the RGBA8 G-buffer \
+                 (8 bits a component)"
+                    .to_string()
+            } else {
+                "WebGL 1: texture2D at texel centres (NEAREST) instead of texelFetch".to_string()
+            }
+        });
+        PassRecord {
+            pass: "composite",
+            fallback,
+            params: json!({
+                "output": "RGBA8: albedo * (ambient + diffuse * max(n . l, 0)) * AO",
+                "light_dir_view": [0.3, 0.5, 0.8],
+                "albedo": [0.80, 0.78, 0.74],
+                "ambient": 0.25,
+                "diffuse": 0.75,
+                "background": [0.08, 0.09, 0.11],
+                "ao": "blurred AO, multiplied once",
+                "storage": self.storage.json(),
+            }),
+        }
+    }
+}

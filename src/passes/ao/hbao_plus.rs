@@ -1,0 +1,520 @@
+//! HBAO+ as the thesis means it: nvpro-samples gl_ssao's "cache-aware HBAO" (deinterleaved
+//! texturing, Bavoil 2014), not NVIDIA's HBAO+ library.
+//!
+//! 1. Deinterleave: the linear depth into 16 quarter-resolution slices; texel q of slice
+//!    k = 4·(y mod 4) + (x mod 4) is full-resolution pixel 4q + (k mod 4, k div 4) (GL pixel
+//!    coordinates, y = 0 at the bottom); texels past the image edge hold 0 (background).
+//! 2. AO per slice: the horizon math of [`super::hbao`] at quarter resolution (steps in slice
+//!    texels, radius / 4), with the slice's jitter as a per-draw constant — the jitter HBAO
+//!    reads for the same pixels — normals reconstructed from the full-resolution depth.
+//! 3. Reinterleave: full-resolution pixel p takes slice 4·(p.y mod 4) + (p.x mod 4) at p / 4.
+//!
+//! gl4: a 16-layer R32F texture array, deinterleaved by 2 draws into 8 layers each (MRT via
+//! `glFramebufferTextureLayer`), 16 AO draws into the layers of a second array, reinterleave with
+//! `texelFetch`. webgl1: 16 separate textures; the deinterleave writes 8 or 4 of them a draw
+//! through WEBGL_draw_buffers, or one a draw without it; reads are texture2D at texel centres
+//! with NEAREST; the reinterleave chooses the slice by an if-else chain over 16 samplers, or in
+//! two passes of 8 where the tier has only 8 texture units (each pass discards the pixels of the
+//! other half).
+
+use super::hbao::horizon_json;
+use super::tables::AoTables;
+use super::{set_uniforms, AoParams, DepthStorage, Storage, ViewUniforms};
+use crate::passes::PassRecord;
+use crate::profile::ProfileKind;
+use crate::render::{
+    ColorFormat, Gpu, LayerTarget, Program, Target, TextureArray, Uniform, FULLSCREEN_ATTRIBUTES,
+};
+use anyhow::{bail, Result};
+use serde_json::json;
+
+/// Slices of the 4×4 interleave.
+pub const SLICES: u32 = 16;
+
+enum Backend {
+    /// gl4: texture arrays and layered framebuffers.
+    Array {
+        depth: TextureArray,
+        results: TextureArray,
+        /// Two framebuffers of 8 depth layers each.
+        deinterleave: Vec<LayerTarget>,
+        /// One framebuffer a result layer.
+        layers: Vec<LayerTarget>,
+    },
+    /// webgl1: 16 separate textures.
+    Slices {
+        /// Deinterleave targets, `mrt` slices each (16 / mrt of them).
+        depth_groups: Vec<Target>,
+        /// One AO target a slice.
+        results: Vec<Target>,
+        mrt: u32,
+        /// Samplers of one reinterleave pass: 16, or 8 (two passes).
+        slices_per_pass: u32,
+        /// The tier's MAX_TEXTURE_IMAGE_UNITS, for the record.
+        units: u32,
+    },
+}
+
+pub struct HbaoPlusPass {
+    deinterleave_program: Program,
+    layer_program: Program,
+    reinterleave_program: Program,
+    backend: Backend,
+    tables: AoTables,
+    params: AoParams,
+    storage: Storage,
+    quarter: (u32, u32),
+    pub output: Target,
+}
+
+/// Slice k's offset in its 4×4 block.
+pub fn slice_offset(k: u32) -> (u32, u32) {
+    (k % 4, k / 4)
+}
+
+/// The slice a full-resolution pixel (GL coordinates) comes from.
+pub fn slice_of(x: u32, y: u32) -> u32 {
+    4 * (y % 4) + (x % 4)
+}
+
+impl HbaoPlusPass {
+    pub fn new(
+        gpu: &mut dyn Gpu,
+        storage: Storage,
+        params: &AoParams,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        let quarter = (width.div_ceil(4), height.div_ceil(4));
+        let (qw, qh) = quarter;
+        let tables = AoTables::new(params);
+        let mut layer_defines = storage.defines();
+        layer_defines.push(("DIRECTIONS", params.hbao_directions.to_string()));
+        layer_defines.push(("STEPS", params.hbao_steps.to_string()));
+        let layer_program = gpu.program_with_defines(
+            "fullscreen.vert",
+            "hbao_layer.frag",
+            &FULLSCREEN_ATTRIBUTES,
+            &layer_defines,
+        )?;
+        let (backend, deinterleave_program, reinterleave_program) = match storage.profile {
+            ProfileKind::Gl4 => {
+                if gpu.max_draw_buffers() < 8 {
+                    bail!(
+                        "hbao+ (gl4): the deinterleave writes 8 layers a draw, GL_MAX_DRAW_BUFFERS is {}",
+                        gpu.max_draw_buffers()
+                    );
+                }
+                let depth = gpu.create_texture_array(qw, qh, SLICES, ColorFormat::R32F)?;
+                let results = gpu.create_texture_array(qw, qh, SLICES, storage.ao)?;
+                let deinterleave = (0..2)
+                    .map(|g| gpu.create_layer_target(&depth, 8 * g, 8))
+                    .collect::<Result<Vec<_>>>()?;
+                let layers = (0..SLICES)
+                    .map(|k| gpu.create_layer_target(&results, k, 1))
+                    .collect::<Result<Vec<_>>>()?;
+                let de = gpu.program_with_defines(
+                    "fullscreen.vert",
+                    "hbao_deinterleave.frag",
+                    &FULLSCREEN_ATTRIBUTES,
+                    &[],
+                )?;
+                let re = gpu.program_with_defines(
+                    "fullscreen.vert",
+                    "hbao_reinterleave.frag",
+                    &FULLSCREEN_ATTRIBUTES,
+                    &[],
+                )?;
+                (
+                    Backend::Array {
+                        depth,
+                        results,
+                        deinterleave,
+                        layers,
+                    },
+                    de,
+                    re,
+                )
+            }
+            ProfileKind::Webgl1 => {
+                let max_draw = gpu.max_draw_buffers();
+                let mrt = if max_draw >= 8 {
+                    8
+                } else if max_draw >= 4 {
+                    4
+                } else {
+                    1
+                };
+                let units = gpu.max_texture_units();
+                let slices_per_pass = if units >= 16 {
+                    16
+                } else if units >= 8 {
+                    8
+                } else {
+                    bail!(
+                        "hbao+ (webgl1): the reinterleave needs at least 8 texture units \
+                         (the WebGL 1 minimum); the tier has MAX_TEXTURE_IMAGE_UNITS {units}"
+                    );
+                };
+                let depth_format = storage.depth_format();
+                let depth_groups = (0..SLICES / mrt)
+                    .map(|_| gpu.create_target(qw, qh, &vec![depth_format; mrt as usize], false))
+                    .collect::<Result<Vec<_>>>()?;
+                let results = (0..SLICES)
+                    .map(|_| gpu.create_target(qw, qh, &[storage.ao], false))
+                    .collect::<Result<Vec<_>>>()?;
+                let de = gpu.program_with_defines(
+                    "fullscreen.vert",
+                    "hbao_deinterleave.frag",
+                    &FULLSCREEN_ATTRIBUTES,
+                    &[("MRT", mrt.to_string())],
+                )?;
+                let re = gpu.program(
+                    "fullscreen.vert",
+                    if slices_per_pass == 16 {
+                        "hbao_reinterleave.frag"
+                    } else {
+                        "hbao_reinterleave_half.frag"
+                    },
+                    &FULLSCREEN_ATTRIBUTES,
+                )?;
+                (
+                    Backend::Slices {
+                        depth_groups,
+                        results,
+                        mrt,
+                        slices_per_pass,
+                        units,
+                    },
+                    de,
+                    re,
+                )
+            }
+        };
+        let output = gpu.create_target(width, height, &[storage.ao], false)?;
+        Ok(HbaoPlusPass {
+            deinterleave_program,
+            layer_program,
+            reinterleave_program,
+            backend,
+            tables,
+            params: *params,
+            storage,
+            quarter,
+            output,
+        })
+    }
+
+    pub fn texture(&self) -> glow::NativeTexture {
+        self.output.colors[0].0
+    }
+
+    fn quarter_size(&self) -> [f32; 4] {
+        let (qw, qh) = (self.quarter.0 as f32, self.quarter.1 as f32);
+        [qw, qh, 1.0 / qw, 1.0 / qh]
+    }
+
+    /// Slice k's depth texture (webgl1).
+    fn slice_depth(depth_groups: &[Target], mrt: u32, k: u32) -> glow::NativeTexture {
+        depth_groups[(k / mrt) as usize].colors[(k % mrt) as usize].0
+    }
+
+    /// Step 1: `source` (full resolution, the linear-depth format) into the 16 slices.
+    pub fn deinterleave(&self, gpu: &mut dyn Gpu, source: glow::NativeTexture) -> Result<()> {
+        let p = &self.deinterleave_program;
+        match &self.backend {
+            Backend::Array { deinterleave, .. } => {
+                for (g, target) in deinterleave.iter().enumerate() {
+                    gpu.bind_layer_target(target)?;
+                    gpu.use_program(p);
+                    gpu.bind_texture(0, source)?;
+                    set_uniforms(
+                        gpu,
+                        p,
+                        &[
+                            ("uDepth", Uniform::Int(0)),
+                            ("uFirstSlice", Uniform::Int(8 * g as i32)),
+                        ],
+                    )?;
+                    gpu.draw_fullscreen()?;
+                }
+            }
+            Backend::Slices {
+                depth_groups, mrt, ..
+            } => {
+                let (w, h) = (self.output.width as f32, self.output.height as f32);
+                for (g, target) in depth_groups.iter().enumerate() {
+                    gpu.bind_target(target)?;
+                    gpu.use_program(p);
+                    gpu.bind_texture(0, source)?;
+                    set_uniforms(
+                        gpu,
+                        p,
+                        &[
+                            ("uDepth", Uniform::Int(0)),
+                            ("uSize", Uniform::Vec4([w, h, 1.0 / w, 1.0 / h])),
+                            ("uFirstSlice", Uniform::Float((g as u32 * mrt) as f32)),
+                        ],
+                    )?;
+                    gpu.draw_fullscreen()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Step 2: HBAO on each slice, or (`check`) the interleave check of
+    /// [`reinterleave_slice_ids`] with its program.
+    fn slices(
+        &self,
+        gpu: &mut dyn Gpu,
+        full_depth: glow::NativeTexture,
+        view: &ViewUniforms,
+        check: Option<&Program>,
+    ) -> Result<()> {
+        let p = check.unwrap_or(&self.layer_program);
+        let a = &self.params;
+        let shared = [
+            ("uSize", Uniform::Vec4(view.size)),
+            ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
+            ("uProjInfo", Uniform::Vec4(view.proj_info)),
+            ("uParams", Uniform::Vec4([a.radius, a.bias, a.intensity, view.far])),
+            ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
+        ];
+        let per_slice = |k: u32| {
+            let j = self.tables.hbao_jitter[k as usize];
+            let (ox, oy) = slice_offset(k);
+            [
+                ("uJitter", Uniform::Vec4([j[0], j[1], j[2], 0.0])),
+                ("uOffset", Uniform::Vec2([ox as f32, oy as f32])),
+            ]
+        };
+        match &self.backend {
+            Backend::Array { depth, layers, .. } => {
+                for (k, target) in layers.iter().enumerate() {
+                    let k = k as u32;
+                    gpu.bind_layer_target(target)?;
+                    gpu.use_program(p);
+                    gpu.bind_texture_array(0, depth)?;
+                    gpu.set_uniform(p, "uDepthArray", Uniform::Int(0))?;
+                    gpu.set_uniform(p, "uLayer", Uniform::Int(k as i32))?;
+                    if check.is_none() {
+                        gpu.bind_texture(1, full_depth)?;
+                        gpu.set_uniform(p, "uDepth", Uniform::Int(1))?;
+                        set_uniforms(gpu, p, &shared)?;
+                        set_uniforms(gpu, p, &per_slice(k))?;
+                    }
+                    gpu.draw_fullscreen()?;
+                }
+            }
+            Backend::Slices {
+                depth_groups,
+                results,
+                mrt,
+                ..
+            } => {
+                for (k, target) in results.iter().enumerate() {
+                    let k = k as u32;
+                    gpu.bind_target(target)?;
+                    gpu.use_program(p);
+                    gpu.bind_texture(0, Self::slice_depth(depth_groups, *mrt, k))?;
+                    gpu.set_uniform(p, "uSliceDepth", Uniform::Int(0))?;
+                    if check.is_none() {
+                        gpu.bind_texture(1, full_depth)?;
+                        gpu.set_uniform(p, "uDepth", Uniform::Int(1))?;
+                        set_uniforms(gpu, p, &shared)?;
+                        set_uniforms(gpu, p, &per_slice(k))?;
+                    } else {
+                        set_uniforms(
+                            gpu,
+                            p,
+                            &[
+                                ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
+                                ("uLayer", Uniform::Float(k as f32)),
+                            ],
+                        )?;
+                    }
+                    gpu.draw_fullscreen()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Step 3: the 16 slice results into [`HbaoPlusPass::output`].
+    pub fn reinterleave(&self, gpu: &mut dyn Gpu) -> Result<()> {
+        let p = &self.reinterleave_program;
+        gpu.bind_target(&self.output)?;
+        match &self.backend {
+            Backend::Array { results, .. } => {
+                gpu.use_program(p);
+                gpu.bind_texture_array(0, results)?;
+                gpu.set_uniform(p, "uResults", Uniform::Int(0))?;
+                gpu.draw_fullscreen()?;
+            }
+            Backend::Slices {
+                results,
+                slices_per_pass,
+                ..
+            } => {
+                let s = *slices_per_pass;
+                for pass in 0..SLICES / s {
+                    gpu.use_program(p);
+                    for i in 0..s {
+                        let k = pass * s + i;
+                        gpu.bind_texture(i, results[k as usize].colors[0].0)?;
+                        gpu.set_uniform(p, &format!("uSlice{i}"), Uniform::Int(i as i32))?;
+                    }
+                    set_uniforms(
+                        gpu,
+                        p,
+                        &[
+                            ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
+                            ("uFirstSlice", Uniform::Float((pass * s) as f32)),
+                        ],
+                    )?;
+                    gpu.draw_fullscreen()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Deinterleave `depth`, AO on every slice, reinterleave.
+    pub fn draw(&self, gpu: &mut dyn Gpu, depth: glow::NativeTexture, view: &ViewUniforms) -> Result<()> {
+        self.deinterleave(gpu, depth)?;
+        self.slices(gpu, depth, view, None)?;
+        self.reinterleave(gpu)
+    }
+
+    /// Draw calls of one frame: (deinterleave, slices, reinterleave).
+    pub fn draw_calls(&self) -> (u32, u32, u32) {
+        match &self.backend {
+            Backend::Array { .. } => (2, SLICES, 1),
+            Backend::Slices {
+                mrt,
+                slices_per_pass,
+                ..
+            } => (SLICES / mrt, SLICES, SLICES / slices_per_pass),
+        }
+    }
+
+    pub fn record(&self) -> PassRecord {
+        let (de, sl, re) = self.draw_calls();
+        let (qw, qh) = self.quarter;
+        let fallback = match &self.backend {
+            Backend::Array { .. } => None,
+            Backend::Slices {
+                mrt,
+                slices_per_pass,
+                units,
+                ..
+            } => {
+                let deinterleave = if *mrt > 1 {
+                    format!("deinterleave through WEBGL_draw_buffers, {mrt} render targets a draw, {de} draws")
+                } else {
+                    "no WEBGL_draw_buffers (the tier does not grant it): deinterleave in 16 \
+                     single-target draws"
+                        .to_string()
+                };
+                let reinterleave = if *slices_per_pass == 16 {
+                    "reinterleave in one pass choosing among 16 samplers by an if-else chain".to_string()
+                } else {
+                    format!(
+                        "MAX_TEXTURE_IMAGE_UNITS {units} < 16: reinterleave in {re} passes of \
+                         {slices_per_pass} samplers (if-else chain), each discarding the pixels of \
+                         the other slices"
+                    )
+                };
+                let depth = match self.storage.depth {
+                    DepthStorage::Rgba8Packed => "slices hold RGBA8-packed depth / far (copied bytes)",
+                    _ => "slices hold float depth in .x of RGBA float textures",
+                };
+                Some(format!(
+                    "WebGL 1 has no texture arrays, no texelFetch and no dynamic sampler indexing: \
+                     16 separate {qw}x{qh} textures instead of a 16-layer array ({depth}); \
+                     {deinterleave}; per-slice AO in 16 draws; {reinterleave}; every read is \
+                     texture2D at a texel centre with NEAREST; AO targets {}",
+                    self.storage.ao_description()
+                ))
+            }
+        };
+        let mut params = horizon_json(&self.params);
+        params["interleave"] = json!({
+            "slices": SLICES,
+            "slice_of_pixel": "4 * (y mod 4) + (x mod 4), GL pixel coordinates",
+            "quarter_size": [qw, qh],
+            "deinterleave_draws": de,
+            "slice_draws": sl,
+            "reinterleave_draws": re,
+            "layout": match &self.backend {
+                Backend::Array { .. } => "gl4: 16-layer R32F texture array (MRT 8 x 2 draws via glFramebufferTextureLayer), \
+                                          16 AO draws into a 16-layer array, reinterleave with texelFetch".to_string(),
+                Backend::Slices { mrt, slices_per_pass, .. } => format!(
+                    "webgl1: 16 separate textures, MRT {mrt}, reinterleave {slices_per_pass} samplers a pass"
+                ),
+            },
+        });
+        params["radius_pixels"] = json!("R * height * P[1][1] / (2 * depth) / 4 in slice texels");
+        params["jitter"] = json!("slice k = x + 4y of the 4x4 table, a per-draw constant");
+        params["tables"] = self.tables.jitter_json();
+        params["storage"] = self.storage.json();
+        PassRecord {
+            pass: "hbao+",
+            fallback,
+            params,
+        }
+    }
+}
+
+/// Render every pixel's slice id through this profile's deinterleave / reinterleave path (the
+/// HBAO+ programs and targets at `width`×`height`, with an interleave check in place of the
+/// per-slice AO). A source image holding at each pixel its own slice id `4·(y mod 4) + (x mod 4)`
+/// is deinterleaved; slice k writes k where its texel holds k (else 255); the reinterleave
+/// gathers the slices. Returns one byte a pixel, rows **bottom-up** (GL order, y = GL row): a
+/// correct path gives `4·(y mod 4) + (x mod 4)` everywhere; 255 marks a texel the deinterleave
+/// put in the wrong slice, another id a pixel the reinterleave read from the wrong slice.
+pub fn reinterleave_slice_ids(gpu: &mut dyn Gpu, width: u32, height: u32) -> Result<Vec<u8>> {
+    let storage = Storage::for_gpu(gpu);
+    let params = AoParams::default();
+    let pass = HbaoPlusPass::new(gpu, storage, &params, width, height)?;
+    let source = gpu.create_target(width, height, &[storage.depth_format()], false)?;
+    let ids = gpu.program_with_defines(
+        "fullscreen.vert",
+        "slice_ids.frag",
+        &FULLSCREEN_ATTRIBUTES,
+        &storage.defines(),
+    )?;
+    gpu.bind_target(&source)?;
+    gpu.use_program(&ids);
+    gpu.draw_fullscreen()?;
+    pass.deinterleave(gpu, source.colors[0].0)?;
+    let check = gpu.program_with_defines(
+        "fullscreen.vert",
+        "slice_check.frag",
+        &FULLSCREEN_ATTRIBUTES,
+        &storage.defines(),
+    )?;
+    let check_view = ViewUniforms {
+        size: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
+        proj_info: [0.0; 4],
+        radius_to_screen: 0.0,
+        far: 1.0,
+    };
+    pass.slices(gpu, source.colors[0].0, &check_view, Some(&check))?;
+    pass.reinterleave(gpu)?;
+    let out: Vec<u8> = match storage.ao {
+        ColorFormat::Rgba8 => gpu
+            .read_rgba8(&pass.output)?
+            .chunks_exact(4)
+            .map(|p| p[0])
+            .collect(),
+        ColorFormat::RgbaF32 | ColorFormat::R32F => gpu
+            .read_rgba_f32(&pass.output)?
+            .chunks_exact(4)
+            .map(|p| (p[0] * 255.0).round().clamp(0.0, 255.0) as u8)
+            .collect(),
+    };
+    gpu.delete_target(source);
+    Ok(out)
+}

@@ -1,0 +1,135 @@
+//! SSAO: a hemisphere kernel of [`AoParams::ssao_samples`] points around the G-buffer normal,
+//! rotated per pixel by 4×4 noise, each compared with the depth buffer (bias, range check).
+//! With cosine-weighted kernel directions and lengths `sqrt(u)·R`, the fraction of occluded
+//! samples estimates the obscurance of [`super`] (W(d) = 1 − d²/R²) under the depth-buffer
+//! occupancy assumption. Math: `glsl_gl4/ssao.frag` = `glsl_es2/ssao.frag`.
+
+use super::tables::AoTables;
+use super::{set_uniforms, AoParams, Storage, ViewUniforms};
+use crate::passes::geometry::GeometryPass;
+use crate::passes::PassRecord;
+use crate::profile::ProfileKind;
+use crate::render::{DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use anyhow::Result;
+use serde_json::json;
+
+pub struct SsaoPass {
+    program: Program,
+    kernel: glow::NativeTexture,
+    noise: glow::NativeTexture,
+    tables: AoTables,
+    params: AoParams,
+    storage: Storage,
+    pub output: Target,
+}
+
+impl SsaoPass {
+    pub fn new(
+        gpu: &mut dyn Gpu,
+        storage: Storage,
+        params: &AoParams,
+        width: u32,
+        height: u32,
+    ) -> Result<Self> {
+        let tables = AoTables::new(params);
+        let (kernel, noise) = if storage.data_float {
+            let (kw, kh, k) = tables.kernel_f32();
+            let (nw, nh, n) = tables.noise_f32();
+            (
+                gpu.create_data_texture(kw, kh, DataTexels::RgbaF32(&k))?,
+                gpu.create_data_texture(nw, nh, DataTexels::RgbaF32(&n))?,
+            )
+        } else {
+            let (kw, kh, k) = tables.kernel_rgba8();
+            let (nw, nh, n) = tables.noise_rgba8();
+            (
+                gpu.create_data_texture(kw, kh, DataTexels::Rgba8(&k))?,
+                gpu.create_data_texture(nw, nh, DataTexels::Rgba8(&n))?,
+            )
+        };
+        let mut defines = storage.defines();
+        defines.push(("SAMPLES", params.ssao_samples.to_string()));
+        let program =
+            gpu.program_with_defines("fullscreen.vert", "ssao.frag", &FULLSCREEN_ATTRIBUTES, &defines)?;
+        let output = gpu.create_target(width, height, &[storage.ao], false)?;
+        Ok(SsaoPass {
+            program,
+            kernel,
+            noise,
+            tables,
+            params: *params,
+            storage,
+            output,
+        })
+    }
+
+    pub fn texture(&self) -> glow::NativeTexture {
+        self.output.colors[0].0
+    }
+
+    pub fn draw(
+        &self,
+        gpu: &mut dyn Gpu,
+        depth: glow::NativeTexture,
+        geometry: &GeometryPass,
+        view: &ViewUniforms,
+    ) -> Result<()> {
+        gpu.bind_target(&self.output)?;
+        gpu.use_program(&self.program);
+        gpu.bind_texture(0, depth)?;
+        gpu.bind_texture(1, geometry.gbuffer.colors[0].0)?;
+        gpu.bind_texture(2, self.kernel)?;
+        gpu.bind_texture(3, self.noise)?;
+        let a = &self.params;
+        set_uniforms(
+            gpu,
+            &self.program,
+            &[
+                ("uDepth", Uniform::Int(0)),
+                ("uNormals", Uniform::Int(1)),
+                ("uKernel", Uniform::Int(2)),
+                ("uNoise", Uniform::Int(3)),
+                ("uSize", Uniform::Vec4(view.size)),
+                ("uProjInfo", Uniform::Vec4(view.proj_info)),
+                (
+                    "uParams",
+                    Uniform::Vec4([a.radius, a.bias * a.radius, a.intensity, view.far]),
+                ),
+            ],
+        )?;
+        gpu.draw_fullscreen()
+    }
+
+    pub fn record(&self) -> PassRecord {
+        let a = &self.params;
+        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
+            format!(
+                "WebGL 1: constant loop bound (SAMPLES = {} as a #define), texture2D at texel \
+                 centres (NEAREST) instead of texelFetch; kernel and noise in {}",
+                a.ssao_samples,
+                self.storage.tables_description()
+            )
+        });
+        PassRecord {
+            pass: "ssao",
+            fallback,
+            params: json!({
+                "samples": a.ssao_samples,
+                "radius": a.radius,
+                "depth_bias": a.bias * a.radius,
+                "bias_fraction_of_radius": a.bias,
+                "intensity": a.intensity,
+                "seed": a.seed,
+                "kernel": "cosine-weighted hemisphere directions about the G-buffer normal, \
+                           lengths sqrt(u) R with u stratified: P(occluded) = W(d) = 1 - d²/R²",
+                "noise": "4x4 rotations about the normal, read at gl_FragCoord mod 4",
+                "occluded_when": "stored depth < sample depth - depth_bias",
+                "range_check": "smoothstep(0, 1, R / |depth - stored depth|)",
+                "output": "clamp(1 - intensity * occluded fraction, 0, 1)",
+                "off_screen_and_background_samples": "unoccluded",
+                "tables": self.tables.ssao_json(),
+                "storage": self.storage.json(),
+            }),
+        }
+    }
+}

@@ -1,0 +1,260 @@
+//! gl4 side of the resources the AO passes added to [`super::Gpu`]: programs with compile-time
+//! defines, texture arrays and framebuffers on their layers (`glFramebufferTextureLayer`),
+//! small data textures. Plain OpenGL 4.5 through glow.
+
+use super::gl4::Gl4Gpu;
+use super::{shaders, ColorFormat, DataTexels, LayerTarget, Program, TextureArray};
+use crate::profile::ProfileKind;
+use anyhow::{anyhow, bail, Result};
+use glow::HasContext;
+
+pub(super) fn get_u32(gpu: &Gl4Gpu, pname: u32) -> u32 {
+    unsafe { gpu.gl().get_parameter_i32(pname) }.max(0) as u32
+}
+
+fn compile(gl: &glow::Context, kind: u32, label: &str, source: &str) -> Result<glow::NativeShader> {
+    unsafe {
+        let shader = gl
+            .create_shader(kind)
+            .map_err(|e| anyhow!("{label}: {e}"))?;
+        gl.shader_source(shader, source);
+        gl.compile_shader(shader);
+        if !gl.get_shader_compile_status(shader) {
+            let log = gl.get_shader_info_log(shader);
+            gl.delete_shader(shader);
+            let log = log
+                .lines()
+                .map(|l| format!("{label}: {l}"))
+                .collect::<Vec<_>>()
+                .join("\n");
+            bail!("{label}: the driver rejected it:\n{log}");
+        }
+        Ok(shader)
+    }
+}
+
+pub(super) fn program_with_defines(
+    gpu: &mut Gl4Gpu,
+    vertex: &str,
+    fragment: &str,
+    attributes: &[&str],
+    defines: &[(&str, String)],
+) -> Result<Program> {
+    let gl = gpu.gl();
+    unsafe {
+        let program = gl
+            .create_program()
+            .map_err(|e| anyhow!("glCreateProgram: {e}"))?;
+        let mut labels = Vec::new();
+        for (kind, file) in [
+            (glow::VERTEX_SHADER, vertex),
+            (glow::FRAGMENT_SHADER, fragment),
+        ] {
+            let (label, source) = shaders::source(ProfileKind::Gl4, file)
+                .ok_or_else(|| anyhow!("glsl_gl4/{file}: no such shader"))?;
+            let label = if defines.is_empty() {
+                label.to_string()
+            } else {
+                format!("{label} (+{} #define lines after #version)", defines.len())
+            };
+            let shader = compile(gl, kind, &label, &super::with_defines(source, defines))?;
+            gl.attach_shader(program, shader);
+            gl.delete_shader(shader);
+            labels.push(label);
+        }
+        for (i, name) in attributes.iter().enumerate() {
+            gl.bind_attrib_location(program, i as u32, name);
+        }
+        gl.link_program(program);
+        if !gl.get_program_link_status(program) {
+            bail!(
+                "{}: link failed:\n{}",
+                labels.join(" + "),
+                gl.get_program_info_log(program)
+            );
+        }
+        Ok(Program { raw: program })
+    }
+}
+
+fn internal_format(format: ColorFormat) -> u32 {
+    match format {
+        ColorFormat::Rgba8 => glow::RGBA8,
+        ColorFormat::RgbaF32 => glow::RGBA32F,
+        ColorFormat::R32F => glow::R32F,
+    }
+}
+
+fn nearest_clamped(gl: &glow::Context, target: u32) {
+    for (p, v) in [
+        (glow::TEXTURE_MIN_FILTER, glow::NEAREST),
+        (glow::TEXTURE_MAG_FILTER, glow::NEAREST),
+        (glow::TEXTURE_WRAP_S, glow::CLAMP_TO_EDGE),
+        (glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE),
+    ] {
+        unsafe { gl.tex_parameter_i32(target, p, v as i32) };
+    }
+}
+
+pub(super) fn create_texture_array(
+    gpu: &mut Gl4Gpu,
+    width: u32,
+    height: u32,
+    layers: u32,
+    format: ColorFormat,
+) -> Result<TextureArray> {
+    let max = get_u32(gpu, glow::MAX_TEXTURE_SIZE);
+    let max_layers = get_u32(gpu, glow::MAX_ARRAY_TEXTURE_LAYERS);
+    if width == 0 || height == 0 || width > max || height > max {
+        bail!("gl4: a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+    }
+    if layers == 0 || layers > max_layers {
+        bail!("gl4: {layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
+    }
+    let gl = gpu.gl();
+    unsafe {
+        let texture = gl
+            .create_texture()
+            .map_err(|e| anyhow!("glGenTextures: {e}"))?;
+        gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(texture));
+        gl.tex_storage_3d(
+            glow::TEXTURE_2D_ARRAY,
+            1,
+            internal_format(format),
+            width as i32,
+            height as i32,
+            layers as i32,
+        );
+        nearest_clamped(gl, glow::TEXTURE_2D_ARRAY);
+        gl.bind_texture(glow::TEXTURE_2D_ARRAY, None);
+        Ok(TextureArray {
+            texture,
+            width,
+            height,
+            layers,
+            format,
+        })
+    }
+}
+
+pub(super) fn create_layer_target(
+    gpu: &mut Gl4Gpu,
+    array: &TextureArray,
+    first_layer: u32,
+    count: u32,
+) -> Result<LayerTarget> {
+    let max_attachments = get_u32(gpu, glow::MAX_COLOR_ATTACHMENTS);
+    let max_draw = get_u32(gpu, glow::MAX_DRAW_BUFFERS);
+    if count == 0 || count > max_attachments.min(max_draw) {
+        bail!(
+            "gl4: {count} layer attachments is outside 1..=min(GL_MAX_COLOR_ATTACHMENTS {max_attachments}, GL_MAX_DRAW_BUFFERS {max_draw})"
+        );
+    }
+    if first_layer + count > array.layers {
+        bail!(
+            "gl4: layers {first_layer}..{} are outside the {}-layer array",
+            first_layer + count,
+            array.layers
+        );
+    }
+    let gl = gpu.gl();
+    unsafe {
+        let framebuffer = gl
+            .create_framebuffer()
+            .map_err(|e| anyhow!("glGenFramebuffers: {e}"))?;
+        gl.bind_framebuffer(glow::FRAMEBUFFER, Some(framebuffer));
+        let mut draw_buffers = Vec::new();
+        for i in 0..count {
+            let attachment = glow::COLOR_ATTACHMENT0 + i;
+            gl.framebuffer_texture_layer(
+                glow::FRAMEBUFFER,
+                attachment,
+                Some(array.texture),
+                0,
+                (first_layer + i) as i32,
+            );
+            draw_buffers.push(attachment);
+        }
+        gl.draw_buffers(&draw_buffers);
+        let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
+        if status != glow::FRAMEBUFFER_COMPLETE {
+            bail!("gl4: layer framebuffer incomplete (status 0x{status:04X})");
+        }
+        Ok(LayerTarget {
+            framebuffer,
+            first_layer,
+            count,
+            width: array.width,
+            height: array.height,
+        })
+    }
+}
+
+pub(super) fn bind_layer_target(gpu: &mut Gl4Gpu, target: &LayerTarget) -> Result<()> {
+    let gl = gpu.gl();
+    unsafe {
+        gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
+        gl.viewport(0, 0, target.width as i32, target.height as i32);
+    }
+    Ok(())
+}
+
+pub(super) fn bind_texture_array(gpu: &mut Gl4Gpu, unit: u32, array: &TextureArray) -> Result<()> {
+    let gl = gpu.gl();
+    unsafe {
+        gl.active_texture(glow::TEXTURE0 + unit);
+        gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(array.texture));
+    }
+    Ok(())
+}
+
+pub(super) fn create_data_texture(
+    gpu: &mut Gl4Gpu,
+    width: u32,
+    height: u32,
+    texels: DataTexels<'_>,
+) -> Result<glow::NativeTexture> {
+    let n = width as usize * height as usize * 4;
+    let (internal, ty, bytes): (u32, u32, Vec<u8>) = match texels {
+        DataTexels::RgbaF32(v) => {
+            if v.len() != n {
+                bail!(
+                    "gl4: data texture {width}x{height} needs {n} floats, got {}",
+                    v.len()
+                );
+            }
+            (glow::RGBA32F, glow::FLOAT, super::f32_bytes(v))
+        }
+        DataTexels::Rgba8(v) => {
+            if v.len() != n {
+                bail!(
+                    "gl4: data texture {width}x{height} needs {n} bytes, got {}",
+                    v.len()
+                );
+            }
+            (glow::RGBA8, glow::UNSIGNED_BYTE, v.to_vec())
+        }
+    };
+    let gl = gpu.gl();
+    unsafe {
+        let texture = gl
+            .create_texture()
+            .map_err(|e| anyhow!("glGenTextures: {e}"))?;
+        gl.active_texture(glow::TEXTURE0);
+        gl.bind_texture(glow::TEXTURE_2D, Some(texture));
+        gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
+        gl.tex_image_2d(
+            glow::TEXTURE_2D,
+            0,
+            internal as i32,
+            width as i32,
+            height as i32,
+            0,
+            glow::RGBA,
+            ty,
+            glow::PixelUnpackData::Slice(Some(&bytes)),
+        );
+        nearest_clamped(gl, glow::TEXTURE_2D);
+        Ok(texture)
+    }
+}

@@ -1,0 +1,235 @@
+//! The ground-truth cache: a key over everything the truth depends on, and a small checked
+//! binary file per key.
+//!
+//! Key: FNV-1a (64 bit) over [`TRUTH_VERSION`], the mesh's positions and indices, the camera, the
+//! size, every [`AoParams`](crate::passes::ao::AoParams) field, the rays per pixel and the
+//! G-buffer's depth *and* normal bytes (the estimate depends on both). FNV-1a because std's
+//! `DefaultHasher` may change between Rust releases.
+//!
+//! File `truth-<key as 16 hex digits>.bin`, little-endian:
+//!
+//! ```text
+//! magic "PLTRUTH\0" | version u32 | key u64 | width u32 | height u32 | rays_per_pixel u32
+//! | seconds f64 | ao f32 × w·h | std_error f32 × w·h | FNV-1a u64 of all the bytes before it
+//! ```
+//!
+//! A file is used only if its length, magic, version, key, size, rays and checksum all match
+//! and every value is in range (AO in [0, 1] or NaN, std error ≥ 0 or NaN); anything else is
+//! ignored and the truth recomputed. Files are written to a temporary name and renamed, so a
+//! crash mid-write leaves no half file under the real name.
+
+use std::path::{Path, PathBuf};
+
+use super::{TruthRequest, TRUTH_VERSION};
+
+const MAGIC: &[u8; 8] = b"PLTRUTH\0";
+const HEADER_BYTES: usize = 8 + 4 + 8 + 4 + 4 + 4 + 8;
+
+/// FNV-1a, 64 bit.
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a(pub u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Fnv1a(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a {
+    pub fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    pub fn u32(&mut self, v: u32) {
+        self.write(&v.to_le_bytes());
+    }
+    pub fn u64(&mut self, v: u64) {
+        self.write(&v.to_le_bytes());
+    }
+    pub fn f32(&mut self, v: f32) {
+        self.write(&v.to_bits().to_le_bytes());
+    }
+    pub fn f32s(&mut self, v: &[f32]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.f32(*x);
+        }
+    }
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// FNV-1a of `bytes`.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h = Fnv1a::default();
+    h.write(bytes);
+    h.finish()
+}
+
+/// The cache key of a request (see the module documentation for what goes in).
+pub fn cache_key(req: &TruthRequest<'_>) -> u64 {
+    let mut h = Fnv1a::default();
+    h.write(b"portloss-truth");
+    h.u32(TRUTH_VERSION);
+    h.u64(req.mesh.positions.len() as u64);
+    for p in &req.mesh.positions {
+        h.f32s(&p.to_array());
+    }
+    h.u64(req.mesh.indices.len() as u64);
+    for i in &req.mesh.indices {
+        h.u32(*i);
+    }
+    let c = req.camera;
+    for v in c.eye.iter().chain(&c.target).chain(&c.up) {
+        h.f32(*v);
+    }
+    h.f32(c.fov_y_deg);
+    h.f32(c.near);
+    h.f32(c.far);
+    h.u32(req.width);
+    h.u32(req.height);
+    let p = req.params;
+    for v in [p.radius, p.bias, p.intensity, p.blur_sharpness] {
+        h.f32(v);
+    }
+    for v in [
+        p.blur_radius,
+        p.ssao_samples,
+        p.hbao_directions,
+        p.hbao_steps,
+    ] {
+        h.u32(v);
+    }
+    h.u64(p.seed);
+    h.u32(req.rays_per_pixel);
+    let g = req.gbuffer;
+    h.u32(g.width);
+    h.u32(g.height);
+    h.f32s(&g.depth);
+    h.u64(g.normals.len() as u64);
+    for n in &g.normals {
+        h.f32s(&n.to_array());
+    }
+    h.finish()
+}
+
+/// The cache file of a key.
+pub fn cache_path(dir: &Path, key: u64) -> PathBuf {
+    dir.join(format!("truth-{key:016x}.bin"))
+}
+
+/// What a cache file holds.
+pub(crate) struct Cached {
+    pub ao: Vec<f32>,
+    pub std_error: Vec<f32>,
+    pub seconds: f64,
+}
+
+pub(crate) fn encode(
+    key: u64,
+    width: u32,
+    height: u32,
+    rays: u32,
+    seconds: f64,
+    ao: &[f32],
+    se: &[f32],
+) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER_BYTES + 8 * ao.len() + 8);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&TRUTH_VERSION.to_le_bytes());
+    out.extend_from_slice(&key.to_le_bytes());
+    out.extend_from_slice(&width.to_le_bytes());
+    out.extend_from_slice(&height.to_le_bytes());
+    out.extend_from_slice(&rays.to_le_bytes());
+    out.extend_from_slice(&seconds.to_le_bytes());
+    for v in ao.iter().chain(se) {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    let sum = fnv1a64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// Decodes and checks a cache file's bytes; `None` for anything that does not match exactly.
+pub(crate) fn decode(bytes: &[u8], key: u64, width: u32, height: u32, rays: u32) -> Option<Cached> {
+    let n = width as usize * height as usize;
+    if bytes.len() != HEADER_BYTES + 8 * n + 8 {
+        return None;
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if u64::from_le_bytes(sum.try_into().ok()?) != fnv1a64(body) {
+        return None;
+    }
+    let u32_at = |o: usize| u32::from_le_bytes(body[o..o + 4].try_into().unwrap());
+    let u64_at = |o: usize| u64::from_le_bytes(body[o..o + 8].try_into().unwrap());
+    if &body[..8] != MAGIC
+        || u32_at(8) != TRUTH_VERSION
+        || u64_at(12) != key
+        || u32_at(20) != width
+        || u32_at(24) != height
+        || u32_at(28) != rays
+    {
+        return None;
+    }
+    let seconds = f64::from_bits(u64_at(32));
+    let floats: Vec<f32> = body[HEADER_BYTES..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let (ao, se) = floats.split_at(n);
+    let ao_ok = ao.iter().all(|v| v.is_nan() || (0.0..=1.0).contains(v));
+    let se_ok = se
+        .iter()
+        .all(|v| v.is_nan() || (*v >= 0.0 && v.is_finite()));
+    if !(ao_ok && se_ok && seconds.is_finite() && seconds >= 0.0) {
+        return None;
+    }
+    Some(Cached {
+        ao: ao.to_vec(),
+        std_error: se.to_vec(),
+        seconds,
+    })
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("bin.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_known_values() {
+        // Reference values of the FNV-1a 64 test suite.
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn encode_decode_round_trip_and_rejections() {
+        let ao = [0.0, 0.5, 1.0, f32::NAN];
+        let se = [0.0, 0.01, 0.0, f32::NAN];
+        let bytes = encode(42, 2, 2, 64, 1.5, &ao, &se);
+        let c = decode(&bytes, 42, 2, 2, 64).unwrap();
+        assert_eq!(c.ao[..3], ao[..3]);
+        assert!(c.ao[3].is_nan());
+        assert_eq!(c.seconds, 1.5);
+        assert!(decode(&bytes, 43, 2, 2, 64).is_none());
+        assert!(decode(&bytes, 42, 2, 2, 65).is_none());
+        assert!(decode(&bytes, 42, 4, 1, 64).is_none());
+        assert!(decode(&bytes[..bytes.len() - 1], 42, 2, 2, 64).is_none());
+        let mut flipped = bytes.clone();
+        flipped[HEADER_BYTES + 5] ^= 0x10;
+        assert!(decode(&flipped, 42, 2, 2, 64).is_none());
+    }
+}

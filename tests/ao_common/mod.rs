@@ -1,0 +1,140 @@
+//! Shared by the tests/ao_*.rs files: contexts, a G-buffer and the AO pipeline of one profile.
+#![allow(dead_code)]
+
+use glam::{Mat3, Vec3};
+use portloss::context::{GlContext, Headless};
+use portloss::measure::image_diff::Image;
+use portloss::measure::timing::PassTimer;
+use portloss::passes::ao::{AoParams, AoPipeline};
+use portloss::passes::geometry::GeometryPass;
+use portloss::passes::{FrameParams, PassRecord};
+use portloss::profile::{ProfileKind, Tier};
+use portloss::render::gl4::Gl4Gpu;
+use portloss::render::webgl1::Webgl1Gpu;
+use portloss::render::Gpu;
+use portloss::scene::{CameraDesc, Mesh, Scene};
+
+/// Which profile (and tier) a test renders under.
+#[derive(Debug, Clone)]
+pub enum Under {
+    Gl4,
+    Webgl1(Tier),
+}
+
+impl Under {
+    pub fn label(&self) -> String {
+        match self {
+            Under::Gl4 => "gl4".into(),
+            Under::Webgl1(t) => format!("webgl1/{}", t.name),
+        }
+    }
+}
+
+/// One context per call: tiers never share a gate.
+pub fn with_gpu<T>(under: &Under, f: impl FnOnce(&mut dyn Gpu) -> T) -> T {
+    let headless = Headless::open().expect("EGL device display");
+    match under {
+        Under::Gl4 => {
+            let ctx: GlContext = headless.create(ProfileKind::Gl4).expect("gl4 context");
+            ctx.make_current().unwrap();
+            let mut gpu = Gl4Gpu::new(ctx.gl.clone()).unwrap();
+            f(&mut gpu)
+        }
+        Under::Webgl1(tier) => {
+            let ctx = headless.create(ProfileKind::Webgl1).expect("GLES context");
+            ctx.make_current().unwrap();
+            let mut gpu = Webgl1Gpu::new(ctx.gl.clone(), tier.clone()).unwrap();
+            f(&mut gpu)
+        }
+    }
+}
+
+pub fn frame_for(camera: &CameraDesc, width: u32, height: u32) -> FrameParams {
+    let view = camera.view_matrix();
+    FrameParams {
+        model_view: view,
+        projection: camera.projection_matrix(width as f32 / height as f32),
+        normal_matrix: Mat3::from_mat4(view).inverse().transpose(),
+        near: camera.near,
+        far: camera.far,
+        width,
+        height,
+    }
+}
+
+/// What one AO run gives back.
+pub struct AoRun {
+    pub ao: Vec<f32>,
+    pub unblurred: Vec<f32>,
+    pub depth: Vec<f32>,
+    pub final_image: Image,
+    pub records: Vec<PassRecord>,
+    pub times: Vec<portloss::measure::timing::PassTime>,
+}
+
+/// Geometry pass, then the AO pipeline of `method`, `frames` times (the first not recorded).
+pub fn render_ao(
+    gpu: &mut dyn Gpu,
+    mesh: &Mesh,
+    camera: &CameraDesc,
+    (width, height): (u32, u32),
+    method: &str,
+    params: &AoParams,
+    frames: usize,
+) -> anyhow::Result<AoRun> {
+    let frame = frame_for(camera, width, height);
+    let geometry = GeometryPass::new(gpu, width, height)?;
+    let gpu_mesh = gpu.upload_mesh(mesh)?;
+    let ao = AoPipeline::new(gpu, method, params, width, height, &geometry)?;
+    let mut timer = PassTimer::new();
+    for i in 0..frames.max(1) {
+        timer.recording = i > 0 || frames == 1;
+        timer.time(gpu, "geometry", |g| geometry.draw(g, &gpu_mesh, &frame))?;
+        ao.draw(gpu, &geometry, &frame, &mut timer)?;
+    }
+    let run = AoRun {
+        ao: ao.read_ao(gpu)?,
+        unblurred: ao.read_unblurred_ao(gpu)?,
+        depth: ao.read_linear_depth(gpu, frame.far)?,
+        final_image: ao.read_final(gpu)?,
+        records: ao.records(),
+        times: timer.summary(),
+    };
+    gpu.delete_mesh(gpu_mesh);
+    Ok(run)
+}
+
+/// The built-in hall with its camera.
+pub fn hall() -> (Mesh, CameraDesc) {
+    let scene = Scene::builtin("hall").unwrap();
+    let prepared = scene.load_mesh().unwrap();
+    (prepared.mesh, prepared.camera)
+}
+
+/// A `size`×`size` quad in the y = 0 plane, facing +y, centred at the origin.
+pub fn plane(size: f32) -> Mesh {
+    let h = size * 0.5;
+    Mesh {
+        positions: vec![
+            Vec3::new(-h, 0.0, -h),
+            Vec3::new(h, 0.0, -h),
+            Vec3::new(h, 0.0, h),
+            Vec3::new(-h, 0.0, h),
+        ],
+        normals: vec![Vec3::Y; 4],
+        indices: vec![0, 2, 1, 0, 3, 2],
+    }
+}
+
+/// A grey image from one value a pixel (rows top-down).
+pub fn grey(width: u32, height: u32, v: &[f32]) -> Image {
+    Image {
+        width,
+        height,
+        rgba: v.iter().flat_map(|&x| [x, x, x, 1.0]).collect(),
+    }
+}
+
+pub fn all_finite(v: &[f32]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}

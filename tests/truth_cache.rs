@@ -1,0 +1,193 @@
+//! The ground-truth cache: identical results from the cache, recomputation on a corrupt, short
+//! or foreign file, and a new key when anything the truth depends on changes.
+
+use glam::Vec3;
+use portloss::passes::ao::AoParams;
+use portloss::scene::{CameraDesc, Mesh};
+use portloss::truth::{cache_key, cache_path, cpu_gbuffer, ground_truth_cached, TruthRequest};
+
+fn box_corner() -> Mesh {
+    // A floor quad and a wall quad meeting at x = 0.
+    Mesh {
+        positions: vec![
+            Vec3::new(-6.0, 0.0, -6.0),
+            Vec3::new(0.0, 0.0, -6.0),
+            Vec3::new(0.0, 0.0, 6.0),
+            Vec3::new(-6.0, 0.0, 6.0),
+            Vec3::new(0.0, 0.0, -6.0),
+            Vec3::new(0.0, 6.0, -6.0),
+            Vec3::new(0.0, 6.0, 6.0),
+            Vec3::new(0.0, 0.0, 6.0),
+        ],
+        normals: vec![
+            Vec3::Y,
+            Vec3::Y,
+            Vec3::Y,
+            Vec3::Y,
+            -Vec3::X,
+            -Vec3::X,
+            -Vec3::X,
+            -Vec3::X,
+        ],
+        indices: vec![0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7],
+    }
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn the_cache_returns_identical_results_and_survives_corruption() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("truth-cache");
+    let mesh = box_corner();
+    let cam = CameraDesc {
+        eye: [-4.0, 3.0, 0.5],
+        target: [0.0, 0.3, 0.0],
+        ..CameraDesc::default()
+    };
+    let (w, h) = (32, 24);
+    let g = cpu_gbuffer(&mesh, &cam, w, h);
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: w,
+        height: h,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 64,
+    };
+
+    let first = ground_truth_cached(&req, &cache).unwrap();
+    assert!(!first.from_cache);
+    assert_eq!(first.cache_warning, None);
+    let path = cache_path(&cache, cache_key(&req));
+    assert!(path.is_file(), "{} was not written", path.display());
+    assert!(
+        first.ao.iter().any(|v| *v < 0.9),
+        "the corner shows no occlusion"
+    );
+
+    let second = ground_truth_cached(&req, &cache).unwrap();
+    assert!(second.from_cache);
+    assert_eq!(bits(&first.ao), bits(&second.ao));
+    assert_eq!(bits(&first.std_error), bits(&second.std_error));
+    assert_eq!(first.std_error_mean, second.std_error_mean);
+    assert_eq!(first.std_error_max, second.std_error_max);
+    assert_eq!(first.seconds, second.seconds);
+    assert_eq!(first.rays_per_pixel, second.rays_per_pixel);
+
+    let good = std::fs::read(&path).unwrap();
+    let corruptions: Vec<(&str, Vec<u8>)> = vec![
+        ("truncated", good[..good.len() / 2].to_vec()),
+        ("one byte short", good[..good.len() - 1].to_vec()),
+        ("empty", vec![]),
+        ("one bit flipped in the data", {
+            let mut b = good.clone();
+            let k = b.len() / 2;
+            b[k] ^= 0x04;
+            b
+        }),
+        ("garbage", vec![0xAB; good.len()]),
+        ("trailing bytes", {
+            let mut b = good.clone();
+            b.extend_from_slice(&[0; 7]);
+            b
+        }),
+    ];
+    for (what, bytes) in corruptions {
+        std::fs::write(&path, &bytes).unwrap();
+        let t = ground_truth_cached(&req, &cache).unwrap();
+        assert!(!t.from_cache, "{what}: the corrupt file was trusted");
+        assert_eq!(
+            bits(&t.ao),
+            bits(&first.ao),
+            "{what}: recomputed differently"
+        );
+        // And the rewritten file is good again.
+        let again = ground_truth_cached(&req, &cache).unwrap();
+        assert!(again.from_cache, "{what}: the file was not rewritten");
+        assert_eq!(bits(&again.ao), bits(&first.ao));
+    }
+    // A directory in the way of the file: the result still comes, with a warning.
+    std::fs::remove_file(&path).unwrap();
+    std::fs::create_dir(&path).unwrap();
+    let t = ground_truth_cached(&req, &cache).unwrap();
+    assert!(!t.from_cache && t.cache_warning.is_some());
+    assert_eq!(bits(&t.ao), bits(&first.ao));
+}
+
+#[test]
+fn the_key_changes_with_everything_the_truth_depends_on() {
+    let mesh = box_corner();
+    let cam = CameraDesc {
+        eye: [-4.0, 3.0, 0.5],
+        target: [0.0, 0.3, 0.0],
+        ..CameraDesc::default()
+    };
+    let (w, h) = (16, 12);
+    let g = cpu_gbuffer(&mesh, &cam, w, h);
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: w,
+        height: h,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 64,
+    };
+    let k = cache_key(&req);
+    let copy = req;
+    assert_eq!(k, cache_key(&copy));
+    let mut keys = vec![k];
+    let radius = AoParams {
+        radius: 2.5,
+        ..params
+    };
+    keys.push(cache_key(&TruthRequest {
+        params: &radius,
+        ..req
+    }));
+    let seed = AoParams { seed: 1, ..params };
+    keys.push(cache_key(&TruthRequest {
+        params: &seed,
+        ..req
+    }));
+    keys.push(cache_key(&TruthRequest {
+        rays_per_pixel: 128,
+        ..req
+    }));
+    let cam2 = CameraDesc {
+        fov_y_deg: 50.0,
+        ..cam
+    };
+    keys.push(cache_key(&TruthRequest {
+        camera: &cam2,
+        ..req
+    }));
+    let mut mesh2 = mesh.clone();
+    mesh2.positions[6].y += 1e-3;
+    keys.push(cache_key(&TruthRequest {
+        mesh: &mesh2,
+        ..req
+    }));
+    let mut g2 = cpu_gbuffer(&mesh, &cam, w, h);
+    g2.depth[50] += 1e-4;
+    keys.push(cache_key(&TruthRequest {
+        gbuffer: &g2,
+        ..req
+    }));
+    let mut g3 = cpu_gbuffer(&mesh, &cam, w, h);
+    g3.normals[50].x += 1e-4;
+    keys.push(cache_key(&TruthRequest {
+        gbuffer: &g3,
+        ..req
+    }));
+    let mut sorted = keys.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), keys.len(), "keys collide: {keys:x?}");
+}

@@ -1,0 +1,405 @@
+//! Ground truth of the AO quantity on scenes with known answers: an open plane (no occlusion)
+//! and a 90° inner corner (occlusion against an analytic integral computed here, independently
+//! of the ray tracer). Small images (64×48) so the tests stay fast.
+
+use glam::Vec3;
+use portloss::passes::ao::AoParams;
+use portloss::scene::{CameraDesc, Mesh};
+use portloss::truth::{
+    cpu_gbuffer, ground_truth, ground_truth_with_threads, world_position, PixelUnprojector,
+    TruthRequest,
+};
+
+const W: u32 = 64;
+const H: u32 = 48;
+
+/// Appends a grid of `nu`×`nv` quads spanning `origin + s·u + t·v`, s, t in [0, 1], with the
+/// triangles wound counter-clockwise seen from `normal`'s side and `normal` at every vertex.
+fn add_grid(mesh: &mut Mesh, origin: Vec3, u: Vec3, v: Vec3, nu: u32, nv: u32, normal: Vec3) {
+    let base = mesh.positions.len() as u32;
+    for j in 0..=nv {
+        for i in 0..=nu {
+            let p = origin + u * (i as f32 / nu as f32) + v * (j as f32 / nv as f32);
+            mesh.positions.push(p);
+            mesh.normals.push(normal);
+        }
+    }
+    let flip = u.cross(v).dot(normal) < 0.0;
+    let at = |i: u32, j: u32| base + j * (nu + 1) + i;
+    for j in 0..nv {
+        for i in 0..nu {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            if flip {
+                mesh.indices.extend_from_slice(&[a, c, b, a, d, c]);
+            } else {
+                mesh.indices.extend_from_slice(&[a, b, c, a, c, d]);
+            }
+        }
+    }
+}
+
+fn open_plane() -> Mesh {
+    let mut m = Mesh::default();
+    add_grid(
+        &mut m,
+        Vec3::new(-10.0, 0.0, -10.0),
+        Vec3::new(20.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 20.0),
+        16,
+        16,
+        Vec3::Y,
+    );
+    m
+}
+
+/// Floor y = 0 for x in [-12, 0], wall x = 0 for y in [0, 10], both z in [-12, 12]; the wall
+/// faces the floor (normal -X).
+fn inner_corner() -> Mesh {
+    let mut m = Mesh::default();
+    add_grid(
+        &mut m,
+        Vec3::new(-12.0, 0.0, -12.0),
+        Vec3::new(12.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 24.0),
+        12,
+        24,
+        Vec3::Y,
+    );
+    add_grid(
+        &mut m,
+        Vec3::new(0.0, 0.0, -12.0),
+        Vec3::new(0.0, 10.0, 0.0),
+        Vec3::new(0.0, 0.0, 24.0),
+        10,
+        24,
+        -Vec3::X,
+    );
+    m
+}
+
+fn corner_camera() -> CameraDesc {
+    CameraDesc {
+        eye: [-4.0, 3.0, 0.0],
+        target: [0.0, 0.3, 0.0],
+        up: [0.0, 1.0, 0.0],
+        ..CameraDesc::default()
+    }
+}
+
+/// The analytic occlusion of a floor point at distance `x` from the wall of the 90° wedge, by a
+/// midpoint quadrature of the definition over the hemisphere:
+/// (1/π) ∫∫ W(d(θ, φ)) cosθ sinθ dθ dφ, where the direction (sinθ cosφ towards the wall,
+/// cosθ up, sinθ sinφ along the crease) reaches the wall at d = x / (sinθ cosφ) when cosφ > 0.
+fn wedge_occlusion_quadrature(x: f64, radius: f64) -> f64 {
+    let (nt, np) = (800usize, 1600usize);
+    let (dt, dp) = (
+        std::f64::consts::FRAC_PI_2 / nt as f64,
+        std::f64::consts::TAU / np as f64,
+    );
+    let mut sum = 0.0;
+    for i in 0..nt {
+        let th = (i as f64 + 0.5) * dt;
+        let (s, c) = th.sin_cos();
+        for j in 0..np {
+            let toward = s * ((j as f64 + 0.5) * dp).cos();
+            if toward <= 0.0 {
+                continue;
+            }
+            let d = x / toward;
+            let w = (1.0 - d * d / (radius * radius)).max(0.0);
+            sum += w * c * s;
+        }
+    }
+    sum * dt * dp / std::f64::consts::PI
+}
+
+/// The same integral in closed form (projecting the cosine-weighted hemisphere onto the disk,
+/// a = x/R): (1 + 2a²)(1/2 − asin(a)/π) − 3a√(1−a²)/π for a < 1, else 0.
+fn wedge_occlusion_closed(x: f64, radius: f64) -> f64 {
+    let a = x / radius;
+    if a >= 1.0 {
+        return 0.0;
+    }
+    (1.0 + 2.0 * a * a) * (0.5 - a.asin() / std::f64::consts::PI)
+        - 3.0 * a * (1.0 - a * a).sqrt() / std::f64::consts::PI
+}
+
+#[test]
+fn the_wedge_integral_quadrature_matches_its_closed_form() {
+    for x in [0.0, 0.05, 0.3, 0.9, 1.5, 1.99, 2.5] {
+        let q = wedge_occlusion_quadrature(x, 2.0);
+        let c = wedge_occlusion_closed(x, 2.0);
+        assert!(
+            (q - c).abs() < 2e-4,
+            "x = {x}: quadrature {q}, closed form {c}"
+        );
+    }
+    assert!((wedge_occlusion_closed(0.0, 2.0) - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn cpu_gbuffer_reconstructs_points_on_the_plane() {
+    let mesh = open_plane();
+    let cam = CameraDesc {
+        eye: [0.7, 6.0, 3.0],
+        target: [0.0, 0.0, -1.0],
+        ..CameraDesc::default()
+    };
+    let g = cpu_gbuffer(&mesh, &cam, W, H);
+    let un = PixelUnprojector::new(&cam, W, H);
+    let view = cam.view_matrix();
+    let up_view = view.transform_vector3(Vec3::Y);
+    let eye = Vec3::from(cam.eye);
+    let mut covered = 0;
+    for py in 0..H {
+        for px in 0..W {
+            let i = (py * W + px) as usize;
+            if g.depth[i] <= 0.0 {
+                continue;
+            }
+            covered += 1;
+            let p = world_position(&cam, W, H, px, py, g.depth[i]);
+            assert!(p.y.abs() < 1e-4, "pixel ({px}, {py}) reads back at {p}");
+            assert!((g.normals[i] - up_view).length() < 1e-5);
+            // Depth against the analytic ray-plane intersection.
+            let dir_view = un.direction(px, py);
+            let dir = view.inverse().transform_vector3(dir_view);
+            let t = -eye.y / dir.y;
+            let d_expected = t * -dir_view.z;
+            assert!((g.depth[i] - d_expected).abs() < 1e-4 * d_expected);
+        }
+    }
+    assert!(
+        covered > (W * H / 2) as usize,
+        "only {covered} pixels covered"
+    );
+}
+
+#[test]
+fn an_open_plane_is_unoccluded() {
+    let mesh = open_plane();
+    let cam = CameraDesc {
+        eye: [0.7, 6.0, 3.0],
+        target: [0.0, 0.0, -1.0],
+        ..CameraDesc::default()
+    };
+    let g = cpu_gbuffer(&mesh, &cam, W, H);
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: W,
+        height: H,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 256,
+    };
+    let t = ground_truth(&req).unwrap();
+    assert_eq!(t.ao.len(), (W * H) as usize);
+    assert_eq!(t.rays_per_pixel, 256);
+    assert_eq!(t.invalid_pixels, 0);
+    assert!(t.covered_pixels > 0);
+    for (i, (&ao, &se)) in t.ao.iter().zip(&t.std_error).enumerate() {
+        // Nothing above the plane: no ray can hit, AO is exactly 1 (and so is the background).
+        assert!(
+            (ao - 1.0).abs() <= 4.0 * se + 1e-6,
+            "pixel {i}: ao {ao} ± {se}"
+        );
+        assert_eq!(ao, 1.0, "pixel {i}");
+    }
+    assert_eq!(t.std_error_max, 0.0);
+}
+
+struct CornerRun {
+    cam: CameraDesc,
+    g: portloss::passes::geometry::GBufferData,
+    truth: portloss::truth::Truth,
+    params: AoParams,
+}
+
+fn corner_run(rays: u32) -> CornerRun {
+    let mesh = inner_corner();
+    let cam = corner_camera();
+    let g = cpu_gbuffer(&mesh, &cam, W, H);
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: W,
+        height: H,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: rays,
+    };
+    let truth = ground_truth(&req).unwrap();
+    CornerRun {
+        cam,
+        g,
+        truth,
+        params,
+    }
+}
+
+#[test]
+fn an_inner_corner_darkens_toward_the_crease_as_the_integral_says() {
+    let run = corner_run(2048);
+    let (g, t, p) = (&run.g, &run.truth, &run.params);
+    let r = p.radius as f64;
+    // The centre column looks at the corner along a line perpendicular to the crease (z ≈ 0).
+    let px = W / 2;
+    let mut floor = Vec::new(); // (distance to the wall, ao, std error)
+    let mut wall = Vec::new(); // (height above the floor, ao, std error)
+    for py in 0..H {
+        let i = (py * W + px) as usize;
+        if g.depth[i] <= 0.0 {
+            continue;
+        }
+        let q = world_position(&run.cam, W, H, px, py, g.depth[i]);
+        assert!(q.z.abs() < 0.2, "centre column strays: {q}");
+        if q.y.abs() < 1e-4 {
+            floor.push((-q.x as f64, t.ao[i] as f64, t.std_error[i] as f64));
+        } else {
+            assert!(q.x.abs() < 1e-4, "neither floor nor wall: {q}");
+            wall.push((q.y as f64, t.ao[i] as f64, t.std_error[i] as f64));
+        }
+    }
+    assert!(
+        floor.len() >= 15 && wall.len() >= 10,
+        "{} floor, {} wall",
+        floor.len(),
+        wall.len()
+    );
+    for side in [&mut floor, &mut wall] {
+        side.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Nearest the crease the value is close to the crease's own: 1 - 1.5 * 0.5 = 0.25.
+        assert!(side[0].0 < 0.15, "nearest sample at {}", side[0].0);
+        // Monotonic within noise: AO grows with the distance from the crease.
+        for w in side.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let noise = 3.0 * (a.2 * a.2 + b.2 * b.2).sqrt();
+            assert!(
+                b.1 >= a.1 - noise - 1e-6,
+                "AO falls from {:.4} at {:.3} to {:.4} at {:.3}",
+                a.1,
+                a.0,
+                b.1,
+                b.0
+            );
+        }
+        // Against the analytic value, at every sample: within 4 standard errors plus 0.002 for
+        // the quadrature (≤ 3e-4 in AO), the ray-origin offset and f32 reconstruction. Seen at
+        // 2048 rays: |truth − analytic| ≤ 0.0017 with standard errors of 0.0001–0.001.
+        for &(x, ao, se) in side.iter() {
+            let expected = p.shade(wedge_occlusion_quadrature(x, r) as f32) as f64;
+            eprintln!("x {x:.4}  truth {ao:.4} ± {se:.4}  analytic {expected:.4}");
+            let tol = 4.0 * se + 0.002;
+            assert!(
+                (ao - expected).abs() <= tol,
+                "at {x:.3} from the crease: truth {ao:.4} ± {se:.4}, analytic {expected:.4}"
+            );
+            if x >= r {
+                assert_eq!(ao, 1.0);
+            }
+        }
+        let (x0, ao0, _) = side[0];
+        let crease = p.shade(0.5) as f64;
+        assert!(
+            ao0 < crease + 0.15 && x0 < 0.15,
+            "near-crease AO {ao0} at {x0}"
+        );
+    }
+    // The truth's own noise is small against the errors it judges.
+    assert!(t.std_error_max < 0.02, "max std error {}", t.std_error_max);
+    assert!(t.std_error_mean > 0.0);
+}
+
+#[test]
+fn the_truth_is_deterministic_and_independent_of_the_thread_count() {
+    let mesh = inner_corner();
+    let cam = corner_camera();
+    let (w, h) = (24, 16);
+    let g = cpu_gbuffer(&mesh, &cam, w, h);
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: w,
+        height: h,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 64,
+    };
+    let a = ground_truth_with_threads(&req, 1).unwrap();
+    let b = ground_truth_with_threads(&req, 3).unwrap();
+    let c = ground_truth(&req).unwrap();
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.ao), bits(&b.ao));
+    assert_eq!(bits(&a.ao), bits(&c.ao));
+    assert_eq!(bits(&a.std_error), bits(&c.std_error));
+    // Another seed gives other (but statistically equal) values.
+    let other = AoParams {
+        seed: 12345,
+        ..params
+    };
+    let d = ground_truth(&TruthRequest {
+        params: &other,
+        ..req
+    })
+    .unwrap();
+    assert_ne!(bits(&a.ao), bits(&d.ao));
+}
+
+#[test]
+fn broken_gbuffer_pixels_and_bad_requests() {
+    let mesh = inner_corner();
+    let cam = corner_camera();
+    let (w, h) = (16, 12);
+    let mut g = cpu_gbuffer(&mesh, &cam, w, h);
+    g.depth[3] = f32::NAN;
+    g.normals[40] = Vec3::new(f32::INFINITY, 0.0, 0.0);
+    g.depth[41] = 0.0; // background
+    g.normals[42] = Vec3::ZERO; // faces the camera instead
+    let params = AoParams::default();
+    let req = TruthRequest {
+        mesh: &mesh,
+        camera: &cam,
+        width: w,
+        height: h,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 32,
+    };
+    let t = ground_truth(&req).unwrap();
+    assert!(t.ao[3].is_nan() && t.ao[40].is_nan());
+    assert_eq!(t.invalid_pixels, 2);
+    assert_eq!((t.ao[41], t.std_error[41]), (1.0, 0.0));
+    assert!(t.ao[42].is_finite());
+    assert!(t.std_error_mean.is_finite() && t.std_error_max.is_finite());
+    // Radius 0: nothing occludes.
+    let zero = AoParams {
+        radius: 0.0,
+        ..params
+    };
+    let t0 = ground_truth(&TruthRequest {
+        params: &zero,
+        ..req
+    })
+    .unwrap();
+    assert!(t0.ao.iter().all(|v| v.is_nan() || *v == 1.0));
+    // Errors: size mismatch, too few rays, non-finite radius.
+    assert!(ground_truth(&TruthRequest { width: 8, ..req }).is_err());
+    assert!(ground_truth(&TruthRequest {
+        rays_per_pixel: 1,
+        ..req
+    })
+    .is_err());
+    let nan = AoParams {
+        radius: f32::NAN,
+        ..params
+    };
+    assert!(ground_truth(&TruthRequest {
+        params: &nan,
+        ..req
+    })
+    .is_err());
+}
