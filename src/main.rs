@@ -46,6 +46,10 @@ enum Command {
         /// No progress lines on stderr.
         #[arg(long)]
         quiet: bool,
+        /// Tessellation level L (webgl1 CPU lattice, 0-8); gl4 renders the hardware level of
+        /// nearest triangle count. Default: the scene's highest level.
+        #[arg(long)]
+        tess: Option<u32>,
     },
     /// PN tessellation accuracy against cost: one row per profile, mode and level.
     Tess {
@@ -124,6 +128,7 @@ fn real_main() -> Result<ExitCode> {
             frames,
             warmup,
             quiet,
+            tess,
         } => {
             let opts = RunOptions {
                 scene,
@@ -134,6 +139,7 @@ fn real_main() -> Result<ExitCode> {
                 warmup_frames: warmup,
                 frames,
                 progress: !quiet,
+                tess_level: tess,
             };
             let summary = portloss::run::run(&opts)?;
             for p in &summary.profiles {

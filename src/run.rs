@@ -4,14 +4,18 @@ use crate::context::{GlContext, Headless};
 use crate::measure::image_diff::{self, Image, ImageDiff};
 use crate::measure::timing::{self, PassTime, PassTimer};
 use crate::output::{self, StagedDir};
+use crate::passes::geometry::Surface;
 use crate::passes::geometry::{self, GBufferData, GBufferDiff, GeometryPass};
 use crate::passes::shade::ShadePass;
+use crate::passes::tessellate::{self, Gl4TessCounts};
 use crate::passes::{self, FrameParams, PassNeeds, PassPlan, PassRecord};
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::render::gl4::Gl4Gpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
-use crate::scene::{CameraDesc, NormalSource, PreparedMesh, Scene};
+use crate::render::Spacing;
+use crate::scene::{CameraDesc, Mesh, NormalSource, PreparedMesh, Scene, TessNeeds};
+use crate::tess::{TessMode, TessOptions};
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -32,6 +36,9 @@ pub struct RunOptions {
     pub frames: usize,
     /// Progress lines on stderr.
     pub progress: bool,
+    /// Tessellation level L of the webgl1 CPU lattice; gl4 renders the hardware level of
+    /// nearest triangle count. None: the scene's highest level (if it tessellates).
+    pub tess_level: Option<u32>,
 }
 
 impl Default for RunOptions {
@@ -45,6 +52,7 @@ impl Default for RunOptions {
             warmup_frames: 2,
             frames: 5,
             progress: true,
+            tess_level: None,
         }
     }
 }
@@ -59,6 +67,8 @@ pub struct ProfileRun {
     pub times: Vec<PassTime>,
     pub final_image: Image,
     pub gbuffer: GBufferData,
+    /// One-off costs outside the frame: mesh upload, and webgl1's CPU tessellation.
+    pub level_change: Vec<PassTime>,
 }
 
 #[derive(Serialize)]
@@ -70,6 +80,8 @@ struct ProfileRecord<'a> {
     passes_run: &'a [PassRecord],
     times: &'a [PassTime],
     frame_median_ms: f64,
+    /// Costs outside the frame (upload; webgl1 CPU tessellation when the level changes).
+    outside_frame: &'a [PassTime],
     images: Vec<String>,
 }
 
@@ -132,6 +144,26 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         bail!("--size {width}x{height}: width and height must be at least 1");
     }
     let tier = Tier::resolve(&opts.tier)?;
+    if let Some(level) = opts.tess_level {
+        // --tess on any scene: it then tessellates (and gets PN's welded normals) at that level.
+        scene.needs.tessellation = Some(TessNeeds {
+            levels: vec![level as i32],
+        });
+    }
+    let tess_level = match &scene.needs.tessellation {
+        None => None,
+        Some(t) => {
+            let level = t.levels.iter().copied().max().unwrap_or(0);
+            if level < 0 || level as u32 > crate::tess::MAX_LEVEL {
+                bail!(
+                    "scene `{}`: tessellation level {level}: the webgl1 CPU lattice takes levels 0 to {}",
+                    scene.name,
+                    crate::tess::MAX_LEVEL
+                );
+            }
+            Some(level as u32)
+        }
+    };
     let prepared = scene.load_mesh()?;
     let needs = PassNeeds {
         tessellation_levels: scene
@@ -181,13 +213,27 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         let run = match ctx.profile {
             ProfileKind::Gl4 => {
                 let mut gpu = Gl4Gpu::new(ctx.gl.clone())?;
-                render_profile(&mut gpu, ctx, None, &prepared, &scene, opts, &say)?
+                let tess = tess_level
+                    .map(|l| gl4_tessellation(&mut gpu, &prepared.mesh, l))
+                    .transpose()?;
+                render_profile(&mut gpu, ctx, None, &prepared, tess, &scene, opts, &say)?
             }
             ProfileKind::Webgl1 => {
                 let mut gpu = Webgl1Gpu::new(ctx.gl.clone(), tier.clone())?;
-                let mut run =
-                    render_profile(&mut gpu, ctx, Some(&tier), &prepared, &scene, opts, &say)
-                        .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
+                let tess = tess_level
+                    .map(|l| webgl1_tessellation(&prepared.mesh, l, opts.frames))
+                    .transpose()?;
+                let mut run = render_profile(
+                    &mut gpu,
+                    ctx,
+                    Some(&tier),
+                    &prepared,
+                    tess,
+                    &scene,
+                    opts,
+                    &say,
+                )
+                .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
                 run.extensions_enabled = gpu.gate().enabled_extensions();
                 run
             }
@@ -241,6 +287,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             passes_run: &r.passes,
             times: &r.times,
             frame_median_ms,
+            outside_frame: &r.level_change,
             images,
         });
     }
@@ -300,12 +347,95 @@ fn frame_median(times: &[PassTime]) -> f64 {
     timing::median(&per_frame)
 }
 
+/// The tessellate pass as prepared for one profile: what to upload, how the geometry pass draws
+/// it, and the pass's record.
+struct Tessellation {
+    mesh: Mesh,
+    surface: Surface,
+    record: PassRecord,
+    /// Work done once per level change, timed apart from the frame (webgl1's CPU lattice).
+    level_change: Vec<PassTime>,
+}
+
+/// gl4: the hardware level whose triangle count is nearest the webgl1 lattice level's.
+fn gl4_tessellation(gpu: &mut Gl4Gpu, mesh: &Mesh, lattice_level: u32) -> Result<Tessellation> {
+    let spacing = Spacing::EqualSpacing;
+    let counts = Gl4TessCounts::measure(gpu, spacing)?;
+    let level = counts.nearest_to_lattice(lattice_level);
+    let program = gpu.tess_program(spacing)?;
+    Ok(Tessellation {
+        mesh: tessellate::patch_mesh(mesh),
+        surface: Surface::Patches {
+            program,
+            level: level as f32,
+        },
+        record: PassRecord {
+            pass: "tessellate",
+            fallback: None,
+            params: serde_json::json!({
+                "path": "hardware: GL_PATCHES, pn.tesc sets the levels, pn.tese evaluates the PN patch (runs inside the geometry pass)",
+                "spacing": spacing.glsl(),
+                "level": level,
+                "triangles_per_patch": counts.at(level as f32),
+                "paired_with_webgl1_lattice_level": lattice_level,
+                "lattice_triangles_per_patch": 4u64.pow(lattice_level),
+                "pairing": "the hardware level of nearest triangle count (hardware levels and lattice levels are different tessellations)",
+                "triangles": counts.at(level as f32) * mesh.triangle_count() as u64,
+            }),
+        },
+        level_change: vec![],
+    })
+}
+
+/// webgl1: the CPU lattice, one-shot, timed (median of `runs`) as the cost of a level change.
+fn webgl1_tessellation(mesh: &Mesh, level: u32, runs: usize) -> Result<Tessellation> {
+    let options = TessOptions {
+        level,
+        mode: TessMode::OneShot,
+        threads: 1,
+    };
+    let mut samples = Vec::new();
+    let mut out = crate::tess::tessellate(mesh, &options)?;
+    for _ in 0..runs.max(1) {
+        let start = std::time::Instant::now();
+        out = crate::tess::tessellate(mesh, &options)?;
+        samples.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(Tessellation {
+        mesh: out.to_mesh(),
+        surface: Surface::Triangles,
+        record: PassRecord {
+            pass: "tessellate",
+            fallback: Some(
+                "WebGL 1 has no tessellation shaders: the original PN patch evaluated on the CPU on the \
+                 lattice of L midpoint splits (one-shot), uploaded as triangles"
+                    .into(),
+            ),
+            params: serde_json::json!({
+                "path": "cpu lattice, one-shot",
+                "level": level,
+                "triangles_per_patch": 4u64.pow(level),
+                "triangles": out.triangle_count(),
+                "vertices": out.vertex_count(),
+                "threads": 1,
+            }),
+        },
+        level_change: vec![PassTime {
+            pass: "tessellate (cpu, per level change)".into(),
+            median_ms: timing::median(&samples),
+            samples_ms: samples,
+        }],
+    })
+}
+
 /// Render the scene's frames under one profile and read the results back.
+#[allow(clippy::too_many_arguments)]
 fn render_profile(
     gpu: &mut dyn Gpu,
     ctx: &GlContext,
     tier: Option<&Tier>,
     prepared: &PreparedMesh,
+    tess: Option<Tessellation>,
     scene: &Scene,
     opts: &RunOptions,
     say: &dyn Fn(String),
@@ -314,13 +444,32 @@ fn render_profile(
     let frame = FrameParams::from_camera(&prepared.camera, width, height);
     let geometry_pass = GeometryPass::new(gpu, width, height)?;
     let shade_pass = ShadePass::new(gpu, width, height)?;
-    let mesh = gpu.upload_mesh(&prepared.mesh)?;
+    let (draw_mesh, surface) = match &tess {
+        Some(t) => (&t.mesh, &t.surface),
+        None => (&prepared.mesh, &Surface::Triangles),
+    };
+    gpu.finish();
+    let upload_start = std::time::Instant::now();
+    let mesh = gpu.upload_mesh(draw_mesh)?;
+    gpu.finish();
+    let upload_ms = upload_start.elapsed().as_secs_f64() * 1e3;
+    let mut level_change = tess
+        .as_ref()
+        .map(|t| t.level_change.clone())
+        .unwrap_or_default();
+    level_change.push(PassTime {
+        pass: "upload".into(),
+        median_ms: upload_ms,
+        samples_ms: vec![upload_ms],
+    });
 
     let mut timer = PassTimer::new();
     let total = opts.warmup_frames + opts.frames;
     for i in 0..total {
         timer.recording = i >= opts.warmup_frames;
-        timer.time(gpu, "geometry", |g| geometry_pass.draw(g, &mesh, &frame))?;
+        timer.time(gpu, "geometry", |g| {
+            geometry_pass.draw_surface(g, &mesh, &frame, surface)
+        })?;
         timer.time(gpu, "shade", |g| shade_pass.draw(g, &geometry_pass))?;
         if total > 3 {
             say(format!(
@@ -334,7 +483,10 @@ fn render_profile(
     let final_bytes = gpu.read_rgba8(&shade_pass.output)?;
     let final_image = Image::from_gl_rgba8(width, height, &final_bytes);
     let gbuffer = geometry_pass.read(gpu, frame.far)?;
-    let passes = vec![geometry_pass.record(gpu, &mesh), shade_pass.record()];
+    let mut passes = vec![geometry_pass.record(gpu, &mesh), shade_pass.record()];
+    if let Some(t) = tess {
+        passes.insert(0, t.record);
+    }
     gpu.delete_mesh(mesh);
     Ok(ProfileRun {
         profile: ctx.profile,
@@ -345,5 +497,6 @@ fn render_profile(
         times: timer.summary(),
         final_image,
         gbuffer,
+        level_change,
     })
 }

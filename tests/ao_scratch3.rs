@@ -1,22 +1,20 @@
-mod ao_common;
-use ao_common::*;
-use portloss::profile::Tier;
-use portloss::render::{ColorFormat, Uniform, FULLSCREEN_ATTRIBUTES};
+use portloss::passes::ao::{AoParams, tables::AoTables};
 #[test]
 fn scratch3() {
-    with_gpu(&Under::Webgl1(Tier::desktop()), |g| {
-        let t = g.create_target(4, 4, &[ColorFormat::RgbaF32], false).unwrap();
-        let p = g.program("fullscreen.vert", "linearize.frag", &FULLSCREEN_ATTRIBUTES).unwrap_or_else(|e| panic!("{e:#}"));
-        let _ = (p, Uniform::Int(0));
-        // a float source texture with exact values
-        let vals: Vec<f32> = (0..64).map(|i| 1.0 / 3.0 + i as f32 * 1.2345678).collect();
-        let src = g.create_data_texture(4, 4, portloss::render::DataTexels::RgbaF32(&vals)).unwrap();
-        let p = g.program_with_defines("fullscreen.vert", "linearize.frag", &FULLSCREEN_ATTRIBUTES, &[("PACKED_DEPTH", "0".into())]).unwrap();
-        g.bind_target(&t).unwrap(); g.use_program(&p); g.bind_texture(0, src).unwrap();
-        g.set_uniform(&p, "uSource", Uniform::Int(0)).unwrap();
-        g.set_uniform(&p, "uInvSize", Uniform::Vec2([0.25, 0.25])).unwrap();
-        g.draw_fullscreen().unwrap();
-        let out = g.read_rgba_f32(&t).unwrap();
-        for i in 0..4 { eprintln!("in {:.9} out {:.9}", vals[i*4+3], out[i*4]); }
-    });
+    let p = AoParams { ssao_samples: std::env::var("N").map(|v| v.parse().unwrap()).unwrap_or(16), seed: std::env::var("S").map(|v| v.parse().unwrap()).unwrap_or(AoParams::default().seed), ..AoParams::default() };
+    let t = AoTables::new(&p);
+    for z in [0.125f32, 0.375, 0.625, 0.875] {
+        let (mut occ, mut n) = (0.0, 0);
+        for a in 0..360 {
+            let (c, s) = ((a as f32).to_radians().cos(), (a as f32).to_radians().sin());
+            for k in &t.ssao_kernel {
+                // rotate tangent xy by a; tangent y axis = toward -world z
+                let ky = k[0] * s + k[1] * c;
+                let wz = z - p.radius * ky;
+                if wz < 0.0 { occ += 1.0; }
+                n += 1;
+            }
+        }
+        eprintln!("z {z}: kernel estimate {:.3}", occ / n as f32);
+    }
 }

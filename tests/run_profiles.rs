@@ -16,23 +16,26 @@ fn options(out: &Path, tier: &str) -> RunOptions {
     }
 }
 
-/// Tolerances for the default scene (plain shading, no AO): the desktop tier renders the same
-/// float G-buffer as gl4, so only shader rounding differs (measured: max 1/255); the min tier
-/// stores normals in RGBA8 (measured: max 1/255, RMSE 0.0008 at 640x360).
+/// Tolerances at tessellation level 0 (both profiles draw the original triangles: gl4 through
+/// the TES at hardware level 1, which reproduces the corners exactly): the desktop tier renders
+/// the same float G-buffer as gl4, so only shader rounding differs (measured: max 1/255); the min
+/// tier stores normals in RGBA8 (measured: max 1/255, RMSE 0.0008 at 640x360).
 const DESKTOP_MAX_ABS: f64 = 2.0 / 255.0;
 const DESKTOP_RMSE: f64 = 0.001;
 const MIN_MAX_ABS: f64 = 4.0 / 255.0;
 const MIN_RMSE: f64 = 0.002;
 
 #[test]
-fn default_scene_agrees_between_profiles_within_tolerance() {
+fn untessellated_default_scene_agrees_between_profiles_within_tolerance() {
     let dir = tempfile::tempdir().unwrap();
     for (tier, max_abs, rmse) in [
         ("desktop", DESKTOP_MAX_ABS, DESKTOP_RMSE),
         ("min", MIN_MAX_ABS, MIN_RMSE),
     ] {
         let out = dir.path().join(tier);
-        let summary = run(&options(&out, tier)).unwrap();
+        let mut opts = options(&out, tier);
+        opts.tess_level = Some(0);
+        let summary = run(&opts).unwrap();
         let d = summary.final_diff.expect("both profiles ran");
         assert_eq!(
             (d.nonfinite_a, d.nonfinite_b),
@@ -53,6 +56,20 @@ fn default_scene_agrees_between_profiles_within_tolerance() {
             "{tier}: only {covered} pixels show the mesh"
         );
     }
+}
+
+/// At the default level 3 the profiles render different tessellations of one surface (lattice
+/// 64 triangles a patch against the hardware's nearest count, 73 at level 7): silhouettes move by
+/// a pixel here and there, interiors agree. Measured at 640x360: RMSE 0.0019, 4.7% of pixels
+/// differ at all. Tolerance: RMSE <= 0.004, PSNR >= 45 dB.
+#[test]
+fn tessellated_default_scene_agrees_within_the_tessellation_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = run(&options(&dir.path().join("out"), "desktop")).unwrap();
+    let d = summary.final_diff.expect("both profiles ran");
+    assert_eq!((d.nonfinite_a, d.nonfinite_b), (0, 0));
+    assert!(d.rmse <= 0.004, "RMSE {}", d.rmse);
+    assert!(d.psnr_db.unwrap() >= 45.0, "PSNR {:?}", d.psnr_db);
 }
 
 #[test]
@@ -80,13 +97,41 @@ fn run_record_names_passes_fallbacks_times_and_differences() {
         .unwrap()
         .contains("OpenGL ES"));
     assert_eq!(profiles[1]["tier"]["name"], "min");
-    let geometry = &profiles[1]["passes_run"][0];
-    assert_eq!(geometry["pass"], "geometry");
+    let pass = |p: usize, name: &str| {
+        profiles[p]["passes_run"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["pass"] == name)
+            .cloned()
+            .unwrap()
+    };
+    let geometry = pass(1, "geometry");
     assert!(
         geometry["fallback"].as_str().unwrap().contains("RGBA8"),
         "min has no float targets: {geometry}"
     );
-    assert!(profiles[0]["passes_run"][0]["fallback"].is_null());
+    assert!(pass(0, "geometry")["fallback"].is_null());
+    // The tessellate pass: hardware on gl4, paired by triangle count; the CPU lattice on webgl1.
+    let hw = pass(0, "tessellate");
+    assert_eq!(hw["params"]["paired_with_webgl1_lattice_level"], 3);
+    assert!(hw["params"]["pairing"]
+        .as_str()
+        .unwrap()
+        .contains("nearest triangle count"));
+    let cpu = pass(1, "tessellate");
+    assert!(cpu["fallback"].as_str().unwrap().contains("CPU"));
+    assert_eq!(cpu["params"]["triangles_per_patch"], 64);
+    let outside: Vec<&str> = profiles[1]["outside_frame"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["pass"].as_str().unwrap())
+        .collect();
+    assert!(
+        outside.iter().any(|p| p.starts_with("tessellate (cpu")),
+        "{outside:?}"
+    );
     for p in profiles {
         for t in p["times"].as_array().unwrap() {
             assert!(t["median_ms"].as_f64().unwrap() > 0.0);

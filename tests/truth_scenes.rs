@@ -403,3 +403,29 @@ fn broken_gbuffer_pixels_and_bad_requests() {
     })
     .is_err());
 }
+
+#[test]
+fn the_hall_gets_a_sane_truth_at_a_tiny_size() {
+    let scene = portloss::scene::Scene::builtin("hall").unwrap();
+    let prepared = scene.load_mesh().unwrap();
+    let (w, h) = (48, 27);
+    let g = cpu_gbuffer(&prepared.mesh, &prepared.camera, w, h);
+    let covered = g.depth.iter().filter(|d| **d > 0.0).count();
+    assert!(covered > (w * h) as usize * 9 / 10, "{covered} covered");
+    let params = AoParams::default();
+    let t = ground_truth(&TruthRequest {
+        mesh: &prepared.mesh,
+        camera: &prepared.camera,
+        width: w,
+        height: h,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: 64,
+    })
+    .unwrap();
+    assert_eq!(t.invalid_pixels, 0);
+    assert!(t.ao.iter().all(|v| (0.0..=1.0).contains(v)));
+    let mean = t.ao.iter().map(|&v| v as f64).sum::<f64>() / t.ao.len() as f64;
+    assert!(mean > 0.5 && mean < 0.98, "mean AO {mean}");
+    assert!(t.ao.iter().any(|&v| v < 0.5), "no dark pixel at all");
+}

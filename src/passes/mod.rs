@@ -48,7 +48,7 @@ pub struct PassPlan {
 /// Passes this build can run. Tessellation and AO arrive with their own issues; until then a
 /// scene that asks for them gets them listed as left out with that reason, never faked.
 fn implemented(pass: &str) -> bool {
-    matches!(pass, "geometry" | "shade")
+    matches!(pass, "tessellate" | "geometry" | "shade")
 }
 
 /// Build the pass list from the scene's needs.

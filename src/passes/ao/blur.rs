@@ -28,8 +28,12 @@ impl BlurPass {
     ) -> Result<Self> {
         let mut defines = storage.defines();
         defines.push(("BLUR_RADIUS", params.blur_radius.to_string()));
-        let program =
-            gpu.program_with_defines("fullscreen.vert", "blur.frag", &FULLSCREEN_ATTRIBUTES, &defines)?;
+        let program = gpu.program_with_defines(
+            "fullscreen.vert",
+            "blur.frag",
+            &FULLSCREEN_ATTRIBUTES,
+            &defines,
+        )?;
         let a = gpu.create_target(width, height, &[storage.ao], false)?;
         let b = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(BlurPass {
@@ -73,7 +77,10 @@ impl BlurPass {
                     ("uDepth", Uniform::Int(1)),
                     ("uSize", Uniform::Vec4(view.size)),
                     ("uDirection", Uniform::Vec2(direction)),
-                    ("uBlur", Uniform::Vec2([self.params.blur_sharpness, view.far])),
+                    (
+                        "uBlur",
+                        Uniform::Vec2([self.params.blur_sharpness, view.far]),
+                    ),
                 ],
             )?;
             gpu.draw_fullscreen()?;

@@ -31,7 +31,12 @@ impl CompositePass {
         })
     }
 
-    pub fn draw(&self, gpu: &mut dyn Gpu, geometry: &GeometryPass, ao: glow::NativeTexture) -> Result<()> {
+    pub fn draw(
+        &self,
+        gpu: &mut dyn Gpu,
+        geometry: &GeometryPass,
+        ao: glow::NativeTexture,
+    ) -> Result<()> {
         gpu.bind_target(&self.output)?;
         gpu.use_program(&self.program);
         gpu.bind_texture(0, geometry.gbuffer.colors[0].0)?;

@@ -62,8 +62,12 @@ impl HbaoPass {
         let mut defines = storage.defines();
         defines.push(("DIRECTIONS", params.hbao_directions.to_string()));
         defines.push(("STEPS", params.hbao_steps.to_string()));
-        let program =
-            gpu.program_with_defines("fullscreen.vert", "hbao.frag", &FULLSCREEN_ATTRIBUTES, &defines)?;
+        let program = gpu.program_with_defines(
+            "fullscreen.vert",
+            "hbao.frag",
+            &FULLSCREEN_ATTRIBUTES,
+            &defines,
+        )?;
         let output = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(HbaoPass {
             program,
@@ -79,7 +83,12 @@ impl HbaoPass {
         self.output.colors[0].0
     }
 
-    pub fn draw(&self, gpu: &mut dyn Gpu, depth: glow::NativeTexture, view: &ViewUniforms) -> Result<()> {
+    pub fn draw(
+        &self,
+        gpu: &mut dyn Gpu,
+        depth: glow::NativeTexture,
+        view: &ViewUniforms,
+    ) -> Result<()> {
         gpu.bind_target(&self.output)?;
         gpu.use_program(&self.program);
         gpu.bind_texture(0, depth)?;
@@ -93,7 +102,10 @@ impl HbaoPass {
                 ("uJitter", Uniform::Int(1)),
                 ("uSize", Uniform::Vec4(view.size)),
                 ("uProjInfo", Uniform::Vec4(view.proj_info)),
-                ("uParams", Uniform::Vec4([a.radius, a.bias, a.intensity, view.far])),
+                (
+                    "uParams",
+                    Uniform::Vec4([a.radius, a.bias, a.intensity, view.far]),
+                ),
                 ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
             ],
         )?;

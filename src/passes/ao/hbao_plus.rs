@@ -278,7 +278,10 @@ impl HbaoPlusPass {
             ("uSize", Uniform::Vec4(view.size)),
             ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
             ("uProjInfo", Uniform::Vec4(view.proj_info)),
-            ("uParams", Uniform::Vec4([a.radius, a.bias, a.intensity, view.far])),
+            (
+                "uParams",
+                Uniform::Vec4([a.radius, a.bias, a.intensity, view.far]),
+            ),
             ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
         ];
         let per_slice = |k: u32| {
@@ -381,7 +384,12 @@ impl HbaoPlusPass {
     }
 
     /// Deinterleave `depth`, AO on every slice, reinterleave.
-    pub fn draw(&self, gpu: &mut dyn Gpu, depth: glow::NativeTexture, view: &ViewUniforms) -> Result<()> {
+    pub fn draw(
+        &self,
+        gpu: &mut dyn Gpu,
+        depth: glow::NativeTexture,
+        view: &ViewUniforms,
+    ) -> Result<()> {
         self.deinterleave(gpu, depth)?;
         self.slices(gpu, depth, view, None)?;
         self.reinterleave(gpu)
@@ -418,7 +426,8 @@ impl HbaoPlusPass {
                         .to_string()
                 };
                 let reinterleave = if *slices_per_pass == 16 {
-                    "reinterleave in one pass choosing among 16 samplers by an if-else chain".to_string()
+                    "reinterleave in one pass choosing among 16 samplers by an if-else chain"
+                        .to_string()
                 } else {
                     format!(
                         "MAX_TEXTURE_IMAGE_UNITS {units} < 16: reinterleave in {re} passes of \
@@ -427,7 +436,9 @@ impl HbaoPlusPass {
                     )
                 };
                 let depth = match self.storage.depth {
-                    DepthStorage::Rgba8Packed => "slices hold RGBA8-packed depth / far (copied bytes)",
+                    DepthStorage::Rgba8Packed => {
+                        "slices hold RGBA8-packed depth / far (copied bytes)"
+                    }
                     _ => "slices hold float depth in .x of RGBA float textures",
                 };
                 Some(format!(
@@ -496,7 +507,12 @@ pub fn reinterleave_slice_ids(gpu: &mut dyn Gpu, width: u32, height: u32) -> Res
         &storage.defines(),
     )?;
     let check_view = ViewUniforms {
-        size: [width as f32, height as f32, 1.0 / width as f32, 1.0 / height as f32],
+        size: [
+            width as f32,
+            height as f32,
+            1.0 / width as f32,
+            1.0 / height as f32,
+        ],
         proj_info: [0.0; 4],
         radius_to_screen: 0.0,
         far: 1.0,

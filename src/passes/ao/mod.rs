@@ -343,7 +343,11 @@ pub(crate) fn set_uniforms(
 }
 
 /// Read an AO target's first channel, rows top-down.
-pub(crate) fn read_channel(gpu: &mut dyn Gpu, target: &Target, format: ColorFormat) -> Result<Vec<f32>> {
+pub(crate) fn read_channel(
+    gpu: &mut dyn Gpu,
+    target: &Target,
+    format: ColorFormat,
+) -> Result<Vec<f32>> {
     let (w, h) = (target.width as usize, target.height as usize);
     let bottom_up: Vec<f32> = match format {
         ColorFormat::Rgba8 => gpu
@@ -469,9 +473,7 @@ impl AoPipeline {
             );
         }
         let view = ViewUniforms::new(frame, &self.params);
-        timer.time(gpu, "linearize-depth", |g| {
-            self.linearize.draw(g, geometry)
-        })?;
+        timer.time(gpu, "linearize-depth", |g| self.linearize.draw(g, geometry))?;
         let depth = self.linearize.texture();
         let raw = match &self.ao {
             AoPass::Ssao(p) => {

@@ -49,8 +49,12 @@ impl SsaoPass {
         };
         let mut defines = storage.defines();
         defines.push(("SAMPLES", params.ssao_samples.to_string()));
-        let program =
-            gpu.program_with_defines("fullscreen.vert", "ssao.frag", &FULLSCREEN_ATTRIBUTES, &defines)?;
+        let program = gpu.program_with_defines(
+            "fullscreen.vert",
+            "ssao.frag",
+            &FULLSCREEN_ATTRIBUTES,
+            &defines,
+        )?;
         let output = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(SsaoPass {
             program,

@@ -10,7 +10,8 @@
 //!
 //! Tables and layouts (texel coordinates in GL order, y = 0 at the bottom):
 //! - SSAO kernel: `ssao_samples` points in the unit hemisphere around +Z (tangent space).
-//!   Direction cosine-weighted, length `sqrt(u)` with `u` stratified over the samples, so that a
+//!   Direction cosine-weighted, length `sqrt(u)` (u, the polar and the azimuth variable each
+//!   stratified over the samples: a seeded Latin hypercube), so that a
 //!   sample at distance t·R is behind a surface at distance d with probability
 //!   `1 − d²/R² = W(d)`: the fraction of occluded samples estimates the obscurance of
 //!   [`super::AoParams`]. Float: `N×1`, texel i = (x, y, z, 0). RGBA8: `2N×1`, texel 2i =
@@ -55,6 +56,16 @@ fn push16(out: &mut Vec<u8>, v: f32) {
     out.push((q & 0xFF) as u8);
 }
 
+/// 0..n in a seeded random order (Fisher–Yates).
+fn shuffled(n: usize, rng: &mut SplitMix64) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        v.swap(i, j);
+    }
+    v
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct AoTables {
     /// Tangent-space kernel points, |k| ≤ 1, k.z ≥ 0 (quantized).
@@ -69,10 +80,16 @@ impl AoTables {
     pub fn new(params: &AoParams) -> AoTables {
         let n = params.ssao_samples.max(1) as usize;
         let mut rng = SplitMix64(params.seed ^ KERNEL_STREAM);
+        // A Latin hypercube: length², polar and azimuth each stratified over the samples (the
+        // strata of the last two shuffled), so that a 16-sample kernel is not one lucky or
+        // unlucky draw.
+        let polar = shuffled(n, &mut rng);
+        let azimuth = shuffled(n, &mut rng);
         let mut ssao_kernel = Vec::with_capacity(n);
         for i in 0..n {
             let u_len = (i as f32 + rng.next_f32()) / n as f32;
-            let (u1, u2) = (rng.next_f32(), rng.next_f32());
+            let u1 = (polar[i] as f32 + rng.next_f32()) / n as f32;
+            let u2 = (azimuth[i] as f32 + rng.next_f32()) / n as f32;
             let r = u1.sqrt();
             let phi = TAU * u2;
             let dir = [r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt()];
