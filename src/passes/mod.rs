@@ -6,6 +6,7 @@
 pub mod ao;
 pub mod geometry;
 pub mod shade;
+pub mod tess_vs;
 pub mod tessellate;
 
 use glam::{Mat3, Mat4};
@@ -142,7 +143,7 @@ mod tests {
             tessellation_levels: vec![2],
             ao: vec!["hbao".into()],
         });
-        assert_eq!(p.run, vec!["geometry", "shade"]);
+        assert_eq!(p.run, vec!["tessellate", "geometry", "shade"]);
         let hbao = p.left_out.iter().find(|l| l.pass == "hbao").unwrap();
         assert!(hbao.reason.contains("does not implement"));
         let ssao = p.left_out.iter().find(|l| l.pass == "ssao").unwrap();
