@@ -324,8 +324,14 @@ impl Gpu for Webgl1Gpu {
         self.gate.finish();
     }
 
-    fn delete_target(&mut self, _target: Target) {
-        // Targets live for the run; the context's end frees them.
+    fn delete_target(&mut self, target: Target) {
+        for (t, _) in target.colors {
+            self.gate.delete_texture(t);
+        }
+        if let Some(rb) = target.depth {
+            self.gate.delete_renderbuffer(rb);
+        }
+        self.gate.delete_framebuffer(target.framebuffer);
     }
 
     fn delete_mesh(&mut self, mesh: GpuMesh) {

@@ -401,6 +401,28 @@ impl Gate {
         unsafe { self.gl.delete_buffer(buffer) };
     }
 
+    pub fn delete_texture(&mut self, texture: glow::NativeTexture) {
+        self.textures.remove(&texture);
+        self.bound_textures.retain(|_, t| *t != texture);
+        unsafe { self.gl.delete_texture(texture) };
+    }
+
+    pub fn delete_framebuffer(&mut self, fb: glow::NativeFramebuffer) {
+        self.framebuffers.remove(&fb);
+        if self.bound_framebuffer == Some(fb) {
+            self.bound_framebuffer = None;
+        }
+        unsafe { self.gl.delete_framebuffer(fb) };
+    }
+
+    pub fn delete_renderbuffer(&mut self, rb: glow::NativeRenderbuffer) {
+        self.renderbuffers.remove(&rb);
+        if self.bound_renderbuffer == Some(rb) {
+            self.bound_renderbuffer = None;
+        }
+        unsafe { self.gl.delete_renderbuffer(rb) };
+    }
+
     // ---- vertex attributes -----------------------------------------------------------------
 
     pub fn vertex_attrib_pointer(
