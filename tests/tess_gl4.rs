@@ -21,7 +21,7 @@ fn tes_agrees_with_the_cpu_patch_at_its_own_coordinates() {
     let blob = Scene::builtin("blob").unwrap().load_mesh().unwrap().mesh;
     let mesh = tessellate::patch_mesh(&blob);
     let counts = Gl4TessCounts::measure(&mut gpu, Spacing::EqualSpacing).unwrap();
-    for level in [1.0, 3.0, 8.0] {
+    for level in [1.0, 3.0, 8.0, 16.0] {
         let capture =
             tessellate::capture_tes(&mut gpu, &mesh, level, Spacing::EqualSpacing, &counts)
                 .unwrap();

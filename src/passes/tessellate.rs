@@ -103,8 +103,11 @@ impl TesCapture {
 /// Floats a captured vertex takes: tess coord, position, normal (3 each) and the patch id.
 const CAPTURE_FLOATS: usize = 10;
 const CAPTURE_VARYINGS: [&str; 4] = ["tfTessCoord", "tfPosition", "tfNormal", "tfPatch"];
-/// Capture buffers are filled in batches of patches of at most this many bytes.
-const CAPTURE_BATCH_BYTES: usize = 64 << 20;
+/// Capture buffers are filled in batches of patches of at most this many bytes. Measured on Mesa
+/// 22.3 llvmpipe: one capture of a whole 980-patch mesh at level 16 (376k triangles, 45 MB)
+/// assembles 312 triangles from vertices of different patches; batches of 1 MiB never did. The
+/// capture checks every triangle (see `capture_tes`), so a driver fault cannot pass unnoticed.
+const CAPTURE_BATCH_BYTES: usize = 1 << 20;
 
 /// Triangles the hardware emits per patch at each level, measured with PRIMITIVES_GENERATED.
 #[derive(Debug, Clone)]
@@ -296,6 +299,17 @@ pub fn capture_tes(
         gl.delete_program(program.raw);
     }
     gpu.delete_target(sink);
+    let mixed = out
+        .vertices
+        .chunks_exact(3)
+        .filter(|t| t[0].patch != t[1].patch || t[1].patch != t[2].patch)
+        .count();
+    if mixed > 0 {
+        bail!(
+            "transform feedback returned {mixed} triangles whose vertices come from different patches \
+             (a driver fault in capturing large tessellated draws); no agreement figures from it"
+        );
+    }
     if out.primitives_generated != out.primitives_written {
         bail!(
             "transform feedback overflowed: the TES generated {} triangles, {} were captured",
@@ -453,30 +467,21 @@ pub fn captured_triangles(capture: &TesCapture) -> impl Iterator<Item = ParamTri
     })
 }
 
-/// The CPU lattice output as [`ParamTriangle`]s: triangle `t` belongs to patch `t >> 2L` and is
-/// lattice triangle `t & (4^L − 1)` of [`crate::tess::cpu::Lattice`].
+/// The CPU tessellator's output as [`ParamTriangle`]s: triangle `t` belongs to patch `t >> 2L`;
+/// its corners' patch coordinates come from [`crate::tess::TessMesh::triangle_barycentrics`]
+/// (one-shot: the level's lattice; recursive: the composed level-1 lattices, so the thesis'
+/// re-fit is measured against the original patch at the parameters it subdivided).
 pub fn lattice_triangles(out: &crate::tess::TessMesh) -> impl Iterator<Item = ParamTriangle> + '_ {
-    let lattice = crate::tess::cpu::Lattice::new(out.level);
-    let n = lattice.n;
-    let mut coords = vec![Vec3::ZERO; lattice.points];
-    let mut id = 0;
-    for i in 0..=n {
-        for j in 0..=n - i {
-            coords[id] = Vec3::new(i as f32, j as f32, (n - i - j) as f32) / n as f32;
-            id += 1;
-        }
-    }
-    let per_patch = lattice.triangles.len();
+    let bary = out.triangle_barycentrics();
     (0..out.triangle_count()).map(move |t| {
-        let local = lattice.triangles[t % per_patch];
         let idx = [
             out.indices[3 * t],
             out.indices[3 * t + 1],
             out.indices[3 * t + 2],
         ];
         ParamTriangle {
-            patch: (t / per_patch) as u32,
-            bary: local.map(|l| coords[l as usize]),
+            patch: out.patch_of_triangle(t) as u32,
+            bary: bary[t],
             positions: idx.map(|i| out.positions[i as usize]),
         }
     })
