@@ -467,7 +467,10 @@ impl Gate {
         if !(0..=255).contains(&stride) {
             return self.err(call(), "stride must be 0 to 255 (WebGL 1.0 §6.8)");
         }
-        if offset < 0 || offset as u32 % bytes != 0 || stride as u32 % bytes != 0 {
+        if offset < 0
+            || !(offset as u32).is_multiple_of(bytes)
+            || !(stride as u32).is_multiple_of(bytes)
+        {
             return self.err(
                 call(),
                 format!(
