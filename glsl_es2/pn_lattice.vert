@@ -37,8 +37,10 @@ varying vec3 vViewNormal;
 
 const float ONE_THIRD = 1.0 / 3.0;
 const float ONE_SIXTH = 1.0 / 6.0;
-const float NORM_MIN = 1.17549435e-38;      // 2^-126
 const float NORM_MAX = 8.507059e37;         // 2^126
+// NORM_MIN = 2^-126 cannot be written: ANGLE turns float literals below about 1e-37 into 0.0
+// (measured), which would let zero vectors through. `m >= 2^-126` is tested as
+// `m * 2^126 >= 1.0` instead (exact: a product with a power of two).
 const float EDGE_REL_EPS = 1.0 / 4194304.0; // 2^-22
 const float EDGE_MIN_LEN2 = 1e-36;
 const vec3 FALLBACK_NORMAL = vec3(0.0, 0.0, 1.0);
@@ -52,7 +54,7 @@ bool anyNan(vec3 x) { return !(x.x == x.x) || !(x.y == x.y) || !(x.z == x.z); }
 // Step 1: zero-safe normalize with a pre-scale, so neither huge nor tiny vectors over/underflow.
 vec3 safeNormalize(vec3 x, vec3 fallback) {
     float m = maxAbs(x);
-    if (!(m >= NORM_MIN && m <= NORM_MAX) || anyNan(x)) return fallback;
+    if (!(m * NORM_MAX >= 1.0 && m <= NORM_MAX) || anyNan(x)) return fallback;
     vec3 y = x * (1.0 / m);
     return y * (1.0 / sqrt(dot(y, y)));
 }
@@ -81,7 +83,7 @@ void main() {
     // Step 3: face normal.
     float m = max(maxAbs(q1), maxAbs(q2));
     vec3 f = FALLBACK_NORMAL;
-    if (m >= NORM_MIN && m <= NORM_MAX) {
+    if (m * NORM_MAX >= 1.0 && m <= NORM_MAX) {
         float s = 1.0 / m;
         f = safeNormalize(cross(q1 * s, q2 * s), FALLBACK_NORMAL);
     }

@@ -101,6 +101,8 @@ void main() {
     }
     T = normalize(T);
     vec3 B = cross(N, T);
+    float cosv = max(dot(N, normalize(-P)), 0.05);
+    float slope = 0.5 * uProjInfo.y * uSize.w * sqrt(1.0 - cosv * cosv) / cosv;
     float occ = 0.0;
     for (int i = 0; i < SAMPLES; i++) {
         vec3 k = kernelAt(float(i));
@@ -112,7 +114,9 @@ void main() {
         if (sp.x < 0.0 || sp.y < 0.0 || sp.x >= uSize.x || sp.y >= uSize.y) continue;
         float sd = depthAt(sp);
         if (sd <= 0.0) continue;
-        if (sd < sz - uParams.y) {
+        // Depth bias plus half a pixel of the depth change of a surface tilted like this one
+        // (NEAREST reads the depth at the texel centre, not where the sample projects).
+        if (sd < sz - uParams.y - slope * sd) {
             occ += smoothstep(0.0, 1.0, R / max(abs(d - sd), 1e-4));
         }
     }

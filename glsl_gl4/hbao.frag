@@ -1,9 +1,10 @@
 #version 450 core
 // HBAO (same math as glsl_es2/hbao.frag): DIRECTIONS image-space directions rotated by the
 // 4x4 jitter, STEPS steps each, starting within the first step; normals reconstructed from
-// depth. Along each direction the horizon sine rises; each rise from h to e (biased sines,
-// (sin - bias) / (1 - bias)) adds W(d) (e² - h²): the cosine-weighted obscurance of that slice.
-// Output clamp(1 - intensity · mean over directions).
+// depth. Horizon integral of GTAO (Jimenez et al. 2016) with the falloff: each direction is one
+// side of the slice through the view vector; each new lowest horizon angle theta adds
+// W(d) (G(theta_prev) - G(theta)), weighted by the projected normal's length: the
+// cosine-weighted obscurance. Output clamp(1 - intensity · occlusion). See src/passes/ao/hbao.rs.
 // Defines: DIRECTIONS, STEPS.
 // Defaults when compiled without the pass's #defines: the AoParams defaults.
 #ifndef DIRECTIONS
@@ -52,6 +53,12 @@ vec3 reconstructNormal(vec3 P, vec2 pix) {
     return l2 > 0.0 ? n * inversesqrt(l2) : vec3(0.0, 0.0, 1.0);
 }
 
+// Cosine-weighted measure of the slice directions between the view vector (theta = 0) and
+// theta on one side, for a normal at signed angle n in the slice (Jimenez et al. 2016, GTAO).
+float horizonArc(float theta, float n) {
+    return (-cos(2.0 * theta - n) + cos(n) + 2.0 * theta * sin(n)) * 0.25;
+}
+
 void main() {
     vec2 pix = floor(gl_FragCoord.xy);
     float d = depthAt(pix);
@@ -65,13 +72,25 @@ void main() {
     float R2 = uParams.x * uParams.x;
     float bias = uParams.y;
     float stepPx = uRadiusToScreen / d / (float(STEPS) + 1.0);
+    vec3 Vv = normalize(-P);
     float occ = 0.0;
     for (int i = 0; i < DIRECTIONS; i++) {
         float angle = 6.28318530718 / float(DIRECTIONS) * float(i);
         vec2 d0 = vec2(cos(angle), sin(angle));
         vec2 dir = vec2(d0.x * jit.x - d0.y * jit.y, d0.x * jit.y + d0.y * jit.x);
+        // The slice through the view vector and this screen direction (GTAO): the normal's
+        // projection into it (length npLen, signed angle n from the view vector).
+        vec3 dirV = vec3(dir, 0.0);
+        vec3 ortho = normalize(dirV - Vv * dot(dirV, Vv));
+        vec3 axis = cross(ortho, Vv);
+        vec3 np = N - axis * dot(N, axis);
+        float npLen = length(np);
+        float n = sign(dot(ortho, np)) * acos(clamp(dot(np, Vv) / max(npLen, 1e-4), -1.0, 1.0));
+        // Horizon angle from the view vector: starts at the tangent plane.
+        float top = n + 1.57079632679;
+        float gTop = horizonArc(top, n);
+        float occDir = 0.0;
         float ray = jit.z * stepPx + 1.0;
-        float top = 0.0;
         for (int j = 0; j < STEPS; j++) {
             vec2 sp = pix + floor(ray * dir + 0.5);
             ray += stepPx;
@@ -81,13 +100,26 @@ void main() {
             vec3 V = viewPos(sp, sd) - P;
             float vv = dot(V, V);
             if (vv >= R2 || vv <= 0.0) continue;
-            float e = clamp((dot(N, V) * inversesqrt(vv) - bias) / (1.0 - bias), 0.0, 1.0);
-            if (e > top) {
-                occ += (1.0 - vv / R2) * (e * e - top * top);
-                top = e;
+            float invLen = inversesqrt(vv);
+            // Angle bias: only samples more than asin(bias) above the tangent plane occlude.
+            float sinE = dot(N, V) * invLen;
+            if (sinE <= bias) continue;
+            float theta = acos(clamp(dot(V, Vv) * invLen, -1.0, 1.0));
+            // Snapping to a texel moves the sample off the slice; past the normal, place it in
+            // the slice by its elevation above the tangent plane (exact for samples in the
+            // slice; never below the angle that elevation has in the slice).
+            if (theta >= n) {
+                theta = max(theta, n + acos(clamp(sinE / max(npLen, 1e-4), -1.0, 1.0)));
+            }
+            if (theta < top) {
+                float g = horizonArc(theta, n);
+                occDir += (1.0 - vv / R2) * (gTop - g);
+                top = theta;
+                gTop = g;
             }
         }
+        occ += npLen * occDir;
     }
-    occ /= float(DIRECTIONS);
+    occ *= 2.0 / float(DIRECTIONS);
     oAo = vec4(clamp(1.0 - uParams.z * occ, 0.0, 1.0));
 }

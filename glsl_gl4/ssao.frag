@@ -2,7 +2,8 @@
 // SSAO (same math as glsl_es2/ssao.frag): SAMPLES kernel points in the normal-oriented
 // hemisphere (cosine-weighted directions, lengths sqrt(u) R: the fraction of occluded samples
 // estimates the obscurance with W(d) = 1 - d²/R²), rotated about the normal by 4x4 noise; a
-// sample counts when the depth buffer is in front of it by more than the bias, weighted by the
+// sample counts when the depth buffer is in front of it by more than the bias (plus half a
+// pixel's depth change of the centre's surface: the slope term), weighted by the
 // range check smoothstep(0, 1, R / |depth - sample depth|). Output clamp(1 - intensity·occ).
 // Defines: SAMPLES.
 // Defaults when compiled without the pass's #defines: the AoParams defaults.
@@ -47,6 +48,8 @@ void main() {
     }
     T = normalize(T);
     vec3 B = cross(N, T);
+    float cosv = max(dot(N, normalize(-P)), 0.05);
+    float slope = 0.5 * uProjInfo.y * uSize.w * sqrt(1.0 - cosv * cosv) / cosv;
     float occ = 0.0;
     for (int i = 0; i < SAMPLES; i++) {
         vec3 k = texelFetch(uKernel, ivec2(i, 0), 0).xyz;
@@ -58,7 +61,9 @@ void main() {
         if (sp.x < 0.0 || sp.y < 0.0 || sp.x >= uSize.x || sp.y >= uSize.y) continue;
         float sd = depthAt(sp);
         if (sd <= 0.0) continue;
-        if (sd < sz - uParams.y) {
+        // Depth bias plus half a pixel of the depth change of a surface tilted like this one
+        // (NEAREST reads the depth at the texel centre, not where the sample projects).
+        if (sd < sz - uParams.y - slope * sd) {
             occ += smoothstep(0.0, 1.0, R / max(abs(d - sd), 1e-4));
         }
     }

@@ -10,7 +10,7 @@
 //! - [`passes`]: the pass list built from what a scene needs, and the passes themselves.
 //! - [`measure`]: timing and image comparison.
 //! - [`output`]: atomic output directories, PNGs, the run record.
-//! - [`run`]: `portloss run`, the side-by-side profile run.
+//! - [`run`]: `portloss run`, the side-by-side profile run; [`sweep`]: `portloss sweep`, AO parameter sweeps.
 //! - [`check`]: `portloss check`, GLSL ES 1.00 validation as a WebGL 1 page sees it.
 //! - [`pn`], [`tess`]: the PN-triangle surface and the CPU tessellator; [`tess_table`]: `portloss tess`.
 
@@ -24,6 +24,7 @@ pub mod profile;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod sweep;
 pub mod tess;
 pub mod tess_table;
 pub mod truth;

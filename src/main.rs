@@ -50,6 +50,43 @@ enum Command {
         /// nearest triangle count. Default: the scene's highest level.
         #[arg(long)]
         tess: Option<u32>,
+        /// AO methods, comma-separated (ssao, hbao, hbao+). Default: the scene's [needs] ao.
+        #[arg(long, value_delimiter = ',')]
+        ao: Option<Vec<String>>,
+        #[command(flatten)]
+        truth: TruthArgs,
+    },
+    /// Sweep an AO method's quality parameter under gl4 and webgl1: sweep.csv and sweep.json,
+    /// one row per configuration and profile, AO time against error with the Pareto front.
+    Sweep {
+        /// ssao (samples 8/16/32/64), hbao or hbao+ (directions x steps 4x4, 8x4, 8x8, 16x8).
+        #[arg(long, required_unless_present = "bench")]
+        ao: Option<String>,
+        /// Instead of a sweep: per-pass times of SSAO, HBAO and HBAO+ at the default parameters
+        /// under gl4 and webgl1 (tiers: --tier, default desktop and min; size: --size, default
+        /// 1920x1080), with the ratios HBAO+/HBAO and webgl1/gl4; writes bench-ao.json to --out.
+        #[arg(long, conflicts_with = "ao")]
+        bench: bool,
+        /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
+        #[arg(long = "tier")]
+        tier: Vec<String>,
+        /// A built-in scene or a scene TOML file.
+        #[arg(long, default_value = "hall")]
+        scene: String,
+        /// Output size WxH (default: the scene's).
+        #[arg(long)]
+        size: Option<String>,
+        /// Output folder; replaced whole only when the sweep succeeds.
+        #[arg(long, default_value = "portloss-sweep")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        #[arg(long, default_value_t = 2)]
+        warmup: usize,
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        truth: TruthArgs,
     },
     /// PN tessellation accuracy against cost: one row per profile, mode and level.
     Tess {
@@ -59,12 +96,13 @@ enum Command {
         /// An OBJ file, welded and given area-weighted normals as PN needs.
         #[arg(long)]
         mesh: Option<PathBuf>,
-        /// Levels (repeatable). Default: webgl1 0-3, gl4 1,2,3,4,6,8,16,32,64.
+        /// Levels (repeatable). Default: webgl1 0-3, gl4 1,2,3,4,6,8,16.
         #[arg(long = "level")]
         level: Vec<f32>,
         #[arg(long, default_value = "both")]
         profile: String,
-        /// webgl1 path: oneshot (the original patch; default) or recursive (the thesis' re-fit).
+        /// webgl1 path: oneshot (CPU, the original patch; default), recursive (CPU, the thesis'
+        /// re-fit) or vertex-shader (the original patch evaluated in the WebGL 1 vertex shader).
         #[arg(long = "tess-mode", default_value = "oneshot")]
         tess_mode: String,
         /// gl4 spacing: equal, fractional-odd, fractional-even.
@@ -76,6 +114,29 @@ enum Command {
         size: String,
         #[arg(long, default_value_t = 5)]
         frames: usize,
+        /// Print the rows as a JSON array instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Benchmarks. `bench tess`: CPU PN tessellation (blob, and suzanne and sibenik from
+    /// --assets when present) at levels 1-3, single-threaded and on all cores, against the time
+    /// to write the same bytes (the memory-write floor).
+    Bench {
+        /// What to benchmark: tess.
+        #[arg(value_parser = ["tess"])]
+        what: String,
+        /// Folder with suzanne.obj and sibenik.obj (skipped with a message when absent).
+        #[arg(long, default_value = "../shared/assets")]
+        assets: PathBuf,
+        /// Levels (repeatable; default 1, 2, 3).
+        #[arg(long = "level")]
+        level: Vec<u32>,
+        /// Timed runs per row (the median is reported).
+        #[arg(long, default_value_t = 21)]
+        runs: usize,
+        /// Untimed runs before timing.
+        #[arg(long, default_value_t = 3)]
+        warmup: usize,
         /// Print the rows as a JSON array instead of a table.
         #[arg(long)]
         json: bool,
@@ -93,6 +154,21 @@ enum Command {
         #[arg(long = "ext")]
         ext: Vec<String>,
     },
+}
+
+/// The AO ground truth's options, shared by run and sweep.
+#[derive(clap::Args)]
+struct TruthArgs {
+    /// Rays per pixel of the AO ground truth.
+    #[arg(long = "truth-rays", default_value_t = portloss::truth::DEFAULT_RAYS_PER_PIXEL)]
+    truth_rays: u32,
+    /// Skip the AO ground truth (no metrics against it).
+    #[arg(long = "no-truth")]
+    no_truth: bool,
+    /// Ground-truth cache folder. Default: $XDG_CACHE_HOME/portloss if set, else
+    /// .portloss-cache beside the output folder.
+    #[arg(long = "cache-dir")]
+    cache_dir: Option<PathBuf>,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32)> {
@@ -129,6 +205,8 @@ fn real_main() -> Result<ExitCode> {
             warmup,
             quiet,
             tess,
+            ao,
+            truth,
         } => {
             let opts = RunOptions {
                 scene,
@@ -140,6 +218,11 @@ fn real_main() -> Result<ExitCode> {
                 frames,
                 progress: !quiet,
                 tess_level: tess,
+                ao,
+                truth_rays: truth.truth_rays,
+                truth: !truth.no_truth,
+                cache_dir: truth.cache_dir,
+                ..RunOptions::default()
             };
             let summary = portloss::run::run(&opts)?;
             for p in &summary.profiles {
@@ -155,6 +238,28 @@ fn real_main() -> Result<ExitCode> {
                     total,
                     passes.join(", ")
                 );
+                for m in &p.ao {
+                    let passes: Vec<String> = m
+                        .times
+                        .iter()
+                        .map(|t| format!("{} {:.2} ms", t.pass, t.median_ms))
+                        .collect();
+                    println!(
+                        "  {:<6} {:>9.2} ms AO (medians: {})",
+                        m.method,
+                        m.ao_median_ms(),
+                        passes.join(", ")
+                    );
+                }
+            }
+            if let Some(t) = &summary.truth {
+                println!(
+                    "AO ground truth: {} rays/pixel, std error mean {:.4}, p99 {:.4}{} (metrics in run.json)",
+                    t.rays_per_pixel,
+                    t.std_error_mean,
+                    t.std_error_p99,
+                    if t.from_cache { ", from the cache" } else { "" }
+                );
             }
             if let Some(d) = &summary.final_diff {
                 let psnr = d
@@ -166,6 +271,70 @@ fn real_main() -> Result<ExitCode> {
                     d.rmse, d.max_abs, d.pixels_differing, d.pixels, d.nonfinite_a, d.nonfinite_b
                 );
             }
+            println!("wrote {}", summary.out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Sweep {
+            ao,
+            bench,
+            tier,
+            scene,
+            size,
+            out,
+            frames,
+            warmup,
+            quiet,
+            truth,
+        } => {
+            if bench {
+                let opts = portloss::sweep::BenchAoOptions {
+                    scene,
+                    size: Some(
+                        size.as_deref()
+                            .map(parse_size)
+                            .transpose()?
+                            .unwrap_or((1920, 1080)),
+                    ),
+                    tiers: if tier.is_empty() {
+                        vec!["desktop".into(), "min".into()]
+                    } else {
+                        tier
+                    },
+                    warmup_frames: warmup,
+                    frames,
+                    progress: !quiet,
+                    ..portloss::sweep::BenchAoOptions::default()
+                };
+                let report = portloss::sweep::bench_ao(&opts)?;
+                print!("{}", portloss::sweep::format_bench_ao(&report));
+                let staged = portloss::output::StagedDir::new(&out)?;
+                staged.write(
+                    "bench-ao.json",
+                    serde_json::to_string_pretty(&report)?.as_bytes(),
+                )?;
+                println!("wrote {}", staged.commit()?.display());
+                return Ok(ExitCode::SUCCESS);
+            }
+            let opts = portloss::sweep::SweepOptions {
+                scene,
+                method: ao.unwrap_or_default(),
+                tiers: if tier.is_empty() {
+                    vec!["desktop".into()]
+                } else {
+                    tier
+                },
+                size: size.as_deref().map(parse_size).transpose()?,
+                out,
+                warmup_frames: warmup,
+                frames,
+                truth_rays: truth.truth_rays,
+                truth: !truth.no_truth,
+                cache_dir: truth.cache_dir,
+                progress: !quiet,
+                ..portloss::sweep::SweepOptions::default()
+            };
+            let summary = portloss::sweep::sweep(&opts)?;
+            print!("{}", portloss::sweep::format_table(&summary.rows));
             println!("wrote {}", summary.out.display());
             Ok(ExitCode::SUCCESS)
         }
@@ -187,10 +356,11 @@ fn real_main() -> Result<ExitCode> {
                 (None, None) => portloss::scene::Scene::resolve(DEFAULT_SCENE)?,
             };
             let prepared = scene.load_mesh()?;
-            let mode = match tess_mode.as_str() {
-                "oneshot" => portloss::tess::TessMode::OneShot,
-                "recursive" => portloss::tess::TessMode::Recursive,
-                other => bail!("--tess-mode '{other}': use oneshot or recursive"),
+            let (mode, vertex_shader) = match tess_mode.as_str() {
+                "oneshot" => (portloss::tess::TessMode::OneShot, false),
+                "recursive" => (portloss::tess::TessMode::Recursive, false),
+                "vertex-shader" => (portloss::tess::TessMode::OneShot, true),
+                other => bail!("--tess-mode '{other}': use oneshot, recursive or vertex-shader"),
             };
             let spacing = match spacing.as_str() {
                 "equal" => portloss::render::Spacing::EqualSpacing,
@@ -201,6 +371,7 @@ fn real_main() -> Result<ExitCode> {
             let opts = portloss::tess_table::TessTableOptions {
                 profiles: parse_profiles(&profile)?,
                 mode,
+                vertex_shader,
                 levels: (!level.is_empty()).then_some(level),
                 spacing,
                 tier: portloss::profile::Tier::resolve(&tier)?,
@@ -217,6 +388,49 @@ fn real_main() -> Result<ExitCode> {
                     prepared.mesh.triangle_count()
                 );
                 print!("{}", portloss::tess_table::format_table(&rows));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench {
+            what: _,
+            assets,
+            level,
+            runs,
+            warmup,
+            json,
+        } => {
+            use portloss::tess::bench;
+            let (meshes, skipped) = bench::standard_meshes(&assets);
+            for s in &skipped {
+                eprintln!("portloss: {s}");
+            }
+            let cfg = bench::BenchConfig {
+                levels: if level.is_empty() {
+                    vec![1, 2, 3]
+                } else {
+                    level
+                },
+                threads: vec![1, 0],
+                runs,
+                warmup,
+                mode: portloss::tess::TessMode::OneShot,
+            };
+            let refs: Vec<(&str, &portloss::scene::Mesh)> =
+                meshes.iter().map(|(l, m)| (l.as_str(), m)).collect();
+            let rows = bench::bench_tess(&refs, &cfg)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                eprintln!(
+                    "portloss: one-shot CPU tessellation, medians of {runs} runs after {warmup} warm-up; \
+                     time = whole job from the mesh, eval = evaluation of a prepared mesh, floor = \
+                     writing the same bytes with the same threads, ratio = time / floor; {} cores",
+                    portloss::tess::cpu::resolve_threads(0)
+                );
+                print!("{}", bench::format_bench_table(&rows));
+                for line in bench::target_lines(&rows) {
+                    println!("{line}");
+                }
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -111,6 +111,28 @@ fn the_cache_returns_identical_results_and_survives_corruption() {
         assert!(again.from_cache, "{what}: the file was not rewritten");
         assert_eq!(bits(&again.ao), bits(&first.ao));
     }
+    // Another intensity (or other screen-space parameters) reuses the file: the cache holds
+    // the unshaded occlusion, and the result equals a fresh computation bit for bit.
+    let softer = AoParams {
+        intensity: 1.0,
+        ssao_samples: 64,
+        hbao_directions: 4,
+        bias: 0.3,
+        ..params
+    };
+    let soft_req = TruthRequest {
+        params: &softer,
+        ..req
+    };
+    assert_eq!(cache_key(&soft_req), cache_key(&req));
+    let soft = ground_truth_cached(&soft_req, &cache).unwrap();
+    assert!(soft.from_cache);
+    let fresh = portloss::truth::ground_truth(&soft_req).unwrap();
+    assert_eq!(bits(&soft.ao), bits(&fresh.ao));
+    assert_eq!(bits(&soft.std_error), bits(&fresh.std_error));
+    assert_eq!(bits(&soft.occlusion), bits(&first.occlusion));
+    assert_ne!(bits(&soft.ao), bits(&first.ao));
+
     // A directory in the way of the file: the result still comes, with a warning.
     std::fs::remove_file(&path).unwrap();
     std::fs::create_dir(&path).unwrap();
@@ -186,6 +208,24 @@ fn the_key_changes_with_everything_the_truth_depends_on() {
         gbuffer: &g3,
         ..req
     }));
+    // What the truth does not use does not change the key.
+    let unused = AoParams {
+        intensity: 0.7,
+        bias: 0.5,
+        blur_sharpness: 3.0,
+        blur_radius: 1,
+        ssao_samples: 8,
+        hbao_directions: 16,
+        hbao_steps: 8,
+        ..params
+    };
+    assert_eq!(
+        cache_key(&TruthRequest {
+            params: &unused,
+            ..req
+        }),
+        k
+    );
     let mut sorted = keys.clone();
     sorted.sort();
     sorted.dedup();

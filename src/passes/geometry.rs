@@ -95,22 +95,21 @@ impl GeometryPass {
         }
     }
 
-    fn draw_into(
+    /// One G-buffer target: bind and clear it, depth test on, `program` in use with the common
+    /// uniforms set (matrices; webgl1 also `uOutput`, `uFar`), then `draw`, then depth test off.
+    fn draw_into<G: Gpu + ?Sized>(
         &self,
-        gpu: &mut dyn Gpu,
+        gpu: &mut G,
         target: &Target,
-        surface: &Surface,
-        mesh: &GpuMesh,
+        program: &Program,
         frame: &FrameParams,
         output: i32,
+        draw: &mut impl FnMut(&mut G) -> Result<()>,
     ) -> Result<()> {
         gpu.bind_target(target)?;
         gpu.clear([0.0, 0.0, 0.0, 0.0])?;
         gpu.set_depth_test(true)?;
-        let p = match surface {
-            Surface::Triangles => &self.program,
-            Surface::Patches { program, .. } => program,
-        };
+        let p = program;
         gpu.use_program(p);
         gpu.set_uniform(
             p,
@@ -131,14 +130,35 @@ impl GeometryPass {
             gpu.set_uniform(p, "uOutput", Uniform::Int(output))?;
             gpu.set_uniform(p, "uFar", Uniform::Float(frame.far))?;
         }
-        match surface {
-            Surface::Triangles => gpu.draw_mesh(mesh)?,
-            Surface::Patches { program, level } => {
-                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
-                gpu.draw_patches(mesh)?
+        draw(gpu)?;
+        gpu.set_depth_test(false)
+    }
+
+    /// Draw into this G-buffer with another program that writes the same varyings as
+    /// `geometry.vert` and uses `geometry.frag` (e.g. the vertex-shader tessellation of
+    /// [`super::tess_vs`]): for every target of the layout (one, or two for
+    /// [`GBufferLayout::Rgba8Packed`] with `uOutput` 1 then 2) the target is bound and cleared,
+    /// the common uniforms are set on `program`, and `draw` issues the draw calls.
+    pub fn draw_with<G: Gpu + ?Sized>(
+        &self,
+        gpu: &mut G,
+        program: &Program,
+        frame: &FrameParams,
+        mut draw: impl FnMut(&mut G) -> Result<()>,
+    ) -> Result<()> {
+        match self.layout {
+            GBufferLayout::Float => {
+                self.draw_into(gpu, &self.gbuffer, program, frame, 0, &mut draw)
+            }
+            GBufferLayout::Rgba8Packed => {
+                self.draw_into(gpu, &self.gbuffer, program, frame, 1, &mut draw)?;
+                let packed = self
+                    .packed_depth
+                    .as_ref()
+                    .expect("packed layout has a depth target");
+                self.draw_into(gpu, packed, program, frame, 2, &mut draw)
             }
         }
-        gpu.set_depth_test(false)
     }
 
     /// Draw the mesh into the G-buffer: as triangles, or (gl4) as PN patches.
@@ -149,17 +169,17 @@ impl GeometryPass {
         frame: &FrameParams,
         surface: &Surface,
     ) -> Result<()> {
-        match self.layout {
-            GBufferLayout::Float => self.draw_into(gpu, &self.gbuffer, surface, mesh, frame, 0),
-            GBufferLayout::Rgba8Packed => {
-                self.draw_into(gpu, &self.gbuffer, surface, mesh, frame, 1)?;
-                let packed = self
-                    .packed_depth
-                    .as_ref()
-                    .expect("packed layout has a depth target");
-                self.draw_into(gpu, packed, surface, mesh, frame, 2)
+        let program = match surface {
+            Surface::Triangles => &self.program,
+            Surface::Patches { program, .. } => program,
+        };
+        self.draw_with(gpu, program, frame, |gpu| match surface {
+            Surface::Triangles => gpu.draw_mesh(mesh),
+            Surface::Patches { program, level } => {
+                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
+                gpu.draw_patches(mesh)
             }
-        }
+        })
     }
 
     pub fn draw(&self, gpu: &mut dyn Gpu, mesh: &GpuMesh, frame: &FrameParams) -> Result<()> {

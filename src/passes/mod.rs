@@ -46,10 +46,21 @@ pub struct PassPlan {
     pub left_out: Vec<LeftOut>,
 }
 
-/// Passes this build can run. Tessellation and AO arrive with their own issues; until then a
-/// scene that asks for them gets them listed as left out with that reason, never faked.
+/// Passes this build can run; a pass a scene asks for that is not here would be listed as left
+/// out with that reason, never faked.
 fn implemented(pass: &str) -> bool {
-    matches!(pass, "tessellate" | "geometry" | "shade")
+    matches!(
+        pass,
+        "tessellate"
+            | "geometry"
+            | "linearize-depth"
+            | "ssao"
+            | "hbao"
+            | "hbao+"
+            | "blur"
+            | "composite"
+            | "shade"
+    )
 }
 
 /// Build the pass list from the scene's needs.
@@ -138,14 +149,24 @@ mod tests {
     }
 
     #[test]
-    fn needs_that_are_not_built_yet_are_left_out_with_that_reason() {
+    fn ao_scenes_run_their_methods_and_end_in_the_composite() {
         let p = plan(&PassNeeds {
             tessellation_levels: vec![2],
             ao: vec!["hbao".into()],
         });
-        assert_eq!(p.run, vec!["tessellate", "geometry", "shade"]);
-        let hbao = p.left_out.iter().find(|l| l.pass == "hbao").unwrap();
-        assert!(hbao.reason.contains("does not implement"));
+        assert_eq!(
+            p.run,
+            vec![
+                "tessellate",
+                "geometry",
+                "linearize-depth",
+                "hbao",
+                "blur",
+                "composite"
+            ]
+        );
+        let shade = p.left_out.iter().find(|l| l.pass == "shade").unwrap();
+        assert!(shade.reason.contains("AO scenes end in the composite pass"));
         let ssao = p.left_out.iter().find(|l| l.pass == "ssao").unwrap();
         assert!(ssao.reason.contains("does not ask for ssao"));
     }

@@ -504,4 +504,16 @@ impl Gpu for Gl4Gpu {
     fn fragment_highp(&self) -> bool {
         true
     }
+
+    fn delete_texture(&mut self, texture: glow::NativeTexture) {
+        unsafe { self.gl.delete_texture(texture) };
+    }
+
+    fn delete_texture_array(&mut self, array: super::TextureArray) {
+        unsafe { self.gl.delete_texture(array.texture) };
+    }
+
+    fn delete_layer_target(&mut self, target: super::LayerTarget) {
+        unsafe { self.gl.delete_framebuffer(target.framebuffer) };
+    }
 }

@@ -243,6 +243,16 @@ pub trait Gpu {
     /// Whether fragment shaders get `highp` (gl4: always; webgl1: the tier's
     /// GL_FRAGMENT_PRECISION_HIGH).
     fn fragment_highp(&self) -> bool;
+
+    /// Free a texture made by [`Gpu::create_data_texture`].
+    fn delete_texture(&mut self, texture: glow::NativeTexture);
+
+    /// Free a texture array (gl4; webgl1 never has one, so there it does nothing).
+    fn delete_texture_array(&mut self, array: TextureArray);
+
+    /// Free a layer target's framebuffer (not the array; gl4; nothing on webgl1, which never
+    /// has one).
+    fn delete_layer_target(&mut self, target: LayerTarget);
 }
 
 /// A 2D texture array (gl4 only).

@@ -416,6 +416,18 @@ impl Gpu for Webgl1Gpu {
     fn fragment_highp(&self) -> bool {
         self.tier().fragment_precision_high
     }
+
+    fn delete_texture(&mut self, texture: glow::NativeTexture) {
+        self.gate.delete_texture(texture);
+    }
+
+    fn delete_texture_array(&mut self, _array: super::TextureArray) {
+        // create_texture_array always refuses on webgl1: there is none to free.
+    }
+
+    fn delete_layer_target(&mut self, _target: super::LayerTarget) {
+        // create_layer_target always refuses on webgl1: there is none to free.
+    }
 }
 
 impl Webgl1Gpu {

@@ -225,3 +225,65 @@ pub fn format_bench_table(rows: &[BenchRow]) -> String {
     }
     s
 }
+
+/// The meshes of `portloss bench tess`: the built-in blob (as the scene layer prepares it for
+/// tessellation) and, from `assets`, the thesis' `suzanne.obj` and `sibenik.obj` when present,
+/// loaded with [`crate::scene::load_obj`], welded by position and given area-weighted normals
+/// (what the scene layer does for a tessellating scene). Returns the meshes and a message for
+/// each one skipped.
+pub fn standard_meshes(assets: &std::path::Path) -> (Vec<(String, Mesh)>, Vec<String>) {
+    let mut meshes = Vec::new();
+    let mut skipped = Vec::new();
+    match crate::scene::Scene::builtin("blob").map(|s| s.load_mesh()) {
+        Some(Ok(p)) => meshes.push(("blob".to_string(), p.mesh)),
+        Some(Err(e)) => skipped.push(format!("blob: {e}")),
+        None => skipped.push("blob: no such built-in scene".into()),
+    }
+    for name in ["suzanne", "sibenik"] {
+        let path = assets.join(format!("{name}.obj"));
+        if !path.exists() {
+            skipped.push(format!(
+                "{name}: {} not found, skipped (--assets DIR names the folder)",
+                path.display()
+            ));
+            continue;
+        }
+        match crate::scene::load_obj(&path) {
+            Ok(loaded) => {
+                let mut m = loaded.mesh.weld_by_position();
+                m.rebuild_normals_area_weighted();
+                meshes.push((name.to_string(), m));
+            }
+            Err(e) => skipped.push(format!("{name}: {e}")),
+        }
+    }
+    (meshes, skipped)
+}
+
+/// The two performance targets, checked against `rows`: Sibenik at level 3 within 3× of the
+/// memory-write floor (every thread count measured), Suzanne at level 3 under 2 ms
+/// single-threaded.
+pub fn target_lines(rows: &[BenchRow]) -> Vec<String> {
+    let mut out = Vec::new();
+    for r in rows.iter().filter(|r| r.mesh == "sibenik" && r.level == 3) {
+        out.push(format!(
+            "target sibenik L3 within 3x of the floor, {} thread(s): {:.3} ms / floor {:.3} ms = {:.2}x: {}",
+            r.threads,
+            r.time_ms,
+            r.floor_ms,
+            r.ratio,
+            if r.ratio <= 3.0 { "met" } else { "NOT met" }
+        ));
+    }
+    for r in rows
+        .iter()
+        .filter(|r| r.mesh == "suzanne" && r.level == 3 && r.threads_requested == 1)
+    {
+        out.push(format!(
+            "target suzanne L3 under 2 ms single-threaded: {:.3} ms: {}",
+            r.time_ms,
+            if r.time_ms < 2.0 { "met" } else { "NOT met" }
+        ));
+    }
+    out
+}

@@ -23,6 +23,10 @@ pub const EDGE_LANES: usize = 8;
 /// Patches evaluated side by side in SIMD lanes (4: a patch holds 48 lane values; 8 spill
 /// registers and measured ~15% slower at level 3).
 pub const PATCH_LANES: usize = 4;
+/// [`EDGE_LANES`] and [`PATCH_LANES`] where the CPU has AVX (detected at run time; one AVX
+/// register holds 8 lanes). The lane width does not change any result.
+pub const AVX_EDGE_LANES: usize = 8;
+pub const AVX_PATCH_LANES: usize = 8;
 
 /// Threads are only used for this many output vertices each (the output does not depend on it).
 pub const MIN_VERTICES_PER_THREAD: usize = 16_384;
@@ -52,6 +56,13 @@ pub struct Lattice {
     pub interior_ids: Vec<u32>,
     /// PN basis at the interior points, same order (`u = i/n, v = j/n, w = k/n`, exact).
     pub interior_basis: Vec<PnBasis>,
+    /// For every corner slot `3·t + c` of the sub-triangles, the class of its lattice point:
+    /// 0–2 patch corner 0–2, 3–5 a point of patch edge 0–2, 6 an interior point; and its
+    /// offset in that class (edge: step `s − 1`; interior: position in
+    /// [`interior_ids`](Self::interior_ids); corner: 0). The output index of a slot is then
+    /// `base[class] ± offset` with the patch's seven bases (see `Ctx::patch_bases`).
+    pub slot_class: Vec<u32>,
+    pub slot_offset: Vec<u32>,
     /// The `n²` sub-triangles as local ids, counter-clockwise like the patch, in the order
     /// given at [`Lattice::new`]. (`u16`: at most 33 153 points at level 8, and a `u16` index
     /// keeps the table compact.)
@@ -76,7 +87,7 @@ impl Lattice {
         }
         let pid = |i: u32, j: u32| id[i as usize * w + j as usize];
         let steps = 1..n;
-        let edge_ids = [
+        let edge_ids: [Vec<u32>; 3] = [
             steps.clone().map(|s| pid(n - s, s)).collect(),
             steps.clone().map(|s| pid(0, n - s)).collect(),
             steps.clone().map(|s| pid(s, 0)).collect(),
@@ -110,16 +121,37 @@ impl Lattice {
             }
         }
         debug_assert_eq!(triangles.len(), (n * n) as usize);
+        let corner_ids = [pid(n, 0), pid(0, n), pid(0, 0)];
+        let mut point_class = vec![(u32::MAX, 0u32); points as usize];
+        for (c, &id) in corner_ids.iter().enumerate() {
+            point_class[id as usize] = (c as u32, 0);
+        }
+        for (e, ids) in edge_ids.iter().enumerate() {
+            for (s, &id) in ids.iter().enumerate() {
+                point_class[id as usize] = (3 + e as u32, s as u32);
+            }
+        }
+        for (k, &id) in interior_ids.iter().enumerate() {
+            point_class[id as usize] = (6, k as u32);
+        }
+        debug_assert!(point_class.iter().all(|c| c.0 != u32::MAX));
+        let (slot_class, slot_offset) = triangles
+            .iter()
+            .flatten()
+            .map(|&id| point_class[id as usize])
+            .unzip();
         Lattice {
             level,
             n,
             points: points as usize,
-            corner_ids: [pid(n, 0), pid(0, n), pid(0, 0)],
+            corner_ids,
             edge_ids,
             edge_basis,
             interior,
             interior_ids,
             interior_basis,
+            slot_class,
+            slot_offset,
             triangles,
         }
     }
@@ -285,9 +317,8 @@ impl<'a> Tessellator<'a> {
             interior_base: (nv + ne * per_edge) as u32,
         };
         if threads <= 1 {
-            let mut local = LocalMap::new(&lat);
             ctx.edges(0..ne, pos_e, nrm_e);
-            ctx.patches(0..nt, pos_i, nrm_i, &mut out.indices, &mut local);
+            ctx.patches(0..nt, pos_i, nrm_i, &mut out.indices);
             return Ok(());
         }
         let eb: Vec<usize> = (0..=threads).map(|r| ne * r / threads).collect();
@@ -303,9 +334,8 @@ impl<'a> Tessellator<'a> {
             for (r, ((((pe, ne_), pi), ni), ix)) in parts {
                 let (er, tr) = (eb[r]..eb[r + 1], tb[r]..tb[r + 1]);
                 s.spawn(move || {
-                    let mut local = LocalMap::new(ctx.lat);
                     ctx.edges(er, pe, ne_);
-                    ctx.patches(tr, pi, ni, ix, &mut local);
+                    ctx.patches(tr, pi, ni, ix);
                 });
             }
         });
@@ -329,23 +359,40 @@ struct Ctx<'c, 'a> {
 }
 
 impl Ctx<'_, '_> {
-    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges). [`EDGE_LANES`]
-    /// edges at a time in SIMD lanes (a last partial group repeats its last edge in the unused
-    /// lanes, which are not stored).
+    /// Edge points of edges `range` into `pos`/`nrm` (the block of those edges), [`EDGE_LANES`]
+    /// edges at a time in SIMD lanes ([`AVX_EDGE_LANES`] where the CPU has AVX; a last partial
+    /// group repeats its last edge in the unused lanes, which are not stored). Every lane is
+    /// the scalar evaluation bit for bit whatever the width (see [`crate::pn::lanes`]).
     fn edges(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX.
+            return unsafe { self.edges_avx(range, pos, nrm) };
+        }
+        self.edges_lanes::<EDGE_LANES>(range, pos, nrm)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn edges_avx(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        self.edges_lanes::<AVX_EDGE_LANES>(range, pos, nrm)
+    }
+
+    #[inline(always)]
+    fn edges_lanes<const N: usize>(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
         let per_edge = self.lat.edge_basis.len();
         let p = self.t.positions;
         let n = &self.t.unit;
-        for (g, group) in self.t.edges[range].chunks(EDGE_LANES).enumerate() {
+        for (g, group) in self.t.edges[range].chunks(N).enumerate() {
             let e = |l: usize| group[l.min(group.len() - 1)];
             let lanes = |end: usize, of: &[Vec3]| V3::gather(|l| of[e(l)[end] as usize]);
-            let edge = EdgeL::<Fx<EDGE_LANES>>::from_guarded(
+            let edge = EdgeL::<Fx<N>>::from_guarded(
                 lanes(0, p),
                 lanes(0, n),
                 lanes(1, p),
                 lanes(1, n),
             );
-            let base = EDGE_LANES * g * per_edge;
+            let base = N * g * per_edge;
             for (s, k) in self.lat.edge_basis.iter().enumerate() {
                 let (q, m) = edge.eval_l(k);
                 for l in 0..group.len() {
@@ -363,85 +410,143 @@ impl Ctx<'_, '_> {
         pos: &mut [Vec3],
         nrm: &mut [Vec3],
         idx: &mut [u32],
-        local: &mut LocalMap,
     ) {
-        let local = &mut local.0;
         let lat = self.lat;
-        let per_edge = lat.edge_basis.len() as u32;
         let per_patch = lat.interior_count();
         let tri_idx = 3 * lat.triangles.len();
-        let p = self.t.positions;
-        let n = &self.t.unit;
-        let eoh = &self.t.edge_of_halfedge;
-        let indices = self.t.indices;
 
-        // Interior vertices, `PATCH_LANES` patches at a time in SIMD lanes.
         if per_patch > 0 {
-            for g in 0..range.len().div_ceil(PATCH_LANES) {
-                let t0 = range.start + PATCH_LANES * g;
-                let count = (range.end - t0).min(PATCH_LANES);
-                let t = |l: usize| t0 + l.min(count - 1);
-                let lanes =
-                    |c: usize, of: &[Vec3]| V3::gather(|l| of[indices[3 * t(l) + c] as usize]);
-                let patch = PatchL::<Fx<PATCH_LANES>>::from_guarded(
-                    [lanes(0, p), lanes(1, p), lanes(2, p)],
-                    [lanes(0, n), lanes(1, n), lanes(2, n)],
-                );
-                let base = PATCH_LANES * g * per_patch;
-                for (k, basis) in lat.interior_basis.iter().enumerate() {
-                    let (q, m) = patch.eval_local_l(basis);
-                    let q = patch.origin + q;
-                    for l in 0..count {
-                        pos[base + l * per_patch + k] = q.lane(l);
-                        nrm[base + l * per_patch + k] = m.lane(l);
-                    }
-                }
-            }
+            self.interior(range.clone(), pos, nrm);
         }
 
+        // Triangles: every corner slot's output index is `base[class] ± offset` (see
+        // Lattice::slot_class), 8 slots at a time with AVX2.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { self.triangles_avx2(range, idx) };
+        }
         for (r, t) in range.enumerate() {
-            let tri = &indices[3 * t..3 * t + 3];
-
-            // Local lattice id -> output vertex.
-            for c in 0..3 {
-                local[lat.corner_ids[c] as usize] = tri[c];
-            }
-            for e in 0..3 {
-                let (va, vb) = (tri[e], tri[(e + 1) % 3]);
-                let base = self.edge_base + eoh[3 * t + e] * per_edge;
-                let ids = &lat.edge_ids[e];
-                if va <= vb {
-                    for (s, &id) in ids.iter().enumerate() {
-                        local[id as usize] = base + s as u32;
-                    }
-                } else {
-                    for (s, &id) in ids.iter().enumerate() {
-                        local[id as usize] = base + (per_edge - 1 - s as u32);
-                    }
-                }
-            }
-            let ib = self.interior_base + (t * per_patch) as u32;
-            for (k, &id) in lat.interior_ids.iter().enumerate() {
-                local[id as usize] = ib + k as u32;
-            }
-
-            // Triangles.
+            let (a, m) = self.patch_bases(t);
             let out = &mut idx[r * tri_idx..(r + 1) * tri_idx];
-            for (o, lt) in out.chunks_exact_mut(3).zip(&lat.triangles) {
-                o[0] = local[lt[0] as usize];
-                o[1] = local[lt[1] as usize];
-                o[2] = local[lt[2] as usize];
+            for ((o, &c), &off) in out.iter_mut().zip(&lat.slot_class).zip(&lat.slot_offset) {
+                let (a, m) = (a[c as usize & 7], m[c as usize & 7]);
+                *o = a.wrapping_add((off ^ m).wrapping_sub(m));
             }
         }
     }
 }
 
-/// Per-thread table from local lattice id to output vertex (`(n+1)(n+2)/2` entries).
-struct LocalMap(Vec<u32>);
+impl Ctx<'_, '_> {
+    /// The output-index bases of patch `t`'s seven slot classes (corners 0–2, edges 0–2,
+    /// interior; the 8th unused) and their signs as masks (all ones: the edge runs against the
+    /// patch, its step `s` has index `base + per_edge − 1 − s`): a slot's index is
+    /// `base + ((offset ^ mask) − mask)`, i.e. `base ± offset`.
+    #[inline(always)]
+    fn patch_bases(&self, t: usize) -> ([u32; 8], [u32; 8]) {
+        let tri = &self.t.indices[3 * t..3 * t + 3];
+        let eoh = &self.t.edge_of_halfedge[3 * t..3 * t + 3];
+        let per_edge = self.lat.edge_basis.len() as u32;
+        let per_patch = self.lat.interior_count() as u32;
+        let mut a = [tri[0], tri[1], tri[2], 0, 0, 0, 0, 0];
+        let mut m = [0u32; 8];
+        for e in 0..3 {
+            let base = self.edge_base + eoh[e] * per_edge;
+            if tri[e] <= tri[(e + 1) % 3] {
+                a[3 + e] = base;
+            } else {
+                a[3 + e] = (base + per_edge).wrapping_sub(1);
+                m[3 + e] = u32::MAX;
+            }
+        }
+        a[6] = self.interior_base + t as u32 * per_patch;
+        (a, m)
+    }
 
-impl LocalMap {
-    fn new(lat: &Lattice) -> Self {
-        LocalMap(vec![0u32; lat.points])
+    /// The triangles of patches `range` into `idx` with AVX2: per 8 slots, two permutes pick
+    /// the slots' bases and signs from the patch's 8-entry tables.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn triangles_avx2(&self, range: Range<usize>, idx: &mut [u32]) {
+        use std::arch::x86_64::*;
+        let lat = self.lat;
+        let slots = lat.slot_class.len();
+        let full = slots / 8 * 8;
+        assert_eq!(idx.len(), range.len() * slots);
+        for (r, t) in range.enumerate() {
+            let (a, m) = self.patch_bases(t);
+            let out = &mut idx[r * slots..(r + 1) * slots];
+            // SAFETY: loads and stores of 8 u32 at `j < full <= slots`, within the class,
+            // offset and output slices of `slots` elements each.
+            let av = _mm256_loadu_si256(a.as_ptr() as *const __m256i);
+            let mv = _mm256_loadu_si256(m.as_ptr() as *const __m256i);
+            for j in (0..full).step_by(8) {
+                let cls = _mm256_loadu_si256(lat.slot_class.as_ptr().add(j) as *const __m256i);
+                let off = _mm256_loadu_si256(lat.slot_offset.as_ptr().add(j) as *const __m256i);
+                let base = _mm256_permutevar8x32_epi32(av, cls);
+                let sign = _mm256_permutevar8x32_epi32(mv, cls);
+                let v = _mm256_add_epi32(
+                    base,
+                    _mm256_sub_epi32(_mm256_xor_si256(off, sign), sign),
+                );
+                _mm256_storeu_si256(out.as_mut_ptr().add(j) as *mut __m256i, v);
+            }
+            for j in full..slots {
+                let c = lat.slot_class[j] as usize & 7;
+                let (b, s) = (a[c], m[c]);
+                out[j] = b.wrapping_add((lat.slot_offset[j] ^ s).wrapping_sub(s));
+            }
+        }
+    }
+
+    /// Interior vertices of patches `range` into their blocks, [`PATCH_LANES`] patches at a
+    /// time in SIMD lanes ([`AVX_PATCH_LANES`] where the CPU has AVX).
+    fn interior(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX.
+            return unsafe { self.interior_avx(range, pos, nrm) };
+        }
+        self.interior_lanes::<PATCH_LANES>(range, pos, nrm)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn interior_avx(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+        self.interior_lanes::<AVX_PATCH_LANES>(range, pos, nrm)
+    }
+
+    #[inline(always)]
+    fn interior_lanes<const N: usize>(
+        &self,
+        range: Range<usize>,
+        pos: &mut [Vec3],
+        nrm: &mut [Vec3],
+    ) {
+        let lat = self.lat;
+        let per_patch = lat.interior_count();
+        let p = self.t.positions;
+        let n = &self.t.unit;
+        let indices = self.t.indices;
+        for g in 0..range.len().div_ceil(N) {
+            let t0 = range.start + N * g;
+            let count = (range.end - t0).min(N);
+            let t = |l: usize| t0 + l.min(count - 1);
+            let lanes = |c: usize, of: &[Vec3]| V3::gather(|l| of[indices[3 * t(l) + c] as usize]);
+            let patch = PatchL::<Fx<N>>::from_guarded(
+                [lanes(0, p), lanes(1, p), lanes(2, p)],
+                [lanes(0, n), lanes(1, n), lanes(2, n)],
+            );
+            let base = N * g * per_patch;
+            for (k, basis) in lat.interior_basis.iter().enumerate() {
+                let (q, m) = patch.eval_local_l(basis);
+                let q = patch.origin + q;
+                for l in 0..count {
+                    pos[base + l * per_patch + k] = q.lane(l);
+                    nrm[base + l * per_patch + k] = m.lane(l);
+                }
+            }
+        }
     }
 }
 

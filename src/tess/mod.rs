@@ -187,6 +187,59 @@ impl TessMesh {
         tri >> (2 * self.level)
     }
 
+    /// For every output triangle, the barycentrics of its three corners in the domain of its
+    /// input patch ([`patch_of_triangle`](Self::patch_of_triangle)), `(u, v, w)` weighting the
+    /// patch's corners 0, 1, 2. Exact in f32 (dyadic with at most `level` bits).
+    ///
+    /// One-shot: lattice triangle `k mod 4^L` of [`cpu::Lattice`] at level `L`. Recursive: the
+    /// composition of `L` level-1 lattices (pass `m`'s triangle `k` is level-1 triangle `k mod 4`
+    /// of pass `m − 1`'s triangle `k / 4`, so its corners are those lattice points mapped through
+    /// the parent's corner barycentrics). The recursive mode puts these parameters on the re-fit
+    /// surface, not the original patch: evaluating the original patch at them measures the
+    /// thesis' re-fit error.
+    pub fn triangle_barycentrics(&self) -> Vec<[Vec3; 3]> {
+        let corners = |lat: &cpu::Lattice| -> Vec<[Vec3; 3]> {
+            let n = lat.n;
+            let mut coords = vec![Vec3::ZERO; lat.points];
+            let mut id = 0;
+            for i in 0..=n {
+                for j in 0..=n - i {
+                    coords[id] = Vec3::new(i as f32, j as f32, (n - i - j) as f32) / n as f32;
+                    id += 1;
+                }
+            }
+            lat.triangles
+                .iter()
+                .map(|t| t.map(|l| coords[l as usize]))
+                .collect()
+        };
+        let patches = self.counts.input_triangles;
+        match self.mode {
+            TessMode::OneShot => {
+                let local = corners(&cpu::Lattice::new(self.level));
+                (0..self.triangle_count())
+                    .map(|k| local[k % local.len()])
+                    .collect()
+            }
+            TessMode::Recursive => {
+                let one = corners(&cpu::Lattice::new(1));
+                let mut bary: Vec<[Vec3; 3]> = vec![[Vec3::X, Vec3::Y, Vec3::Z]; patches];
+                for _ in 0..self.level {
+                    bary = bary
+                        .iter()
+                        .flat_map(|parent| {
+                            one.iter().map(move |child| {
+                                child.map(|l| parent[0] * l.x + parent[1] * l.y + parent[2] * l.z)
+                            })
+                        })
+                        .collect();
+                }
+                debug_assert_eq!(bary.len(), self.triangle_count());
+                bary
+            }
+        }
+    }
+
     /// The output as a [`Mesh`] (copies).
     pub fn to_mesh(&self) -> Mesh {
         Mesh {

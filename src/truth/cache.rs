@@ -2,19 +2,23 @@
 //! binary file per key.
 //!
 //! Key: FNV-1a (64 bit) over [`TRUTH_VERSION`], the mesh's positions and indices, the camera, the
-//! size, every [`AoParams`](crate::passes::ao::AoParams) field, the rays per pixel and the
-//! G-buffer's depth *and* normal bytes (the estimate depends on both). FNV-1a because std's
-//! `DefaultHasher` may change between Rust releases.
+//! size, the AO parameters the estimate uses ([`AoParams`](crate::passes::ao::AoParams)`::radius`
+//! and `::seed`), the rays per pixel and the G-buffer's depth *and* normal bytes (the estimate
+//! depends on both). The file holds the unshaded occlusion, so the intensity is applied on
+//! reading and is not part of the key; nor are the parameters of the screen-space methods
+//! (samples, directions, bias, blur), so a sweep over them reuses one truth. FNV-1a because
+//! std's `DefaultHasher` may change between Rust releases.
 //!
 //! File `truth-<key as 16 hex digits>.bin`, little-endian:
 //!
 //! ```text
 //! magic "PLTRUTH\0" | version u32 | key u64 | width u32 | height u32 | rays_per_pixel u32
-//! | seconds f64 | ao f32 × w·h | std_error f32 × w·h | FNV-1a u64 of all the bytes before it
+//! | seconds f64 | occlusion f32 × w·h | occlusion std error f32 × w·h
+//! | FNV-1a u64 of all the bytes before it
 //! ```
 //!
 //! A file is used only if its length, magic, version, key, size, rays and checksum all match
-//! and every value is in range (AO in [0, 1] or NaN, std error ≥ 0 or NaN); anything else is
+//! and every value is in range (occlusion in [0, 1] or NaN, error ≥ 0 or NaN); anything else is
 //! ignored and the truth recomputed. Files are written to a temporary name and renamed, so a
 //! crash mid-write leaves no half file under the real name.
 
@@ -91,19 +95,8 @@ pub fn cache_key(req: &TruthRequest<'_>) -> u64 {
     h.f32(c.far);
     h.u32(req.width);
     h.u32(req.height);
-    let p = req.params;
-    for v in [p.radius, p.bias, p.intensity, p.blur_sharpness] {
-        h.f32(v);
-    }
-    for v in [
-        p.blur_radius,
-        p.ssao_samples,
-        p.hbao_directions,
-        p.hbao_steps,
-    ] {
-        h.u32(v);
-    }
-    h.u64(p.seed);
+    h.f32(req.params.radius);
+    h.u64(req.params.seed);
     h.u32(req.rays_per_pixel);
     let g = req.gbuffer;
     h.u32(g.width);
@@ -123,8 +116,8 @@ pub fn cache_path(dir: &Path, key: u64) -> PathBuf {
 
 /// What a cache file holds.
 pub(crate) struct Cached {
-    pub ao: Vec<f32>,
-    pub std_error: Vec<f32>,
+    pub occlusion: Vec<f32>,
+    pub occlusion_error: Vec<f32>,
     pub seconds: f64,
 }
 
@@ -188,8 +181,8 @@ pub(crate) fn decode(bytes: &[u8], key: u64, width: u32, height: u32, rays: u32)
         return None;
     }
     Some(Cached {
-        ao: ao.to_vec(),
-        std_error: se.to_vec(),
+        occlusion: ao.to_vec(),
+        occlusion_error: se.to_vec(),
         seconds,
     })
 }
@@ -221,8 +214,9 @@ mod tests {
         let se = [0.0, 0.01, 0.0, f32::NAN];
         let bytes = encode(42, 2, 2, 64, 1.5, &ao, &se);
         let c = decode(&bytes, 42, 2, 2, 64).unwrap();
-        assert_eq!(c.ao[..3], ao[..3]);
-        assert!(c.ao[3].is_nan());
+        assert_eq!(c.occlusion[..3], ao[..3]);
+        assert!(c.occlusion[3].is_nan());
+        assert_eq!(c.occlusion_error[..3], se[..3]);
         assert_eq!(c.seconds, 1.5);
         assert!(decode(&bytes, 43, 2, 2, 64).is_none());
         assert!(decode(&bytes, 42, 2, 2, 65).is_none());

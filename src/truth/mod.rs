@@ -54,11 +54,21 @@ pub use reconstruct::{view_position, world_position, PixelUnprojector};
 
 /// Version of the estimator; part of the cache key and file, so a change of the algorithm
 /// invalidates old cache files.
-pub const TRUTH_VERSION: u32 = 1;
+pub const TRUTH_VERSION: u32 = 2;
 
-/// Default rays per pixel: with it the truth's standard error is at most about 0.01 (in shaded
-/// AO units, intensity 1.5) at nearly every pixel of the hall; see the crate report for the
-/// measured figures.
+/// Default rays per pixel. Measured on the built-in hall (AO defaults: R = 2, intensity 1.5),
+/// standard error of the shaded AO over covered pixels:
+///
+/// | rays | mean | p99 | max | share > 0.01 |
+/// |---|---|---|---|---|
+/// | 256 | 0.0096 | 0.0215 | 0.035 | 52 % |
+/// | 512 | 0.0055 | 0.0126 | 0.021 | 7.4 % |
+/// | 1024 | 0.0032 | 0.0073 | 0.015 | 0.02 % |
+///
+/// (the stratified sets beat 1/√N: the error falls about as N^-0.8). Two truths with different
+/// seeds at 1024 rays differ by an RMS of 0.0037 per estimate against a stated 0.0038, so the
+/// stated errors are honest. Cost on 2 cores: about 1.7–2.2 M rays/s, i.e. ~110–130 s at
+/// 640×360 and ~21 min at 1920×1080 (hence the cache).
 pub const DEFAULT_RAYS_PER_PIXEL: u32 = 1024;
 
 /// Independent replicates per pixel (for the standard error).
@@ -90,8 +100,13 @@ pub struct Truth {
     /// Shaded AO per pixel, rows top-down: 1 = unoccluded, 1 for background, NaN where the
     /// G-buffer was not finite.
     pub ao: Vec<f32>,
-    /// Standard error of each pixel's `ao` (0 for background, NaN where `ao` is NaN).
+    /// Standard error of each pixel's `ao` (0 for background, NaN where `ao` is NaN):
+    /// |intensity| × `occlusion_error`.
     pub std_error: Vec<f32>,
+    /// The unshaded estimate (1/π)∫ W cosθ dω per pixel (0 for background, NaN where the
+    /// G-buffer was not finite), and its standard error: for shading with another intensity.
+    pub occlusion: Vec<f32>,
+    pub occlusion_error: Vec<f32>,
     /// Mean, 99th percentile and maximum of `std_error` over covered, finite pixels.
     pub std_error_mean: f64,
     pub std_error_p99: f64,
@@ -293,9 +308,15 @@ pub fn ground_truth(req: &TruthRequest<'_>) -> Result<Truth> {
     ground_truth_with_threads(req, default_threads())
 }
 
-/// [`ground_truth`] on `threads` threads (at least 1); the result is the same for any count.
-pub fn ground_truth_with_threads(req: &TruthRequest<'_>, threads: usize) -> Result<Truth> {
-    check_request(req)?;
+/// The unshaded estimate: occlusion and its standard error per pixel.
+struct Estimate {
+    occlusion: Vec<f32>,
+    occlusion_error: Vec<f32>,
+    rays_per_pixel: u32,
+    seconds: f64,
+}
+
+fn estimate(req: &TruthRequest<'_>, threads: usize) -> Estimate {
     let start = Instant::now();
     let (w, h) = (req.width as usize, req.height as usize);
     let (k, m) = ray_plan(req.rays_per_pixel);
@@ -311,53 +332,80 @@ pub fn ground_truth_with_threads(req: &TruthRequest<'_>, threads: usize) -> Resu
     };
     let scene_scale = req.mesh.bbox_diagonal();
 
-    let mut ao = vec![1.0f32; w * h];
+    let mut occ = vec![0.0f32; w * h];
     let mut se = vec![0.0f32; w * h];
-    for_rows(threads, w, &mut ao, &mut se, |y, row_ao, row_se| {
+    for_rows(threads, w, &mut occ, &mut se, |y, row_occ, row_se| {
         for x in 0..w {
             let i = y * w + x;
             let (d, n) = (g.depth[i], g.normals[i]);
             if !(d.is_finite() && n.is_finite()) {
-                row_ao[x] = f32::NAN;
+                row_occ[x] = f32::NAN;
                 row_se[x] = f32::NAN;
                 continue;
             }
-            if d <= 0.0 {
-                continue;
-            }
-            if params.radius <= 0.0 {
-                row_ao[x] = params.shade(0.0);
+            if d <= 0.0 || params.radius <= 0.0 {
                 continue;
             }
             let p = un.position(x as u32, y as u32, d);
             let n = n.try_normalize().unwrap_or_else(|| -p.normalize_or_zero());
             let eps = EPS_SCENE * scene_scale + EPS_DEPTH * d;
             let origin = p + n * eps;
-            let (occ, err) =
-                occlusion_at(&bvh, origin, n, &params, k, m, pixel_seed(params.seed, i));
-            row_ao[x] = params.shade(occ);
-            row_se[x] = params.intensity.abs() * err;
+            let (o, e) = occlusion_at(&bvh, origin, n, &params, k, m, pixel_seed(params.seed, i));
+            row_occ[x] = o;
+            row_se[x] = e;
         }
     });
+    Estimate {
+        occlusion: occ,
+        occlusion_error: se,
+        rays_per_pixel: k * m,
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Shades an estimate with the request's intensity into a [`Truth`].
+fn shaded(req: &TruthRequest<'_>, e: Estimate, from_cache: bool) -> Truth {
+    let p = req.params;
+    let g = req.gbuffer;
+    let ao: Vec<f32> = e
+        .occlusion
+        .iter()
+        .map(|&o| if o.is_nan() { o } else { p.shade(o) })
+        .collect();
+    let std_error: Vec<f32> = e
+        .occlusion_error
+        .iter()
+        .map(|&s| p.intensity.abs() * s)
+        .collect();
     let (covered, invalid) = counts(&g.depth, &g.normals);
-    let (mean, p99, max) = error_stats(&se, &g.depth);
-    Ok(Truth {
+    let (mean, p99, max) = error_stats(&std_error, &g.depth);
+    Truth {
         ao,
-        std_error: se,
+        std_error,
+        occlusion: e.occlusion,
+        occlusion_error: e.occlusion_error,
         std_error_mean: mean,
         std_error_p99: p99,
         std_error_max: max,
-        rays_per_pixel: k * m,
-        seconds: start.elapsed().as_secs_f64(),
+        rays_per_pixel: e.rays_per_pixel,
+        seconds: e.seconds,
         covered_pixels: covered,
         invalid_pixels: invalid,
-        from_cache: false,
+        from_cache,
         cache_warning: None,
-    })
+    }
+}
+
+/// [`ground_truth`] on `threads` threads (at least 1); the result is the same for any count.
+pub fn ground_truth_with_threads(req: &TruthRequest<'_>, threads: usize) -> Result<Truth> {
+    check_request(req)?;
+    Ok(shaded(req, estimate(req, threads), false))
 }
 
 /// [`ground_truth`] through a cache in `cache_dir` (created if missing), keyed by
-/// [`cache_key`]. A missing, short, corrupt or mismatching file is ignored and rewritten.
+/// [`cache_key`]. A missing, short, corrupt or mismatching file is ignored and rewritten. The
+/// cache holds the unshaded occlusion, so requests that differ only in the intensity (or in
+/// parameters the truth does not use) share one file.
 pub fn ground_truth_cached(req: &TruthRequest<'_>, cache_dir: &Path) -> Result<Truth> {
     check_request(req)?;
     let key = cache_key(req);
@@ -365,34 +413,26 @@ pub fn ground_truth_cached(req: &TruthRequest<'_>, cache_dir: &Path) -> Result<T
     let (k, m) = ray_plan(req.rays_per_pixel);
     if let Ok(bytes) = std::fs::read(&path) {
         if let Some(c) = cache::decode(&bytes, key, req.width, req.height, k * m) {
-            let g = req.gbuffer;
-            let (covered, invalid) = counts(&g.depth, &g.normals);
-            let (mean, p99, max) = error_stats(&c.std_error, &g.depth);
-            return Ok(Truth {
-                ao: c.ao,
-                std_error: c.std_error,
-                std_error_mean: mean,
-                std_error_p99: p99,
-                std_error_max: max,
+            let e = Estimate {
+                occlusion: c.occlusion,
+                occlusion_error: c.occlusion_error,
                 rays_per_pixel: k * m,
                 seconds: c.seconds,
-                covered_pixels: covered,
-                invalid_pixels: invalid,
-                from_cache: true,
-                cache_warning: None,
-            });
+            };
+            return Ok(shaded(req, e, true));
         }
     }
-    let mut truth = ground_truth(req)?;
+    let e = estimate(req, default_threads());
     let bytes = cache::encode(
         key,
         req.width,
         req.height,
-        truth.rays_per_pixel,
-        truth.seconds,
-        &truth.ao,
-        &truth.std_error,
+        e.rays_per_pixel,
+        e.seconds,
+        &e.occlusion,
+        &e.occlusion_error,
     );
+    let mut truth = shaded(req, e, false);
     let written = std::fs::create_dir_all(cache_dir)
         .and_then(|_| cache::write_atomic(&path, &bytes))
         .with_context(|| format!("writing the ground-truth cache {}", path.display()));

@@ -100,6 +100,7 @@ pub fn render_ao(
         records: ao.records(),
         times: timer.summary(),
     };
+    ao.delete(gpu);
     gpu.delete_mesh(gpu_mesh);
     Ok(run)
 }

@@ -88,6 +88,12 @@ impl BlurPass {
         Ok(())
     }
 
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        let [a, b] = self.targets;
+        gpu.delete_target(a);
+        gpu.delete_target(b);
+    }
+
     pub fn record(&self) -> PassRecord {
         let a = &self.params;
         let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {

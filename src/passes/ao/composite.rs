@@ -54,6 +54,10 @@ impl CompositePass {
         gpu.draw_fullscreen()
     }
 
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_target(self.output);
+    }
+
     pub fn record(&self) -> PassRecord {
         let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
             if self.storage.normals_packed {

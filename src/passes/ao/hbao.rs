@@ -1,10 +1,22 @@
-//! HBAO (Bavoil & Sainz 2008, the structure of nvpro-samples gl_ssao's "classic" HBAO):
+//! HBAO (Bavoil & Sainz 2008; the sampling of nvpro-samples gl_ssao's "classic" HBAO):
 //! [`AoParams::hbao_directions`] image-space directions rotated per pixel by the 4×4 jitter,
 //! [`AoParams::hbao_steps`] steps each over the projected radius, normals reconstructed from
-//! depth. Along a direction the horizon rises; a rise of the (biased) horizon sine from h to e
-//! by a sample at distance d adds W(d)·(e² − h²): the cosine-weighted obscurance of that slice,
-//! so the mean over directions estimates the same quantity as SSAO and the ray-traced ground
-//! truth. Math: `glsl_gl4/hbao.frag` = `glsl_es2/hbao.frag`.
+//! depth. The horizon integral is the one of Jimenez et al. 2016 (GTAO): each direction is one
+//! side of the slice through the view vector; the normal projected into the slice has length
+//! |n_p| and signed angle n; as the march finds a horizon angle θ (from the view vector) lower
+//! than the current one θ₀ — starting at the tangent plane — the sample at
+//! distance d adds W(d)·(G(θ₀) − G(θ)), G(θ) = (−cos(2θ − n) + cos n + 2θ sin n)/4 (the
+//! cosine-weighted measure of the slice between the view vector and θ). The sum of |n_p|·that
+//! over directions, times 2/directions, estimates the same cosine-weighted obscurance with
+//! W(d) = 1 − d²/R² as SSAO and the ray-traced ground truth (uniform screen directions are
+//! the right measure for view-aligned slices). The angle bias acts on elevation: a sample counts
+//! only if it is more than asin(bias) above the tangent plane; and since snapping a sample to a
+//! texel moves it off the slice, a sample past the normal is placed in the slice no lower than
+//! its elevation allows (θ ≥ n + acos(sin e / |n_p|)), so a flat surface never occludes itself.
+//! nvpro's per-sample `(N·V − bias)·W` heuristic
+//! is *not* used: on a floor meeting a wall it read about half the analytic obscurance; this
+//! form reaches it within 2–4 % at 16 steps (the 4-step default reads 10–25 % low: the horizon
+//! is found only at the step samples). Math: `glsl_gl4/hbao.frag` = `glsl_es2/hbao.frag`.
 
 use super::tables::AoTables;
 use super::{set_uniforms, AoParams, Storage, ViewUniforms};
@@ -30,15 +42,21 @@ pub fn horizon_json(a: &AoParams) -> Value {
         "steps": a.hbao_steps,
         "radius": a.radius,
         "angle_bias_sine": a.bias,
+        "angle_bias": "a sample occludes only if its elevation above the tangent plane exceeds asin(bias)",
+        "off_slice_samples": "a sample past the normal is placed in the slice no lower than its elevation allows: theta >= n + acos(sin(elevation) / |projected normal|)",
         "intensity": a.intensity,
         "seed": a.seed,
         "radius_pixels": "R * height * P[1][1] / (2 * depth)",
         "step": "radius_pixels / (steps + 1), first sample at jitter.r * step + 1 pixel, \
                  snapped with floor(x + 0.5)",
         "normals": "reconstructed from depth (nearer of the two one-pixel differences per axis)",
-        "occlusion": "per direction: each rise of the biased horizon sine ((sin - bias) / (1 - bias)) \
-                      from h to e adds (1 - d²/R²)(e² - h²); samples at d >= R, off-screen or on \
-                      background are skipped; mean over directions",
+        "occlusion": "GTAO slice integral (Jimenez et al. 2016) with falloff: per direction (one side \
+                      of the slice through the view vector), each new lowest horizon angle theta from \
+                      the view vector adds (1 - d²/R²)(G(theta_prev) - G(theta)), G(t) = (-cos(2t - n) \
+                      + cos n + 2t sin n) / 4, n the signed angle of the normal projected into the \
+                      slice; the first horizon is the tangent plane; samples at \
+                      d >= R, off-screen or on background are skipped; occlusion = 2 / directions * \
+                      sum over directions of |projected normal| * that",
         "output": "clamp(1 - intensity * occlusion, 0, 1)",
     })
 }
@@ -110,6 +128,11 @@ impl HbaoPass {
             ],
         )?;
         gpu.draw_fullscreen()
+    }
+
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_texture(self.jitter);
+        gpu.delete_target(self.output);
     }
 
     pub fn record(&self) -> PassRecord {

@@ -407,6 +407,33 @@ impl HbaoPlusPass {
         }
     }
 
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        match self.backend {
+            Backend::Array {
+                depth,
+                results,
+                deinterleave,
+                layers,
+            } => {
+                for t in deinterleave.into_iter().chain(layers) {
+                    gpu.delete_layer_target(t);
+                }
+                gpu.delete_texture_array(depth);
+                gpu.delete_texture_array(results);
+            }
+            Backend::Slices {
+                depth_groups,
+                results,
+                ..
+            } => {
+                for t in depth_groups.into_iter().chain(results) {
+                    gpu.delete_target(t);
+                }
+            }
+        }
+        gpu.delete_target(self.output);
+    }
+
     pub fn record(&self) -> PassRecord {
         let (de, sl, re) = self.draw_calls();
         let (qw, qh) = self.quarter;
@@ -532,5 +559,6 @@ pub fn reinterleave_slice_ids(gpu: &mut dyn Gpu, width: u32, height: u32) -> Res
             .collect(),
     };
     gpu.delete_target(source);
+    pass.delete(gpu);
     Ok(out)
 }

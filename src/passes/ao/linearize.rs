@@ -83,6 +83,10 @@ impl LinearizePass {
         }
     }
 
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_target(self.output);
+    }
+
     pub fn record(&self) -> PassRecord {
         let fallback = match self.storage.depth {
             DepthStorage::R32F => None,

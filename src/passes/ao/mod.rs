@@ -299,6 +299,15 @@ impl Storage {
             },
             "tables": self.tables_description(),
             "fragment_precision": if self.highp { "highp" } else { "mediump" },
+            "output_precision": match self.profile {
+                ProfileKind::Gl4 => "the target's format (R32F: fp32)",
+                ProfileKind::Webgl1 => {
+                    "every pass writes gl_FragColor / gl_FragData, which GLSL ES 1.00 declares \
+                     mediump: a driver may store them at fp16 even into float targets, and Mesa \
+                     llvmpipe does (measured: relative error up to 2^-11); float depth and AO \
+                     carry that precision (RGBA8 targets are limited by their 8 bits anyway)"
+                }
+            },
         })
     }
 }
@@ -520,6 +529,20 @@ impl AoPipeline {
     pub fn read_final(&self, gpu: &mut dyn Gpu) -> Result<Image> {
         let t = &self.composite.output;
         Ok(Image::from_gl_rgba8(t.width, t.height, &gpu.read_rgba8(t)?))
+    }
+
+    /// Free every target and texture of the pipeline (programs stay with the context). Call it
+    /// when a run builds many pipelines on one context (sweeps): each holds several full-size
+    /// targets (HBAO+ also 32 quarter-size ones on webgl1).
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        self.linearize.delete(gpu);
+        match self.ao {
+            AoPass::Ssao(p) => p.delete(gpu),
+            AoPass::Hbao(p) => p.delete(gpu),
+            AoPass::HbaoPlus(p) => p.delete(gpu),
+        }
+        self.blur.delete(gpu);
+        self.composite.delete(gpu);
     }
 
     /// One record a pass that ran, in order, each with every parameter and its fallback.

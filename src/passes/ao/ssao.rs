@@ -104,6 +104,12 @@ impl SsaoPass {
         gpu.draw_fullscreen()
     }
 
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_texture(self.kernel);
+        gpu.delete_texture(self.noise);
+        gpu.delete_target(self.output);
+    }
+
     pub fn record(&self) -> PassRecord {
         let a = &self.params;
         let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
@@ -127,7 +133,11 @@ impl SsaoPass {
                 "kernel": "cosine-weighted hemisphere directions about the G-buffer normal, \
                            lengths sqrt(u) R with u stratified: P(occluded) = W(d) = 1 - d²/R²",
                 "noise": "4x4 rotations about the normal, read at gl_FragCoord mod 4",
-                "occluded_when": "stored depth < sample depth - depth_bias",
+                "occluded_when": "stored depth < sample depth - depth_bias - slope * stored depth, \
+                                  slope = half a pixel's depth change per unit depth of a surface \
+                                  tilted like the centre's (0.5 * pixel size at depth 1 * tan(view angle), \
+                                  view angle cosine clamped at 0.05): NEAREST reads depth at the texel \
+                                  centre, not where the sample projects",
                 "range_check": "smoothstep(0, 1, R / |depth - stored depth|)",
                 "output": "clamp(1 - intensity * occluded fraction, 0, 1)",
                 "off_screen_and_background_samples": "unoccluded",

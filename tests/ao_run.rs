@@ -1,0 +1,319 @@
+//! `portloss run --ao` and `portloss sweep` end to end on llvmpipe, at small sizes and few
+//! truth rays so they stay fast: the AO images, the metrics against gl4 and against the ground
+//! truth, and the sweep's CSV and JSON.
+
+use portloss::run::{run, RunOptions};
+use portloss::sweep::{sweep, SweepOptions};
+use std::path::Path;
+
+const SIZE: (u32, u32) = (160, 90);
+const RAYS: u32 = 64;
+const METHODS: [&str; 3] = ["ssao", "hbao", "hbao+"];
+
+fn finite_metrics(m: &serde_json::Value, what: &str) {
+    for key in ["flip_mean", "flip_p99", "ssim", "dssim", "max_abs", "rmse"] {
+        let v = m[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{what}: {key} missing or not a number: {m}"));
+        assert!(v.is_finite(), "{what}: {key} = {v}");
+    }
+    // PSNR is null only for identical images, which a port or a truth never gives here.
+    let psnr = m["psnr_db"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what}: psnr_db: {m}"));
+    assert!(psnr.is_finite() && psnr > 0.0, "{what}: psnr {psnr}");
+    assert_eq!(m["nonfinite_test"], 0, "{what}: NaN/Inf in the AO image");
+    assert_eq!(m["nonfinite_ref"], 0, "{what}: NaN/Inf in the reference");
+    let flip = m["flip_mean"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&flip), "{what}: FLIP mean {flip}");
+}
+
+#[test]
+fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let opts = RunOptions {
+        scene: "hall".into(),
+        size: Some(SIZE),
+        out: out.clone(),
+        warmup_frames: 0,
+        frames: 1,
+        progress: false,
+        ao: Some(METHODS.iter().map(|m| m.to_string()).collect()),
+        truth_rays: RAYS,
+        cache_dir: Some(dir.path().join("cache")),
+        ..RunOptions::default()
+    };
+    let summary = run(&opts).unwrap();
+    let truth = summary.truth.as_ref().expect("the ground truth ran");
+    assert_eq!(truth.ao.len(), (SIZE.0 * SIZE.1) as usize);
+    assert!(!truth.from_cache);
+
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
+    let plan = &record["pass_plan"]["run"];
+    for pass in [
+        "geometry",
+        "linearize-depth",
+        "ssao",
+        "hbao",
+        "hbao+",
+        "blur",
+        "composite",
+    ] {
+        assert!(
+            plan.as_array().unwrap().iter().any(|p| p == pass),
+            "{pass} not in the plan: {plan}"
+        );
+    }
+    let shade = record["pass_plan"]["left_out"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["pass"] == "shade")
+        .expect("shade left out");
+    assert!(shade["reason"]
+        .as_str()
+        .unwrap()
+        .contains("AO scenes end in the composite pass"));
+    assert!(record["ao_truth"]["mesh"].as_str().is_some());
+    assert_eq!(record["ao_truth"]["summary"]["rays_per_pixel"], RAYS);
+    assert!(out.join("truth/ao.png").is_file());
+
+    for profile in ["gl4", "webgl1"] {
+        let p = record["profiles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["profile"] == profile)
+            .unwrap();
+        assert!(out.join(profile).join("final.png").is_file());
+        let ao = p["ao"].as_array().unwrap();
+        assert_eq!(ao.len(), METHODS.len(), "{profile}");
+        for (m, method) in ao.iter().zip(METHODS) {
+            assert_eq!(m["method"], method);
+            assert!(out.join(profile).join(format!("ao/{method}.png")).is_file());
+            assert!(out
+                .join(profile)
+                .join(format!("final-{method}.png"))
+                .is_file());
+            let times: Vec<&str> = m["times"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|t| t["pass"].as_str().unwrap())
+                .collect();
+            assert_eq!(
+                times,
+                vec!["linearize-depth", method, "blur", "composite"],
+                "{profile} {method}"
+            );
+            assert!(m["ao_median_ms"].as_f64().unwrap() > 0.0);
+            let what = format!("{profile} {method} vs truth");
+            finite_metrics(&m["vs_truth"]["metrics"], &what);
+            assert!(out
+                .join(m["vs_truth"]["heat_map"].as_str().unwrap())
+                .is_file());
+            if profile == "gl4" {
+                assert!(m["vs_gl4"].is_null(), "gl4 is not compared with itself");
+            } else {
+                let what = format!("{profile} {method} vs gl4");
+                finite_metrics(&m["vs_gl4"]["metrics"], &what);
+                assert!(out
+                    .join(m["vs_gl4"]["heat_map"].as_str().unwrap())
+                    .is_file());
+                // The port loss is far below the methods' error against the truth.
+                let port = m["vs_gl4"]["metrics"]["flip_mean"].as_f64().unwrap();
+                assert!(port < 0.1, "{what}: FLIP {port}");
+            }
+        }
+    }
+
+    // A second run reads the truth from the cache and gives the same metrics.
+    let out2 = dir.path().join("out2");
+    let summary2 = run(&RunOptions {
+        out: out2.clone(),
+        ..opts.clone()
+    })
+    .unwrap();
+    let truth2 = summary2.truth.unwrap();
+    assert!(truth2.from_cache);
+    assert_eq!(truth2.ao, truth.ao);
+}
+
+#[test]
+fn run_no_truth_skips_it_and_scene_needs_pick_the_methods() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let summary = run(&RunOptions {
+        scene: "hall".into(),
+        profiles: vec![portloss::profile::ProfileKind::Webgl1],
+        size: Some(SIZE),
+        out: out.clone(),
+        warmup_frames: 0,
+        frames: 1,
+        progress: false,
+        truth: false,
+        cache_dir: Some(dir.path().join("cache")),
+        ..RunOptions::default()
+    })
+    .unwrap();
+    assert!(summary.truth.is_none());
+    let methods: Vec<&str> = summary.profiles[0]
+        .ao
+        .iter()
+        .map(|m| m.method.as_str())
+        .collect();
+    assert_eq!(methods, METHODS.to_vec(), "hall's [needs] ao");
+    assert!(!dir.path().join("cache").exists());
+    assert!(!out.join("truth").exists());
+}
+
+#[test]
+fn run_refuses_an_unknown_method() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = run(&RunOptions {
+        scene: "hall".into(),
+        size: Some(SIZE),
+        out: dir.path().join("out"),
+        progress: false,
+        ao: Some(vec!["hbao++".into()]),
+        ..RunOptions::default()
+    })
+    .err()
+    .expect("refused");
+    assert!(format!("{err:#}").contains("unknown AO method"), "{err:#}");
+    assert!(!dir.path().join("out").exists());
+}
+
+const CSV_COLUMNS: [&str; 8] = [
+    "method",
+    "profile",
+    "tier",
+    "ao_time_ms",
+    "flip_vs_gl4",
+    "flip_vs_truth",
+    "psnr_vs_truth",
+    "pareto",
+];
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect::<Vec<_>>())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn sweep_writes_one_row_per_configuration_and_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    for (method, params_col, values) in [
+        ("ssao", "ssao_samples", vec!["8", "16", "32", "64"]),
+        ("hbao+", "hbao_directions", vec!["4", "8", "8", "16"]),
+    ] {
+        let out = dir.path().join(format!("sweep-{method}"));
+        let summary = sweep(&SweepOptions {
+            scene: "hall".into(),
+            method: method.into(),
+            tiers: vec!["desktop".into(), "min".into()],
+            size: Some(SIZE),
+            out: out.clone(),
+            warmup_frames: 0,
+            frames: 1,
+            truth_rays: RAYS,
+            cache_dir: Some(dir.path().join("cache")),
+            progress: false,
+            ..SweepOptions::default()
+        })
+        .unwrap();
+        // 4 configurations x (gl4 + webgl1 desktop + webgl1 min).
+        assert_eq!(summary.rows.len(), 12, "{method}");
+
+        let (header, rows) = read_csv(&out.join("sweep.csv"));
+        for c in CSV_COLUMNS.iter().chain([&params_col]) {
+            assert!(header.iter().any(|h| h == c), "{method}: no column {c}");
+        }
+        assert_eq!(rows.len(), 12);
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+        for (i, group) in [("gl4", "-"), ("webgl1", "desktop"), ("webgl1", "min")]
+            .iter()
+            .enumerate()
+        {
+            let got: Vec<&str> = rows[i * 4..i * 4 + 4]
+                .iter()
+                .map(|r| {
+                    assert_eq!(r[col("profile")], group.0);
+                    assert_eq!(r[col("tier")], group.1);
+                    r[col(params_col)].as_str()
+                })
+                .collect();
+            assert_eq!(got, values, "{method} {group:?}");
+            assert!(
+                rows[i * 4..i * 4 + 4]
+                    .iter()
+                    .any(|r| r[col("pareto")] == "true"),
+                "{method} {group:?}: an empty Pareto front"
+            );
+        }
+        for r in &rows {
+            let num = |c: &str| -> f64 {
+                r[col(c)]
+                    .parse()
+                    .unwrap_or_else(|_| panic!("{method}: {c} = '{}'", r[col(c)]))
+            };
+            for c in ["ao_time_ms", "flip_vs_truth", "psnr_vs_truth"] {
+                assert!(num(c).is_finite() && num(c) >= 0.0, "{method}: {c}");
+            }
+            if r[col("profile")] == "webgl1" {
+                assert!(num("flip_vs_gl4").is_finite());
+            } else {
+                assert_eq!(r[col("flip_vs_gl4")], "");
+            }
+        }
+
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("sweep.json")).unwrap()).unwrap();
+        let jrows = json["rows"].as_array().unwrap();
+        assert_eq!(jrows.len(), 12);
+        for r in jrows {
+            for c in CSV_COLUMNS {
+                assert!(r.get(c).is_some(), "sweep.json row lacks {c}");
+            }
+            assert!(r["flip_vs_truth"].as_f64().unwrap().is_finite());
+        }
+        assert_eq!(json["truth"]["rays_per_pixel"], RAYS);
+    }
+}
+
+#[test]
+fn bench_ao_times_every_method_per_pass_with_the_ratios() {
+    let report = portloss::sweep::bench_ao(&portloss::sweep::BenchAoOptions {
+        size: Some(SIZE),
+        warmup_frames: 0,
+        frames: 1,
+        progress: false,
+        ..Default::default()
+    })
+    .unwrap();
+    // gl4 + webgl1 desktop + webgl1 min, three methods each.
+    assert_eq!(report.rows.len(), 9);
+    for r in &report.rows {
+        let passes: Vec<&str> = r.passes.iter().map(|t| t.pass.as_str()).collect();
+        assert_eq!(
+            passes,
+            vec!["linearize-depth", r.method.as_str(), "blur", "composite"]
+        );
+        assert!(r.ao_ms.is_finite() && r.ao_ms > 0.0);
+    }
+    let count = |name: &str| report.ratios.iter().filter(|q| q.ratio == name).count();
+    assert_eq!(count("hbao+/hbao"), 3);
+    assert_eq!(count("webgl1/gl4"), 6);
+    assert!(report
+        .ratios
+        .iter()
+        .all(|q| q.value.is_finite() && q.value > 0.0));
+    assert!(portloss::sweep::format_bench_ao(&report).contains("hbao+/hbao"));
+}
