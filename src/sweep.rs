@@ -192,6 +192,8 @@ pub(crate) fn sweep_profile(
             frame_median(&times)
         ));
         results.push((ao.read_ao(gpu)?, times));
+        // Free this configuration's targets before the next (HBAO+ at 1080p is ~230 MB).
+        ao.delete(gpu);
     }
     gpu.delete_mesh(gpu_mesh);
     Ok(ProfileSweep { gbuffer, results })

@@ -102,7 +102,7 @@ impl Lattice {
                 interior.push((i, j));
             }
         }
-        let interior_ids = interior.iter().map(|&(i, j)| pid(i, j)).collect();
+        let interior_ids: Vec<u32> = interior.iter().map(|&(i, j)| pid(i, j)).collect();
         let interior_basis = interior
             .iter()
             .map(|&(i, j)| PnBasis::new(i as f32 / nf, j as f32 / nf, (n - i - j) as f32 / nf))
@@ -393,11 +393,17 @@ impl Ctx<'_, '_> {
                 lanes(1, n),
             );
             let base = N * g * per_edge;
-            for (s, k) in self.lat.edge_basis.iter().enumerate() {
+            let count = group.len();
+            let gpos = &mut pos[base..base + count * per_edge];
+            let gnrm = &mut nrm[base..base + count * per_edge];
+            for (s, k) in self.lat.edge_basis.iter().enumerate().take(per_edge) {
                 let (q, m) = edge.eval_l(k);
-                for l in 0..group.len() {
-                    pos[base + l * per_edge + s] = q.lane(l);
-                    nrm[base + l * per_edge + s] = m.lane(l);
+                for l in 0..count {
+                    // SAFETY: l < count and s < per_edge: below count · per_edge = len.
+                    unsafe {
+                        *gpos.get_unchecked_mut(l * per_edge + s) = q.lane(l);
+                        *gnrm.get_unchecked_mut(l * per_edge + s) = m.lane(l);
+                    }
                 }
             }
         }
@@ -538,12 +544,17 @@ impl Ctx<'_, '_> {
                 [lanes(0, n), lanes(1, n), lanes(2, n)],
             );
             let base = N * g * per_patch;
-            for (k, basis) in lat.interior_basis.iter().enumerate() {
+            let gpos = &mut pos[base..base + count * per_patch];
+            let gnrm = &mut nrm[base..base + count * per_patch];
+            for (k, basis) in lat.interior_basis.iter().enumerate().take(per_patch) {
                 let (q, m) = patch.eval_local_l(basis);
                 let q = patch.origin + q;
                 for l in 0..count {
-                    pos[base + l * per_patch + k] = q.lane(l);
-                    nrm[base + l * per_patch + k] = m.lane(l);
+                    // SAFETY: l < count and k < per_patch: below count · per_patch = len.
+                    unsafe {
+                        *gpos.get_unchecked_mut(l * per_patch + k) = q.lane(l);
+                        *gnrm.get_unchecked_mut(l * per_patch + k) = m.lane(l);
+                    }
                 }
             }
         }
