@@ -283,12 +283,20 @@ impl Scene {
             referenced_by: Some("--mesh".into()),
         })?;
         Ok(Scene {
-            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into()),
+            name: path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "mesh".into()),
             mesh_source: MeshSource::Obj(absolute),
             camera: CameraDesc::default(),
             frame_camera: true,
             size: DEFAULT_SIZE,
-            needs: Needs { tessellation: Some(TessNeeds { levels: vec![1, 2, 3] }), ao: vec![] },
+            needs: Needs {
+                tessellation: Some(TessNeeds {
+                    levels: vec![1, 2, 3],
+                }),
+                ao: vec![],
+            },
             file: None,
         })
     }

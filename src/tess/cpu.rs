@@ -386,12 +386,8 @@ impl Ctx<'_, '_> {
         for (g, group) in self.t.edges[range].chunks(N).enumerate() {
             let e = |l: usize| group[l.min(group.len() - 1)];
             let lanes = |end: usize, of: &[Vec3]| V3::gather(|l| of[e(l)[end] as usize]);
-            let edge = EdgeL::<Fx<N>>::from_guarded(
-                lanes(0, p),
-                lanes(0, n),
-                lanes(1, p),
-                lanes(1, n),
-            );
+            let edge =
+                EdgeL::<Fx<N>>::from_guarded(lanes(0, p), lanes(0, n), lanes(1, p), lanes(1, n));
             let base = N * g * per_edge;
             let count = group.len();
             let gpos = &mut pos[base..base + count * per_edge];
@@ -410,13 +406,7 @@ impl Ctx<'_, '_> {
     }
 
     /// Interior points and triangles of patches `range` into their blocks.
-    fn patches(
-        &self,
-        range: Range<usize>,
-        pos: &mut [Vec3],
-        nrm: &mut [Vec3],
-        idx: &mut [u32],
-    ) {
+    fn patches(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3], idx: &mut [u32]) {
         let lat = self.lat;
         let per_patch = lat.interior_count();
         let tri_idx = 3 * lat.triangles.len();
@@ -491,10 +481,7 @@ impl Ctx<'_, '_> {
                 let off = _mm256_loadu_si256(lat.slot_offset.as_ptr().add(j) as *const __m256i);
                 let base = _mm256_permutevar8x32_epi32(av, cls);
                 let sign = _mm256_permutevar8x32_epi32(mv, cls);
-                let v = _mm256_add_epi32(
-                    base,
-                    _mm256_sub_epi32(_mm256_xor_si256(off, sign), sign),
-                );
+                let v = _mm256_add_epi32(base, _mm256_sub_epi32(_mm256_xor_si256(off, sign), sign));
                 _mm256_storeu_si256(out.as_mut_ptr().add(j) as *mut __m256i, v);
             }
             for j in full..slots {
