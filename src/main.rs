@@ -424,7 +424,8 @@ fn real_main() -> Result<ExitCode> {
                 eprintln!(
                     "portloss: one-shot CPU tessellation, medians of {runs} runs after {warmup} warm-up; \
                      time = whole job from the mesh, eval = evaluation of a prepared mesh, floor = \
-                     writing the same bytes with the same threads, ratio = time / floor; {} cores",
+                     writing the same bytes with the same threads interleaved with the job, ratio = time / floor, \
+                     hot = the fill repeated on its own (cache-resident when it fits); {} cores",
                     portloss::tess::cpu::resolve_threads(0)
                 );
                 print!("{}", bench::format_bench_table(&rows));

@@ -107,9 +107,9 @@ fn capture_agrees(gpu: &mut Webgl1Gpu, mesh: &Mesh, feed: VsFeed, level: u32) ->
     let mut vs_cpu = Diff::default();
     for k in 0..out.triangle_count() {
         let (t, local) = (k / per, lat.triangles[k % per]);
-        for c in 0..3 {
+        for (c, &corner) in local.iter().enumerate() {
             let v = out.indices[3 * k + c] as usize;
-            let s = t * points + local[c] as usize;
+            let s = t * points + corner as usize;
             vs_cpu.add(
                 diag,
                 cap.positions[s],

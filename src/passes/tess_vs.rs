@@ -651,7 +651,7 @@ pub fn capture_agreement(mesh: &Mesh, capture: &VsCapture) -> super::tessellate:
 /// Per patch: corners, sanitized unit normals ([`crate::tess::sanitize_vertex_normals`], as the
 /// CPU tessellator and the gl4 path use them) and the patch number, 19 floats.
 fn corner_data(mesh: &Mesh) -> Result<Vec<f32>> {
-    if mesh.indices.len() % 3 != 0 {
+    if !mesh.indices.len().is_multiple_of(3) {
         bail!(
             "{} indices is not a whole number of triangles",
             mesh.indices.len()

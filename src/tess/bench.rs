@@ -9,11 +9,20 @@
 //!   32-bit indices) with a plain `fill` into a preallocated buffer, with the same number of
 //!   threads, measured in the same run;
 //! - `ratio = time_ms / floor_ms` (1 would mean tessellation is as fast as writing its output);
+//! - `hot_floor_ms`, `hot_ratio`: the same fill repeated back to back on its own. When the
+//!   output fits the last-level cache this measures the cache, not memory: this machine's L3 is
+//!   300 MiB, and a 54 MB fill ran in 2.6 ms alone but 5.7–7.1 ms with 108 MB of other writes
+//!   or reads between fills (measured with a scratch program, 2026-12-14). A tessellator's output
+//!   is written once and uploaded, not rewritten while hot, so `floor_ms` is the floor the
+//!   target is judged against; the hot figures are printed beside it so both are seen;
 //! - `thr` in the table: threads used / requested (small outputs use fewer threads than
 //!   requested, see [`threads_for`]; the floor uses the same number).
 //!
 //! Output buffers are reused across runs in both the tessellation and the floor, so neither pays
-//! for page faults of fresh allocations.
+//! for page faults of fresh allocations. The three measurements are interleaved run by run
+//! (job, evaluation, floor, job, ...), so that all three see the same machine: on a shared
+//! machine the floor alone has been seen to move 3× within minutes, and a floor measured apart
+//! from the job it divides would make the ratio meaningless.
 
 use std::time::Instant;
 
@@ -69,6 +78,10 @@ pub struct BenchRow {
     pub triangles_per_s: f64,
     pub floor_ms: f64,
     pub ratio: f64,
+    /// The fill repeated back to back on its own (cache-resident when the output fits the
+    /// last-level cache).
+    pub hot_floor_ms: f64,
+    pub hot_ratio: f64,
     pub runs: usize,
 }
 
@@ -85,38 +98,42 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-fn time_runs(runs: usize, warmup: usize, mut f: impl FnMut()) -> f64 {
-    for _ in 0..warmup {
-        f();
+/// One fill of `buf` with `val` (`threads` threads, each its own contiguous chunk).
+fn fill_floor(buf: &mut [u64], threads: usize, val: u64) {
+    if threads <= 1 {
+        buf.fill(val);
+    } else {
+        let chunk = buf.len().div_ceil(threads).max(1);
+        std::thread::scope(|s| {
+            for c in buf.chunks_mut(chunk) {
+                s.spawn(move || c.fill(val));
+            }
+        });
     }
-    let times = (0..runs.max(1))
-        .map(|_| {
-            let t0 = Instant::now();
-            f();
-            t0.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    median(times)
+    std::hint::black_box(&mut *buf);
 }
 
-/// Median time of filling `buf` (`threads` threads, each its own contiguous chunk).
-fn floor_ms(buf: &mut [u64], threads: usize, runs: usize, warmup: usize) -> f64 {
-    let mut round = 0u64;
-    time_runs(runs, warmup, || {
-        round = round.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let val = round;
-        if threads <= 1 {
-            buf.fill(val);
-        } else {
-            let chunk = buf.len().div_ceil(threads).max(1);
-            std::thread::scope(|s| {
-                for c in buf.chunks_mut(chunk) {
-                    s.spawn(move || c.fill(val));
-                }
-            });
+/// Medians (ms) of `fs`, timed interleaved: after `warmup` untimed rounds, `runs` rounds each
+/// calling every closure once in order.
+fn time_interleaved<const K: usize>(
+    runs: usize,
+    warmup: usize,
+    fs: &mut [&mut dyn FnMut(); K],
+) -> [f64; K] {
+    for _ in 0..warmup {
+        for f in fs.iter_mut() {
+            f();
         }
-        std::hint::black_box(&mut *buf);
-    })
+    }
+    let mut times: [Vec<f64>; K] = std::array::from_fn(|_| Vec::with_capacity(runs));
+    for _ in 0..runs.max(1) {
+        for (f, t) in fs.iter_mut().zip(times.iter_mut()) {
+            let t0 = Instant::now();
+            f();
+            t.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.map(median)
 }
 
 /// Runs the benchmark over `meshes` (label, mesh) as `cfg` says.
@@ -133,37 +150,59 @@ pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<Ben
                 };
                 let mut out = TessMesh::default();
                 tessellate_into(mesh, &opts, &mut out)?;
-                let mut err = None;
-                let time = time_runs(cfg.runs, cfg.warmup, || {
-                    if let Err(e) = tessellate_into(mesh, &opts, &mut out) {
-                        err = Some(e);
-                    }
-                    std::hint::black_box(&out);
-                });
-                if let Some(e) = err {
-                    return Err(e);
-                }
-                let eval = match cfg.mode {
-                    TessMode::OneShot => {
-                        let tess = Tessellator::new(mesh)?;
-                        time_runs(cfg.runs, cfg.warmup, || {
-                            tess.run_into(level, threads, &mut out)
-                                .expect("same mesh and level succeeded above");
-                            std::hint::black_box(&out);
-                        })
-                    }
-                    TessMode::Recursive => time,
-                };
                 let bytes = out.vertex_count() * 24 + out.indices.len() * 4;
-                // The threads the one-shot evaluation really used (small outputs run on fewer);
+                // The threads the one-shot evaluation really uses (small outputs run on fewer);
                 // the floor uses the same number.
                 let used = match cfg.mode {
                     TessMode::OneShot => threads_for(&out.counts, threads),
                     TessMode::Recursive => threads,
                 };
+                let tess = Tessellator::new(mesh)?;
+                let mut eval_out = TessMesh::default();
                 let mut buf = vec![1u64; bytes.div_ceil(8)];
-                let floor = floor_ms(&mut buf, used, cfg.runs, cfg.warmup);
+                let mut err = None;
+                let mut round = 0u64;
+                let [time, eval, floor] = time_interleaved(
+                    cfg.runs,
+                    cfg.warmup,
+                    &mut [
+                        &mut || {
+                            if let Err(e) = tessellate_into(mesh, &opts, &mut out) {
+                                err = Some(e);
+                            }
+                            std::hint::black_box(&out);
+                        },
+                        &mut || {
+                            if cfg.mode == TessMode::OneShot {
+                                tess.run_into(level, threads, &mut eval_out)
+                                    .expect("same mesh and level succeeded above");
+                                std::hint::black_box(&eval_out);
+                            }
+                        },
+                        &mut || {
+                            round = round.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                            fill_floor(&mut buf, used, round);
+                        },
+                    ],
+                );
+                if let Some(e) = err {
+                    return Err(e);
+                }
+                let [hot_floor] = time_interleaved(
+                    cfg.runs,
+                    cfg.warmup,
+                    &mut [&mut || {
+                        round = round.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                        fill_floor(&mut buf, used, round);
+                    }],
+                );
+                // Recursive: no prepared evaluation (every level re-prepares).
+                let eval = match cfg.mode {
+                    TessMode::OneShot => eval,
+                    TessMode::Recursive => time,
+                };
                 drop(buf);
+                drop(eval_out);
                 rows.push(BenchRow {
                     mesh: label.to_string(),
                     input_triangles: mesh.indices.len() / 3,
@@ -179,6 +218,8 @@ pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<Ben
                     triangles_per_s: out.triangle_count() as f64 / (time * 1e-3),
                     floor_ms: floor,
                     ratio: time / floor,
+                    hot_floor_ms: hot_floor,
+                    hot_ratio: time / hot_floor,
                     runs: cfg.runs.max(1),
                 });
             }
@@ -190,7 +231,7 @@ pub fn bench_tess(meshes: &[(&str, &Mesh)], cfg: &BenchConfig) -> Result<Vec<Ben
 /// The rows as a fixed-width text table.
 pub fn format_bench_table(rows: &[BenchRow]) -> String {
     let mut s = format!(
-        "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6}\n",
+        "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8} {:>9} {:>9} {:>9} {:>9} {:>6} {:>9} {:>6}\n",
         "mesh",
         "in_tris",
         "L",
@@ -203,11 +244,13 @@ pub fn format_bench_table(rows: &[BenchRow]) -> String {
         "eval_ms",
         "Mtri/s",
         "floor_ms",
-        "ratio"
+        "ratio",
+        "hot_floor",
+        "hot_r"
     );
     for r in rows {
         s += &format!(
-            "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8.2} {:>9.3} {:>9.3} {:>9.1} {:>9.3} {:>6.1}\n",
+            "{:<12} {:>7} {:>2} {:<9} {:>5} {:>9} {:>9} {:>8.2} {:>9.3} {:>9.3} {:>9.1} {:>9.3} {:>6.1} {:>9.3} {:>6.1}\n",
             r.mesh,
             r.input_triangles,
             r.level,
@@ -220,7 +263,9 @@ pub fn format_bench_table(rows: &[BenchRow]) -> String {
             r.eval_ms,
             r.triangles_per_s / 1e6,
             r.floor_ms,
-            r.ratio
+            r.ratio,
+            r.hot_floor_ms,
+            r.hot_ratio
         );
     }
     s
@@ -267,12 +312,15 @@ pub fn target_lines(rows: &[BenchRow]) -> Vec<String> {
     let mut out = Vec::new();
     for r in rows.iter().filter(|r| r.mesh == "sibenik" && r.level == 3) {
         out.push(format!(
-            "target sibenik L3 within 3x of the floor, {} thread(s): {:.3} ms / floor {:.3} ms = {:.2}x: {}",
+            "target sibenik L3 within 3x of the floor, {} thread(s): {:.3} ms / floor {:.3} ms = {:.2}x: {} \
+             (against the cache-hot fill, {:.3} ms: {:.2}x)",
             r.threads,
             r.time_ms,
             r.floor_ms,
             r.ratio,
-            if r.ratio <= 3.0 { "met" } else { "NOT met" }
+            if r.ratio <= 3.0 { "met" } else { "NOT met" },
+            r.hot_floor_ms,
+            r.hot_ratio
         ));
     }
     for r in rows

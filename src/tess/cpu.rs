@@ -277,6 +277,18 @@ impl<'a> Tessellator<'a> {
         threads: usize,
         out: &mut TessMesh,
     ) -> Result<(), TessError> {
+        self.run_into_with(level, threads, out, true)
+    }
+
+    /// [`run_into`](Self::run_into); `simd = false` runs the portable code paths even where the
+    /// CPU has AVX/AVX2 (for tests: both must give the same output bit for bit).
+    fn run_into_with(
+        &self,
+        level: u32,
+        threads: usize,
+        out: &mut TessMesh,
+        simd: bool,
+    ) -> Result<(), TessError> {
         let counts = self.counts(level)?;
         out.level = level;
         out.mode = TessMode::OneShot;
@@ -315,6 +327,7 @@ impl<'a> Tessellator<'a> {
             lat: &lat,
             edge_base: nv as u32,
             interior_base: (nv + ne * per_edge) as u32,
+            simd,
         };
         if threads <= 1 {
             ctx.edges(0..ne, pos_e, nrm_e);
@@ -356,6 +369,8 @@ struct Ctx<'c, 'a> {
     lat: &'c Lattice,
     edge_base: u32,
     interior_base: u32,
+    /// Use the AVX/AVX2 paths where the CPU has them.
+    simd: bool,
 }
 
 impl Ctx<'_, '_> {
@@ -365,21 +380,26 @@ impl Ctx<'_, '_> {
     /// the scalar evaluation bit for bit whatever the width (see [`crate::pn::lanes`]).
     fn edges(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if self.simd && std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the CPU has AVX.
             return unsafe { self.edges_avx(range, pos, nrm) };
         }
-        self.edges_lanes::<EDGE_LANES>(range, pos, nrm)
+        self.edges_lanes::<EDGE_LANES, false>(range, pos, nrm)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn edges_avx(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
-        self.edges_lanes::<AVX_EDGE_LANES>(range, pos, nrm)
+        self.edges_lanes::<AVX_EDGE_LANES, true>(range, pos, nrm)
     }
 
     #[inline(always)]
-    fn edges_lanes<const N: usize>(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
+    fn edges_lanes<const N: usize, const AVX: bool>(
+        &self,
+        range: Range<usize>,
+        pos: &mut [Vec3],
+        nrm: &mut [Vec3],
+    ) {
         let per_edge = self.lat.edge_basis.len();
         let p = self.t.positions;
         let n = &self.t.unit;
@@ -394,6 +414,15 @@ impl Ctx<'_, '_> {
             let gnrm = &mut nrm[base..base + count * per_edge];
             for (s, k) in self.lat.edge_basis.iter().enumerate().take(per_edge) {
                 let (q, m) = edge.eval_l(k);
+                #[cfg(target_arch = "x86_64")]
+                if AVX && count == N && s + 1 < per_edge {
+                    // SAFETY: AVX only in the AVX paths; all lanes; not a lane's last point.
+                    unsafe {
+                        store_point_avx(gpos, per_edge, s, &q);
+                        store_point_avx(gnrm, per_edge, s, &m);
+                    }
+                    continue;
+                }
                 for l in 0..count {
                     // SAFETY: l < count and s < per_edge: below count · per_edge = len.
                     unsafe {
@@ -418,7 +447,7 @@ impl Ctx<'_, '_> {
         // Triangles: every corner slot's output index is `base[class] ± offset` (see
         // Lattice::slot_class), 8 slots at a time with AVX2.
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if self.simd && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2.
             return unsafe { self.triangles_avx2(range, idx) };
         }
@@ -484,10 +513,10 @@ impl Ctx<'_, '_> {
                 let v = _mm256_add_epi32(base, _mm256_sub_epi32(_mm256_xor_si256(off, sign), sign));
                 _mm256_storeu_si256(out.as_mut_ptr().add(j) as *mut __m256i, v);
             }
-            for j in full..slots {
+            for (j, o) in out.iter_mut().enumerate().skip(full) {
                 let c = lat.slot_class[j] as usize & 7;
                 let (b, s) = (a[c], m[c]);
-                out[j] = b.wrapping_add((lat.slot_offset[j] ^ s).wrapping_sub(s));
+                *o = b.wrapping_add((lat.slot_offset[j] ^ s).wrapping_sub(s));
             }
         }
     }
@@ -496,21 +525,21 @@ impl Ctx<'_, '_> {
     /// time in SIMD lanes ([`AVX_PATCH_LANES`] where the CPU has AVX).
     fn interior(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if self.simd && std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the CPU has AVX.
             return unsafe { self.interior_avx(range, pos, nrm) };
         }
-        self.interior_lanes::<PATCH_LANES>(range, pos, nrm)
+        self.interior_lanes::<PATCH_LANES, false>(range, pos, nrm)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn interior_avx(&self, range: Range<usize>, pos: &mut [Vec3], nrm: &mut [Vec3]) {
-        self.interior_lanes::<AVX_PATCH_LANES>(range, pos, nrm)
+        self.interior_lanes::<AVX_PATCH_LANES, true>(range, pos, nrm)
     }
 
     #[inline(always)]
-    fn interior_lanes<const N: usize>(
+    fn interior_lanes<const N: usize, const AVX: bool>(
         &self,
         range: Range<usize>,
         pos: &mut [Vec3],
@@ -536,6 +565,15 @@ impl Ctx<'_, '_> {
             for (k, basis) in lat.interior_basis.iter().enumerate().take(per_patch) {
                 let (q, m) = patch.eval_local_l(basis);
                 let q = patch.origin + q;
+                #[cfg(target_arch = "x86_64")]
+                if AVX && count == N && k + 1 < per_patch {
+                    // SAFETY: AVX only in the AVX paths; all lanes; not a lane's last point.
+                    unsafe {
+                        store_point_avx(gpos, per_patch, k, &q);
+                        store_point_avx(gnrm, per_patch, k, &m);
+                    }
+                    continue;
+                }
                 for l in 0..count {
                     // SAFETY: l < count and k < per_patch: below count · per_patch = len.
                     unsafe {
@@ -545,6 +583,50 @@ impl Ctx<'_, '_> {
                 }
             }
         }
+    }
+}
+
+// The AVX point store writes a Vec3 as the first 12 of 16 bytes.
+const _: () = assert!(std::mem::size_of::<Vec3>() == 12 && std::mem::align_of::<Vec3>() == 4);
+
+/// Point `k` of all 8 lanes (`v`, lane `l` to `out[l · per + k]`) with AVX: x, y, z are
+/// transposed in registers (a 4×4 transpose per 128-bit half) and every lane's Vec3 goes out as
+/// one 16-byte store instead of three single-float extracts. The 4 bytes past the Vec3 land on
+/// the x of point `k + 1` of the same lane, which is written after this one: hence `k + 1 < per`
+/// (a lane's last point must use exact stores). Pure data movement.
+///
+/// # Safety
+/// The CPU must have AVX; `N == 8`, `out.len() == 8 · per`, `k + 1 < per`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn store_point_avx<const N: usize>(out: &mut [Vec3], per: usize, k: usize, v: &V3<Fx<N>>) {
+    use std::arch::x86_64::*;
+    assert!(N == 8 && out.len() == 8 * per && k + 1 < per);
+    // (No closures: a closure does not inherit `target_feature`; the intrinsics would become
+    // calls.)
+    let x = _mm256_loadu_ps(v.x.0.as_ptr());
+    let y = _mm256_loadu_ps(v.y.0.as_ptr());
+    let z = _mm256_loadu_ps(v.z.0.as_ptr());
+    let a = _mm256_unpacklo_ps(x, y); // x0 y0 x1 y1 | x4 y4 x5 y5
+    let b = _mm256_unpacklo_ps(z, z); // z0 z0 z1 z1 | z4 z4 z5 z5
+    let c = _mm256_unpackhi_ps(x, y); // x2 y2 x3 y3 | x6 y6 x7 y7
+    let d = _mm256_unpackhi_ps(z, z);
+    let t = [
+        _mm256_shuffle_ps::<0x44>(a, b), // x0 y0 z0 z0 | x4 y4 z4 z4
+        _mm256_shuffle_ps::<0xEE>(a, b), // lane 1 | lane 5
+        _mm256_shuffle_ps::<0x44>(c, d), // lane 2 | lane 6
+        _mm256_shuffle_ps::<0xEE>(c, d), // lane 3 | lane 7
+    ];
+    let base = out.as_mut_ptr() as *mut f32;
+    for (i, ti) in t.iter().enumerate() {
+        // SAFETY: 16 bytes at element l·per + k (l = i, i + 4 < 8) end inside element
+        // l·per + k + 1 < 8·per.
+        _mm_storeu_ps(base.add(3 * (i * per + k)), _mm256_castps256_ps128(*ti));
+        _mm_storeu_ps(
+            base.add(3 * ((i + 4) * per + k)),
+            _mm256_extractf128_ps::<1>(*ti),
+        );
     }
 }
 
@@ -587,41 +669,41 @@ fn split_parts<'s, T>(mut s: &'s mut [T], bounds: &[usize], unit: usize) -> Vec<
 /// half-edge `3t + e`. Linear time and memory; no hashing.
 fn build_edges(nv: usize, indices: &[u32]) -> (Vec<[u32; 2]>, Vec<u32>) {
     let nh = indices.len();
+    let half_edges = |t: &[u32]| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
     let mut start = vec![0u32; nv + 1];
-    let mut lohi = Vec::with_capacity(nh);
     for t in indices.chunks_exact(3) {
-        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            let (lo, hi) = (a.min(b), a.max(b));
-            start[lo as usize + 1] += 1;
-            lohi.push((lo, hi));
+        for (a, b) in half_edges(t) {
+            start[a.min(b) as usize + 1] += 1;
         }
     }
     for v in 0..nv {
         start[v + 1] += start[v];
     }
+    // Counting sort of the half-edges by `lo` (stable: triangle order within a bucket); the
+    // (lo, hi) pairs are recomputed from the indices rather than stored.
     let mut fill: Vec<u32> = start[..nv].to_vec();
-    let mut slots = vec![(0u32, 0u32); nh];
-    for (h, &(lo, hi)) in lohi.iter().enumerate() {
-        let f = &mut fill[lo as usize];
-        slots[*f as usize] = (hi, h as u32);
-        *f += 1;
+    let mut slots = vec![[0u32; 2]; nh];
+    for (k, t) in indices.chunks_exact(3).enumerate() {
+        for (e, (a, b)) in half_edges(t).into_iter().enumerate() {
+            let f = &mut fill[a.min(b) as usize];
+            slots[*f as usize] = [a.max(b), (3 * k + e) as u32];
+            *f += 1;
+        }
     }
-    drop(lohi);
+    drop(fill);
     let mut edges = Vec::with_capacity(nh / 2 + 1);
     let mut eoh = vec![0u32; nh];
-    // stamp[hi] = lo + 1 when edge (lo, hi) got its id, which is then id_of[hi].
-    let mut stamp = vec![0u32; nv];
-    let mut id_of = vec![0u32; nv];
+    // mark[hi] = [lo + 1, id] once edge (lo, hi) got its id (one look-up for both).
+    let mut mark = vec![[0u32; 2]; nv];
     for v in 0..nv {
         let tag = v as u32 + 1;
-        for &(hi, h) in &slots[start[v] as usize..start[v + 1] as usize] {
-            let hi_ = hi as usize;
-            if stamp[hi_] != tag {
-                stamp[hi_] = tag;
-                id_of[hi_] = edges.len() as u32;
+        for &[hi, h] in &slots[start[v] as usize..start[v + 1] as usize] {
+            let m = &mut mark[hi as usize];
+            if m[0] != tag {
+                *m = [tag, edges.len() as u32];
                 edges.push([v as u32, hi]);
             }
-            eoh[h as usize] = id_of[hi_];
+            eoh[h as usize] = m[1];
         }
     }
     (edges, eoh)
@@ -697,6 +779,71 @@ mod tests {
                 let [a, b, c] = t.map(|k| ij[k as usize]);
                 let det = (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
                 assert_eq!(det, 1, "level {level} {t:?}");
+            }
+        }
+    }
+
+    /// The AVX/AVX2 paths (where this CPU has them) and the portable ones give the same output
+    /// bit for bit, and the triangles equal a direct look-up of every lattice point's output
+    /// vertex (the class/offset scheme of `Lattice::slot_class`).
+    #[test]
+    fn simd_and_portable_paths_agree_and_indices_match_the_lattice() {
+        let mut mesh = crate::scene::procedural::blob().weld_by_position();
+        mesh.rebuild_normals_area_weighted();
+        let t = Tessellator::new(&mesh).unwrap();
+        for level in 0..=4 {
+            let mut a = TessMesh::default();
+            let mut b = TessMesh::default();
+            t.run_into_with(level, 1, &mut a, true).unwrap();
+            t.run_into_with(level, 1, &mut b, false).unwrap();
+            let bits = |m: &TessMesh| -> Vec<u32> {
+                m.positions
+                    .iter()
+                    .chain(&m.normals)
+                    .flat_map(|v| v.to_array().map(f32::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "level {level}: vertices");
+            assert_eq!(a.indices, b.indices, "level {level}: indices");
+            if level == 0 {
+                continue;
+            }
+            // Reference: each lattice point's output vertex, looked up point by point.
+            let lat = Lattice::new(level);
+            let (n, per_edge) = (lat.n, lat.n - 1);
+            let nv = mesh.positions.len() as u32;
+            let ne = t.edges().len() as u32;
+            let per_patch = lat.interior_count() as u32;
+            for (p, tri) in mesh.indices.chunks_exact(3).enumerate() {
+                let mut local = vec![u32::MAX; lat.points];
+                for c in 0..3 {
+                    local[lat.corner_ids[c] as usize] = tri[c];
+                }
+                for e in 0..3 {
+                    let (va, vb) = (tri[e], tri[(e + 1) % 3]);
+                    let id = t.edge_of_halfedge[3 * p + e];
+                    assert_eq!(t.edges()[id as usize], [va.min(vb), va.max(vb)]);
+                    for (s, &l) in lat.edge_ids[e].iter().enumerate() {
+                        let step = if va <= vb {
+                            s as u32
+                        } else {
+                            per_edge - 1 - s as u32
+                        };
+                        local[l as usize] = nv + id * per_edge + step;
+                    }
+                }
+                for (k, &l) in lat.interior_ids.iter().enumerate() {
+                    local[l as usize] = nv + ne * per_edge + p as u32 * per_patch + k as u32;
+                }
+                let tris = (n * n) as usize;
+                for (j, lt) in lat.triangles.iter().enumerate() {
+                    let got = &a.indices[3 * (p * tris + j)..3 * (p * tris + j) + 3];
+                    assert_eq!(
+                        got,
+                        lt.map(|l| local[l as usize]),
+                        "level {level} patch {p}"
+                    );
+                }
             }
         }
     }
