@@ -14,6 +14,7 @@
 //! - [`check`]: `portloss check`, GLSL ES 1.00 validation as a WebGL 1 page sees it.
 //! - [`pn`], [`tess`]: the PN-triangle surface and the CPU tessellator; [`tess_table`]: `portloss tess`.
 
+pub mod ao_bench;
 pub mod check;
 pub mod context;
 pub mod measure;

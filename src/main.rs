@@ -60,13 +60,8 @@ enum Command {
     /// one row per configuration and profile, AO time against error with the Pareto front.
     Sweep {
         /// ssao (samples 8/16/32/64), hbao or hbao+ (directions x steps 4x4, 8x4, 8x8, 16x8).
-        #[arg(long, required_unless_present = "bench")]
-        ao: Option<String>,
-        /// Instead of a sweep: per-pass times of SSAO, HBAO and HBAO+ at the default parameters
-        /// under gl4 and webgl1 (tiers: --tier, default desktop and min; size: --size, default
-        /// 1920x1080), with the ratios HBAO+/HBAO and webgl1/gl4; writes bench-ao.json to --out.
-        #[arg(long, conflicts_with = "ao")]
-        bench: bool,
+        #[arg(long)]
+        ao: String,
         /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
         #[arg(long = "tier")]
         tier: Vec<String>,
@@ -120,26 +115,50 @@ enum Command {
     },
     /// Benchmarks. `bench tess`: CPU PN tessellation (blob, and suzanne and sibenik from
     /// --assets when present) at levels 1-3, single-threaded and on all cores, against the time
-    /// to write the same bytes (the memory-write floor).
+    /// to write the same bytes (the memory-write floor). `bench ao`: per-pass times of SSAO, HBAO
+    /// and HBAO+ at the default parameters under gl4 and webgl1 (tiers desktop and min unless
+    /// --tier), on `hall` at 1920x1080 unless --scene / --size, with the ratios HBAO+/HBAO and
+    /// webgl1/gl4; also writes bench-ao.json to --out.
     Bench {
-        /// What to benchmark: tess.
-        #[arg(value_parser = ["tess"])]
+        /// What to benchmark: tess or ao.
+        #[arg(value_parser = ["tess", "ao"])]
         what: String,
-        /// Folder with suzanne.obj and sibenik.obj (skipped with a message when absent).
+        /// tess: folder with suzanne.obj and sibenik.obj (skipped with a message when absent).
         #[arg(long, default_value = "../shared/assets")]
         assets: PathBuf,
-        /// Levels (repeatable; default 1, 2, 3).
+        /// tess: levels (repeatable; default 1, 2, 3).
         #[arg(long = "level")]
         level: Vec<u32>,
-        /// Timed runs per row (the median is reported).
+        /// tess: timed runs per row (the median is reported).
         #[arg(long, default_value_t = 21)]
         runs: usize,
-        /// Untimed runs before timing.
-        #[arg(long, default_value_t = 3)]
-        warmup: usize,
-        /// Print the rows as a JSON array instead of a table.
+        /// Untimed runs (tess, default 3) or frames per block (ao, default 1) before timing.
+        #[arg(long)]
+        warmup: Option<usize>,
+        /// tess: print the rows as a JSON array instead of a table.
         #[arg(long)]
         json: bool,
+        /// ao: a built-in scene or a scene TOML file.
+        #[arg(long, default_value = "hall")]
+        scene: String,
+        /// ao: output size WxH.
+        #[arg(long, default_value = "1920x1080")]
+        size: String,
+        /// ao: WebGL 1 tier (repeatable; default desktop and min).
+        #[arg(long = "tier")]
+        tier: Vec<String>,
+        /// ao: timed frames per (profile, method) and round.
+        #[arg(long, default_value_t = 3)]
+        frames: usize,
+        /// ao: rounds over every (profile, method); medians are over all rounds' frames.
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// ao: folder for bench-ao.json; replaced whole only when the benchmark succeeds.
+        #[arg(long, default_value = "portloss-bench")]
+        out: PathBuf,
+        /// ao: no progress lines on stderr.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Validate GLSL ES 1.00 shaders as a WebGL 1 page would (exit 1 if any is rejected).
     Check {
@@ -276,7 +295,6 @@ fn real_main() -> Result<ExitCode> {
         }
         Command::Sweep {
             ao,
-            bench,
             tier,
             scene,
             size,
@@ -286,38 +304,9 @@ fn real_main() -> Result<ExitCode> {
             quiet,
             truth,
         } => {
-            if bench {
-                let opts = portloss::sweep::BenchAoOptions {
-                    scene,
-                    size: Some(
-                        size.as_deref()
-                            .map(parse_size)
-                            .transpose()?
-                            .unwrap_or((1920, 1080)),
-                    ),
-                    tiers: if tier.is_empty() {
-                        vec!["desktop".into(), "min".into()]
-                    } else {
-                        tier
-                    },
-                    warmup_frames: warmup,
-                    frames,
-                    progress: !quiet,
-                    ..portloss::sweep::BenchAoOptions::default()
-                };
-                let report = portloss::sweep::bench_ao(&opts)?;
-                print!("{}", portloss::sweep::format_bench_ao(&report));
-                let staged = portloss::output::StagedDir::new(&out)?;
-                staged.write(
-                    "bench-ao.json",
-                    serde_json::to_string_pretty(&report)?.as_bytes(),
-                )?;
-                println!("wrote {}", staged.commit()?.display());
-                return Ok(ExitCode::SUCCESS);
-            }
             let opts = portloss::sweep::SweepOptions {
                 scene,
-                method: ao.unwrap_or_default(),
+                method: ao,
                 tiers: if tier.is_empty() {
                     vec!["desktop".into()]
                 } else {
@@ -392,13 +381,46 @@ fn real_main() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
-            what: _,
+            what,
             assets,
             level,
             runs,
             warmup,
             json,
+            scene,
+            size,
+            tier,
+            frames,
+            rounds,
+            out,
+            quiet,
         } => {
+            if what == "ao" {
+                let opts = portloss::ao_bench::BenchAoOptions {
+                    scene,
+                    size: Some(parse_size(&size)?),
+                    tiers: if tier.is_empty() {
+                        vec!["desktop".into(), "min".into()]
+                    } else {
+                        tier
+                    },
+                    warmup_frames: warmup.unwrap_or(1),
+                    frames,
+                    rounds,
+                    progress: !quiet,
+                    ..Default::default()
+                };
+                let report = portloss::ao_bench::bench_ao(&opts)?;
+                print!("{}", portloss::ao_bench::format_bench_ao(&report));
+                let staged = portloss::output::StagedDir::new(&out)?;
+                staged.write(
+                    "bench-ao.json",
+                    serde_json::to_string_pretty(&report)?.as_bytes(),
+                )?;
+                println!("wrote {}", staged.commit()?.display());
+                return Ok(ExitCode::SUCCESS);
+            }
+            let warmup = warmup.unwrap_or(3);
             use portloss::tess::bench;
             let (meshes, skipped) = bench::standard_meshes(&assets);
             for s in &skipped {

@@ -176,14 +176,7 @@ pub(crate) fn sweep_profile(
     let gbuffer = geometry.read(gpu, frame.far)?;
     let mut results = Vec::new();
     for p in configs {
-        let ao = AoPipeline::new(gpu, method.name(), p, w, h, &geometry)
-            .with_context(|| config_label(method, p))?;
-        let mut timer = PassTimer::new();
-        for i in 0..warmup + frames {
-            timer.recording = i >= warmup;
-            ao.draw(gpu, &geometry, frame, &mut timer)?;
-        }
-        let times = timer.summary();
+        let (ao, times) = time_ao(gpu, &geometry, frame, method, p, warmup, frames, true)?;
         say(format!(
             "{}: {} {}: {:.2} ms",
             gpu.profile().name(),
@@ -191,12 +184,44 @@ pub(crate) fn sweep_profile(
             config_label(method, p),
             frame_median(&times)
         ));
-        results.push((ao.read_ao(gpu)?, times));
-        // Free this configuration's targets before the next (HBAO+ at 1080p is ~230 MB).
-        ao.delete(gpu);
+        results.push((ao.unwrap_or_default(), times));
     }
     gpu.delete_mesh(gpu_mesh);
+    geometry.delete(gpu);
     Ok(ProfileSweep { gbuffer, results })
+}
+
+/// One AO configuration on a drawn G-buffer: `warmup` untimed frames, then `frames` timed ones
+/// (per pass, CPU clock around glFinish); the AO image when `read`. Frees the pipeline's targets
+/// before returning (HBAO+ at 1080p holds ~230 MB), so many configurations fit one context.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn time_ao(
+    gpu: &mut dyn Gpu,
+    geometry: &GeometryPass,
+    frame: &FrameParams,
+    method: Method,
+    params: &AoParams,
+    warmup: usize,
+    frames: usize,
+    read: bool,
+) -> Result<(Option<Vec<f32>>, Vec<PassTime>)> {
+    let ao = AoPipeline::new(
+        gpu,
+        method.name(),
+        params,
+        frame.width,
+        frame.height,
+        geometry,
+    )
+    .with_context(|| config_label(method, params))?;
+    let mut timer = PassTimer::new();
+    for i in 0..warmup + frames {
+        timer.recording = i >= warmup;
+        ao.draw(gpu, geometry, frame, &mut timer)?;
+    }
+    let image = if read { Some(ao.read_ao(gpu)?) } else { None };
+    ao.delete(gpu);
+    Ok((image, timer.summary()))
 }
 
 /// Median over frames of the sum of the passes.
@@ -319,7 +344,10 @@ pub fn format_table(rows: &[SweepRow]) -> String {
 }
 
 /// The scene's mesh and tessellation level as `portloss run` resolves them.
-fn scene_and_level(opts_scene: &str, size: Option<(u32, u32)>) -> Result<(Scene, Option<u32>)> {
+pub(crate) fn scene_and_level(
+    opts_scene: &str,
+    size: Option<(u32, u32)>,
+) -> Result<(Scene, Option<u32>)> {
     let mut scene = Scene::resolve(opts_scene)?;
     if let Some(size) = size {
         scene.size = size;
@@ -544,240 +572,6 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepSummary> {
     staged.write("sweep.json", json.as_bytes())?;
     let out = staged.commit()?;
     Ok(SweepSummary { out, rows, truth })
-}
-
-/// Options of [`bench_ao`]: per-pass AO times of the three methods at the run's defaults.
-#[derive(Debug, Clone)]
-pub struct BenchAoOptions {
-    pub scene: String,
-    pub size: Option<(u32, u32)>,
-    /// webgl1 tiers; each gives its own webgl1 rows.
-    pub tiers: Vec<String>,
-    pub warmup_frames: usize,
-    pub frames: usize,
-    pub progress: bool,
-    pub ao_params: AoParams,
-}
-
-impl Default for BenchAoOptions {
-    fn default() -> Self {
-        BenchAoOptions {
-            scene: "hall".into(),
-            size: Some((1920, 1080)),
-            tiers: vec!["desktop".into(), "min".into()],
-            warmup_frames: 2,
-            frames: 5,
-            progress: true,
-            ao_params: AoParams::default(),
-        }
-    }
-}
-
-/// One method under one profile (and tier): per-pass medians.
-#[derive(Debug, Clone, Serialize)]
-pub struct BenchAoRow {
-    pub method: String,
-    pub profile: String,
-    /// The webgl1 tier; "-" for gl4.
-    pub tier: String,
-    /// Median over frames of linearize-depth + method + blur + composite.
-    pub ao_ms: f64,
-    pub passes: Vec<PassTime>,
-}
-
-/// A ratio of two rows' `ao_ms`.
-#[derive(Debug, Clone, Serialize)]
-pub struct BenchAoRatio {
-    /// "hbao+/hbao" (same profile and tier) or "webgl1/gl4" (same method).
-    pub ratio: String,
-    pub method: String,
-    pub profile: String,
-    pub tier: String,
-    pub value: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct BenchAoReport {
-    pub scene: String,
-    pub size: [u32; 2],
-    pub clock: &'static str,
-    pub warmup_frames: usize,
-    pub frames: usize,
-    pub rows: Vec<BenchAoRow>,
-    pub ratios: Vec<BenchAoRatio>,
-}
-
-/// `portloss bench ao`: SSAO, HBAO and HBAO+ at the default parameters, per pass, under gl4
-/// and webgl1 (each tier), with the ratios HBAO+/HBAO and webgl1/gl4. Not wired to the CLI here
-/// (the Bench arm of main.rs is another issue's): call it from there.
-pub fn bench_ao(opts: &BenchAoOptions) -> Result<BenchAoReport> {
-    if opts.frames == 0 {
-        bail!("--frames must be at least 1");
-    }
-    opts.ao_params.validate()?;
-    let tiers: Vec<Tier> = opts
-        .tiers
-        .iter()
-        .map(|t| Tier::resolve(t))
-        .collect::<Result<_>>()?;
-    let (scene, tess_level) = scene_and_level(&opts.scene, opts.size)?;
-    let (width, height) = scene.size;
-    let prepared = scene.load_mesh()?;
-    let frame = FrameParams::from_camera(&prepared.camera, width, height);
-    let say = |msg: String| {
-        if opts.progress {
-            eprintln!("portloss: {msg}");
-        }
-    };
-    let methods = [Method::Ssao, Method::Hbao, Method::HbaoPlus];
-    let configs = [opts.ao_params];
-    let headless = Headless::open()?;
-    let mut rows = Vec::new();
-    let mut add = |profile: &str, tier: &str, method: Method, times: &[PassTime]| {
-        rows.push(BenchAoRow {
-            method: method.name().into(),
-            profile: profile.into(),
-            tier: tier.into(),
-            ao_ms: frame_median(times),
-            passes: times.to_vec(),
-        });
-    };
-    {
-        let ctx = headless.create(ProfileKind::Gl4)?;
-        ctx.make_current()?;
-        let mut gpu = Gl4Gpu::new(ctx.gl.clone())?;
-        let tess = tess_level
-            .map(|l| run::gl4_tessellation(&mut gpu, &prepared.mesh, l))
-            .transpose()?;
-        let (mesh, surface) = match &tess {
-            Some(t) => (&t.mesh, &t.surface),
-            None => (&prepared.mesh, &Surface::Triangles),
-        };
-        for m in methods {
-            let s = sweep_profile(
-                &mut gpu,
-                mesh,
-                surface,
-                &frame,
-                m,
-                &configs,
-                opts.warmup_frames,
-                opts.frames,
-                &say,
-            )?;
-            add("gl4", "-", m, &s.results[0].1);
-        }
-    }
-    for tier in &tiers {
-        let ctx = headless.create(ProfileKind::Webgl1)?;
-        ctx.make_current()?;
-        let mut gpu = Webgl1Gpu::new(ctx.gl.clone(), tier.clone())?;
-        let tess = tess_level
-            .map(|l| run::webgl1_tessellation(&prepared.mesh, l, 1))
-            .transpose()?;
-        let (mesh, surface) = match &tess {
-            Some(t) => (&t.mesh, &t.surface),
-            None => (&prepared.mesh, &Surface::Triangles),
-        };
-        for m in methods {
-            let s = sweep_profile(
-                &mut gpu,
-                mesh,
-                surface,
-                &frame,
-                m,
-                &configs,
-                opts.warmup_frames,
-                opts.frames,
-                &say,
-            )
-            .with_context(|| format!("webgl1 profile, tier `{}`", tier.name))?;
-            add("webgl1", &tier.name, m, &s.results[0].1);
-        }
-    }
-    let find = |m: &str, p: &str, t: &str| {
-        rows.iter()
-            .find(|r| r.method == m && r.profile == p && r.tier == t)
-            .map(|r| r.ao_ms)
-    };
-    let mut ratios = Vec::new();
-    let mut groups: Vec<(String, String)> = vec![("gl4".into(), "-".into())];
-    groups.extend(tiers.iter().map(|t| ("webgl1".to_string(), t.name.clone())));
-    for (p, t) in &groups {
-        if let (Some(a), Some(b)) = (find("hbao+", p, t), find("hbao", p, t)) {
-            ratios.push(BenchAoRatio {
-                ratio: "hbao+/hbao".into(),
-                method: "hbao+".into(),
-                profile: p.clone(),
-                tier: t.clone(),
-                value: a / b,
-            });
-        }
-    }
-    for t in &tiers {
-        for m in methods {
-            if let (Some(a), Some(b)) = (
-                find(m.name(), "webgl1", &t.name),
-                find(m.name(), "gl4", "-"),
-            ) {
-                ratios.push(BenchAoRatio {
-                    ratio: "webgl1/gl4".into(),
-                    method: m.name().into(),
-                    profile: "webgl1".into(),
-                    tier: t.name.clone(),
-                    value: a / b,
-                });
-            }
-        }
-    }
-    Ok(BenchAoReport {
-        scene: scene.name.clone(),
-        size: [width, height],
-        clock: timing::CLOCK,
-        warmup_frames: opts.warmup_frames,
-        frames: opts.frames,
-        rows,
-        ratios,
-    })
-}
-
-/// [`bench_ao`]'s report as a printed table.
-pub fn format_bench_ao(report: &BenchAoReport) -> String {
-    let mut s = format!(
-        "AO passes on `{}` at {}x{} (medians of {} frames after {} warm-up)\n",
-        report.scene, report.size[0], report.size[1], report.frames, report.warmup_frames
-    );
-    s.push_str(&format!(
-        "{:<6} {:<7} {:<8} {:>9} {:>10} {:>9} {:>9} {:>10}\n",
-        "method", "profile", "tier", "AO ms", "linearize", "method", "blur", "composite"
-    ));
-    for r in &report.rows {
-        let pass = |name: &str| {
-            r.passes
-                .iter()
-                .find(|t| t.pass == name)
-                .map(|t| format!("{:.2}", t.median_ms))
-                .unwrap_or_default()
-        };
-        s.push_str(&format!(
-            "{:<6} {:<7} {:<8} {:>9.2} {:>10} {:>9} {:>9} {:>10}\n",
-            r.method,
-            r.profile,
-            r.tier,
-            r.ao_ms,
-            pass("linearize-depth"),
-            pass(&r.method),
-            pass("blur"),
-            pass("composite")
-        ));
-    }
-    for q in &report.ratios {
-        s.push_str(&format!(
-            "{:<11} {:<6} {:<7} {:<8} {:.2}\n",
-            q.ratio, q.method, q.profile, q.tier, q.value
-        ));
-    }
-    s
 }
 
 #[cfg(test)]

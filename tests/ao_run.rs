@@ -290,10 +290,11 @@ fn sweep_writes_one_row_per_configuration_and_profile() {
 
 #[test]
 fn bench_ao_times_every_method_per_pass_with_the_ratios() {
-    let report = portloss::sweep::bench_ao(&portloss::sweep::BenchAoOptions {
+    let report = portloss::ao_bench::bench_ao(&portloss::ao_bench::BenchAoOptions {
         size: Some(SIZE),
         warmup_frames: 0,
         frames: 1,
+        rounds: 2,
         progress: false,
         ..Default::default()
     })
@@ -307,6 +308,8 @@ fn bench_ao_times_every_method_per_pass_with_the_ratios() {
             vec!["linearize-depth", r.method.as_str(), "blur", "composite"]
         );
         assert!(r.ao_ms.is_finite() && r.ao_ms > 0.0);
+        // One frame from each of the two rounds.
+        assert!(r.passes.iter().all(|t| t.samples_ms.len() == 2));
     }
     let count = |name: &str| report.ratios.iter().filter(|q| q.ratio == name).count();
     assert_eq!(count("hbao+/hbao"), 3);
@@ -315,5 +318,5 @@ fn bench_ao_times_every_method_per_pass_with_the_ratios() {
         .ratios
         .iter()
         .all(|q| q.value.is_finite() && q.value > 0.0));
-    assert!(portloss::sweep::format_bench_ao(&report).contains("hbao+/hbao"));
+    assert!(portloss::ao_bench::format_bench_ao(&report).contains("hbao+/hbao"));
 }

@@ -70,6 +70,14 @@ impl GeometryPass {
         }
     }
 
+    /// Free the G-buffer targets (the program stays with the context).
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_target(self.gbuffer);
+        if let Some(t) = self.packed_depth {
+            gpu.delete_target(t);
+        }
+    }
+
     pub fn record(&self, gpu: &dyn Gpu, mesh: &GpuMesh) -> PassRecord {
         let fallback = match self.layout {
             GBufferLayout::Float => None,
