@@ -30,6 +30,19 @@
 //!
 //! The mesh must be the one the G-buffer was rendered from (for a tessellated run: the
 //! tessellated mesh), in world space; the camera transforms it to view space once.
+//!
+//! What a comparison with the screen-space methods measures: the truth sees every surface
+//! within R, the methods only what the depth buffer holds. Where every occluder is on screen
+//! and in view (a floor meeting a wall seen obliquely, `tests/ao_truth.rs`) they agree within
+//! about 0.02 a pixel and FLIP 0.03–0.05. On the built-in hall at 640×360 (camera at eye
+//! height among pews and columns) they do not, and that is the estimators' bias. Measured,
+//! classifying each truth ray's hit: of the mean occlusion 0.137, 0.065 comes from hits the
+//! camera sees, 0.035 from hits hidden behind nearer surfaces and 0.037 from hits outside the
+//! frustum. The truth shaded from the visible hits alone has mean AO 0.903 (HBAO 0.901, HBAO+
+//! 0.908) and FLIP 0.28 against the full truth. SSAO (mean 0.828) also counts samples hidden far
+//! behind foreground objects (its range check only weights them down), which is
+//! over-occlusion, and it misses occluders seen edge-on. FLIP rises fast on grey images: the
+//! truth plus 0.05 everywhere scores 0.16, plus 0.1 scores 0.25, an all-white image 0.47.
 
 pub mod bvh;
 pub mod cache;
