@@ -182,6 +182,9 @@ struct AoRecord<'a> {
     vs_gl4: Option<MetricRecord>,
     /// Against the ray-traced ground truth.
     vs_truth: Option<MetricRecord>,
+    /// Against the screen-visible ground truth (occluders the G-buffer shows only): the best
+    /// a screen-space method could do.
+    vs_truth_visible: Option<MetricRecord>,
 }
 
 #[derive(Serialize)]
@@ -197,6 +200,8 @@ struct TruthRecord {
     summary: TruthSummary,
     image: &'static str,
     std_error_image: &'static str,
+    visible_image: &'static str,
+    visible_std_error_image: &'static str,
     gbuffer: String,
     mesh: String,
     cache_dir: String,
@@ -424,6 +429,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             summary: truth.summary(),
             image: "truth/ao.png",
             std_error_image: "truth/std-error.png",
+            visible_image: "truth/ao-visible.png",
+            visible_std_error_image: "truth/std-error-visible.png",
             gbuffer: format!(
                 "the {} geometry pass's G-buffer (positions from its depth, its normals)",
                 base.profile.name()
@@ -448,13 +455,18 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 &metrics::grey_image(width, height, v).to_rgba8(),
             )
         };
+        let se_image = |se: &[f32]| -> Vec<f32> {
+            se.iter()
+                .map(|e| (e * STD_ERROR_IMAGE_SCALE).min(1.0))
+                .collect()
+        };
         staged.write("truth/ao.png", &png(&t.ao)?)?;
-        let se: Vec<f32> = t
-            .std_error
-            .iter()
-            .map(|e| (e * STD_ERROR_IMAGE_SCALE).min(1.0))
-            .collect();
-        staged.write("truth/std-error.png", &png(&se)?)?;
+        staged.write("truth/std-error.png", &png(&se_image(&t.std_error))?)?;
+        staged.write("truth/ao-visible.png", &png(&t.ao_visible)?)?;
+        staged.write(
+            "truth/std-error-visible.png",
+            &png(&se_image(&t.std_error_visible))?,
+        )?;
     }
     let gl4_run = runs.iter().find(|r| r.profile == ProfileKind::Gl4);
     let depth_range = runs
@@ -518,27 +530,35 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 }
                 _ => None,
             };
-            let vs_truth = match &truth {
-                Some(t) => {
-                    let reference = metrics::grey_image(width, height, &t.ao);
-                    let heat = format!("diff/{}-{dir}-vs-truth.png", m.method);
-                    staged.write(
-                        &heat,
-                        &output::png_bytes(
-                            width,
-                            height,
-                            &metrics::flip_heat_map(&reference, &grey)?,
-                        )?,
-                    )?;
-                    Some(MetricRecord {
-                        reference: "ray-traced ground truth (truth/ao.png)".into(),
-                        metrics: metrics::compare(&reference, &grey)?,
-                        heat_map: heat,
-                        heat_map_kind: HEAT_MAP_KIND,
-                    })
-                }
-                None => None,
+            let against = |truth_ao: &[f32], suffix: &str, what: &str| -> Result<MetricRecord> {
+                let reference = metrics::grey_image(width, height, truth_ao);
+                let heat = format!("diff/{}-{dir}-vs-{suffix}.png", m.method);
+                staged.write(
+                    &heat,
+                    &output::png_bytes(width, height, &metrics::flip_heat_map(&reference, &grey)?)?,
+                )?;
+                Ok(MetricRecord {
+                    reference: what.into(),
+                    metrics: metrics::compare(&reference, &grey)?,
+                    heat_map: heat,
+                    heat_map_kind: HEAT_MAP_KIND,
+                })
             };
+            let vs_truth = truth
+                .as_ref()
+                .map(|t| against(&t.ao, "truth", "ray-traced ground truth (truth/ao.png)"))
+                .transpose()?;
+            let vs_truth_visible = truth
+                .as_ref()
+                .map(|t| {
+                    against(
+                        &t.ao_visible,
+                        "truth-visible",
+                        "screen-visible ray-traced truth: hits the G-buffer shows \
+                         (truth/ao-visible.png)",
+                    )
+                })
+                .transpose()?;
             let per_frame: Vec<f64> = (0..geometry_ms.len())
                 .map(|i| {
                     geometry_ms[i]
@@ -557,6 +577,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 images: ao_images,
                 vs_gl4,
                 vs_truth,
+                vs_truth_visible,
             });
         }
         profile_records.push(ProfileRecord {
@@ -792,7 +813,8 @@ pub fn compute_truth(
         t
     })?;
     say(format!(
-        "AO ground truth: {} in {:.1} s (std error mean {:.4}, p99 {:.4}); cache {}",
+        "AO ground truth: {} in {:.1} s (std error mean {:.4}, p99 {:.4}; mean AO {:.4}, \
+         screen-visible {:.4}); cache {}",
         if truth.from_cache {
             "read from the cache"
         } else {
@@ -801,6 +823,8 @@ pub fn compute_truth(
         start.elapsed().as_secs_f64(),
         truth.std_error_mean,
         truth.std_error_p99,
+        truth.ao_mean,
+        truth.ao_visible_mean,
         cache_dir.display()
     ));
     if let Some(w) = &truth.cache_warning {

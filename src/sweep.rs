@@ -123,6 +123,9 @@ pub struct SweepRow {
     pub nonfinite: usize,
     /// On its profile's (and tier's) Pareto front of (ao_time_ms, flip_vs_truth).
     pub pareto: bool,
+    /// Against the screen-visible ground truth (hits the G-buffer shows only).
+    pub flip_vs_truth_visible: Option<f64>,
+    pub psnr_vs_truth_visible: Option<f64>,
     /// Per-pass medians.
     #[serde(skip)]
     pub times: Vec<PassTime>,
@@ -280,12 +283,13 @@ pub fn csv(rows: &[SweepRow]) -> String {
     let mut s = String::from(
         "method,profile,tier,params,ssao_samples,hbao_directions,hbao_steps,ao_time_ms,\
          method_pass_ms,flip_vs_gl4,flip_p99_vs_gl4,psnr_vs_gl4,flip_vs_truth,flip_p99_vs_truth,\
-         psnr_vs_truth,ssim_vs_truth,max_abs_vs_truth,nonfinite,pareto\n",
+         psnr_vs_truth,ssim_vs_truth,max_abs_vs_truth,nonfinite,pareto,flip_vs_truth_visible,\
+         psnr_vs_truth_visible\n",
     );
     let u = |v: Option<u32>| v.map(|x| x.to_string()).unwrap_or_default();
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:.4},{:.4},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             r.method,
             r.profile,
             r.tier,
@@ -304,7 +308,9 @@ pub fn csv(rows: &[SweepRow]) -> String {
             opt(r.ssim_vs_truth, 6),
             opt(r.max_abs_vs_truth, 6),
             r.nonfinite,
-            r.pareto
+            r.pareto,
+            opt(r.flip_vs_truth_visible, 6),
+            opt(r.psnr_vs_truth_visible, 3),
         ));
     }
     s
@@ -510,6 +516,10 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepSummary> {
                 .as_ref()
                 .map(|t| metrics::compare_grey(width, height, &t.ao, ao))
                 .transpose()?;
+            let vs_visible = truth
+                .as_ref()
+                .map(|t| metrics::compare_grey(width, height, &t.ao_visible, ao))
+                .transpose()?;
             rows.push(SweepRow {
                 method: method.name().into(),
                 profile: profile.into(),
@@ -534,6 +544,8 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepSummary> {
                 max_abs_vs_truth: vs_truth.as_ref().map(|m| m.max_abs),
                 nonfinite: ao.iter().filter(|v| !v.is_finite()).count(),
                 pareto: false,
+                flip_vs_truth_visible: vs_visible.as_ref().map(|m| m.flip_mean),
+                psnr_vs_truth_visible: vs_visible.as_ref().and_then(|m| m.psnr_db),
                 times: times.to_vec(),
             });
             Ok(())
@@ -599,6 +611,8 @@ mod tests {
             max_abs_vs_truth: None,
             nonfinite: 0,
             pareto: false,
+            flip_vs_truth_visible: None,
+            psnr_vs_truth_visible: None,
             times: vec![],
         }
     }

@@ -111,6 +111,10 @@ fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
             assert!(m["ao_median_ms"].as_f64().unwrap() > 0.0);
             let what = format!("{profile} {method} vs truth");
             finite_metrics(&m["vs_truth"]["metrics"], &what);
+            finite_metrics(
+                &m["vs_truth_visible"]["metrics"],
+                &format!("{what} (visible)"),
+            );
             assert!(out
                 .join(m["vs_truth"]["heat_map"].as_str().unwrap())
                 .is_file());
@@ -186,7 +190,7 @@ fn run_refuses_an_unknown_method() {
     assert!(!dir.path().join("out").exists());
 }
 
-const CSV_COLUMNS: [&str; 8] = [
+const CSV_COLUMNS: [&str; 10] = [
     "method",
     "profile",
     "tier",
@@ -195,6 +199,8 @@ const CSV_COLUMNS: [&str; 8] = [
     "flip_vs_truth",
     "psnr_vs_truth",
     "pareto",
+    "flip_vs_truth_visible",
+    "psnr_vs_truth_visible",
 ];
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -264,7 +270,13 @@ fn sweep_writes_one_row_per_configuration_and_profile() {
                     .parse()
                     .unwrap_or_else(|_| panic!("{method}: {c} = '{}'", r[col(c)]))
             };
-            for c in ["ao_time_ms", "flip_vs_truth", "psnr_vs_truth"] {
+            for c in [
+                "ao_time_ms",
+                "flip_vs_truth",
+                "psnr_vs_truth",
+                "flip_vs_truth_visible",
+                "psnr_vs_truth_visible",
+            ] {
                 assert!(num(c).is_finite() && num(c) >= 0.0, "{method}: {c}");
             }
             if r[col("profile")] == "webgl1" {

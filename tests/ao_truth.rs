@@ -162,3 +162,80 @@ fn truth_and_ao_images_are_registered_and_agree_where_every_occluder_is_seen() {
         }
     }
 }
+
+#[test]
+fn the_visible_truth_is_the_full_truth_where_every_occluder_is_seen() {
+    // The corner from gl4's G-buffer: both planes face the camera, so nothing within R of a
+    // pixel is hidden; pixels whose R-ball (its bounding cube) projects inside the image in
+    // front of the near plane have every occluder on screen.
+    let mesh = corner();
+    let camera = CameraDesc {
+        eye: [5.0, 3.0, 6.0],
+        target: [0.0, 0.5, 0.5],
+        ..CameraDesc::default()
+    };
+    let (w, h) = (120u32, 90u32);
+    let params = AoParams {
+        radius: 1.0,
+        ..AoParams::default()
+    };
+    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
+        let frame = frame_for(&camera, w, h);
+        let geometry = GeometryPass::new(gpu, w, h).unwrap();
+        let gm = gpu.upload_mesh(&mesh).unwrap();
+        geometry.draw(gpu, &gm, &frame).unwrap();
+        geometry.read(gpu, frame.far).unwrap()
+    });
+    let truth = ground_truth(&TruthRequest {
+        mesh: &mesh,
+        camera: &camera,
+        width: w,
+        height: h,
+        gbuffer: &gbuffer,
+        params: &params,
+        rays_per_pixel: 512,
+    })
+    .unwrap();
+    let un = PixelUnprojector::new(&camera, w, h);
+    let r = params.radius;
+    let inside = |p: Vec3| {
+        un.project(p).is_some_and(|(pix, d)| {
+            d >= camera.near && pix.x >= 0.0 && pix.y >= 0.0 && pix.x < w as f32 && pix.y < h as f32
+        })
+    };
+    let mask: Vec<bool> = (0..w * h)
+        .map(|i| {
+            let d = gbuffer.depth[i as usize];
+            let p = un.position(i % w, i / w, d);
+            d > 0.0
+                && (0..8).all(|c| {
+                    let s = |b: u32| if c & b == 0 { -r } else { r };
+                    inside(p + Vec3::new(s(1), s(2), s(4)))
+                })
+        })
+        .collect();
+    let n = mask.iter().filter(|m| **m).count();
+    assert!(n > 1000, "{n} pixels with their R-ball on screen");
+    let (mut diff, mut occ, mut off) = (0.0f64, 0.0f64, 0usize);
+    for i in (0..(w * h) as usize).filter(|&i| mask[i]) {
+        let (full, vis) = (truth.occlusion[i], truth.occlusion_visible[i]);
+        assert!(vis <= full, "pixel {i}: visible {vis} > full {full}");
+        if full - vis > 3.0 * truth.occlusion_error[i].max(1e-3) {
+            off += 1;
+        }
+        diff += (full - vis) as f64;
+        occ += full as f64;
+    }
+    let (diff, occ) = (diff / n as f64, occ / n as f64);
+    eprintln!(
+        "{n} pixels: mean occlusion {occ:.4}, mean full - visible {diff:.6}, {off} off by > 3 se"
+    );
+    // Measured: see the message; only hits within half a pixel of the crease can be called
+    // hidden (the nearest pixel shows the other plane).
+    assert!(occ > 0.05, "mean occlusion {occ}");
+    assert!(diff < 0.002, "mean full - visible {diff}");
+    assert!(
+        off * 100 <= n,
+        "{off} of {n} pixels differ by more than 3 se"
+    );
+}

@@ -74,6 +74,26 @@ fn the_cache_returns_identical_results_and_survives_corruption() {
     assert!(second.from_cache);
     assert_eq!(bits(&first.ao), bits(&second.ao));
     assert_eq!(bits(&first.std_error), bits(&second.std_error));
+    // The screen-visible truth is cached too.
+    assert_eq!(bits(&first.ao_visible), bits(&second.ao_visible));
+    assert_eq!(
+        bits(&first.std_error_visible),
+        bits(&second.std_error_visible)
+    );
+    assert_eq!(
+        bits(&first.occlusion_visible),
+        bits(&second.occlusion_visible)
+    );
+    assert_eq!(first.ao_visible_mean, second.ao_visible_mean);
+    assert!(
+        first.ao_visible.iter().any(|v| *v < 0.9),
+        "the corner is seen"
+    );
+    assert!(first
+        .occlusion_visible
+        .iter()
+        .zip(&first.occlusion)
+        .all(|(v, o)| v <= o));
     assert_eq!(first.std_error_mean, second.std_error_mean);
     assert_eq!(first.std_error_max, second.std_error_max);
     assert_eq!(first.seconds, second.seconds);

@@ -429,3 +429,188 @@ fn the_hall_gets_a_sane_truth_at_a_tiny_size() {
     assert!(mean > 0.5 && mean < 0.98, "mean AO {mean}");
     assert!(t.ao.iter().any(|&v| v < 0.5), "no dark pixel at all");
 }
+
+/// A closed box [lo, hi], every face a 4×4 grid with its outward normal.
+fn add_box(mesh: &mut Mesh, lo: Vec3, hi: Vec3) {
+    let d = hi - lo;
+    let (ex, ey, ez) = (Vec3::X * d.x, Vec3::Y * d.y, Vec3::Z * d.z);
+    add_grid(mesh, lo, ex, ez, 4, 4, -Vec3::Y);
+    add_grid(mesh, lo + ey, ex, ez, 4, 4, Vec3::Y);
+    add_grid(mesh, lo, ex, ey, 4, 4, -Vec3::Z);
+    add_grid(mesh, lo + ez, ex, ey, 4, 4, Vec3::Z);
+    add_grid(mesh, lo, ey, ez, 4, 4, -Vec3::X);
+    add_grid(mesh, lo + ex, ey, ez, 4, 4, Vec3::X);
+}
+
+/// Size of the screen-visible truth tests.
+const VW: u32 = 96;
+const VH: u32 = 72;
+
+fn truth_of(mesh: &Mesh, camera: &CameraDesc, rays: u32) -> (portloss::truth::Truth, Vec<Vec3>) {
+    let g = cpu_gbuffer(mesh, camera, VW, VH);
+    let params = AoParams::default();
+    let t = ground_truth(&TruthRequest {
+        mesh,
+        camera,
+        width: VW,
+        height: VH,
+        gbuffer: &g,
+        params: &params,
+        rays_per_pixel: rays,
+    })
+    .unwrap();
+    let world: Vec<Vec3> = (0..VW * VH)
+        .map(|i| {
+            let d = g.depth[i as usize];
+            if d > 0.0 {
+                world_position(camera, VW, VH, i % VW, i / VW, d)
+            } else {
+                Vec3::splat(f32::NAN)
+            }
+        })
+        .collect();
+    (t, world)
+}
+
+#[test]
+fn an_occluder_below_the_bottom_image_edge_darkens_only_the_full_truth() {
+    // Floor y = 0 and a wall z = 4.2 (facing the scene, 0.4 high) between the camera and the
+    // floor the bottom rows show, entirely below the frustum's bottom plane.
+    let camera = CameraDesc {
+        eye: [0.0, 2.0, 6.0],
+        target: [0.0, 0.0, 0.0],
+        ..CameraDesc::default()
+    };
+    let mut mesh = open_plane();
+    add_grid(
+        &mut mesh,
+        Vec3::new(-10.0, 0.0, 4.2),
+        Vec3::new(20.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.4, 0.0),
+        8,
+        2,
+        -Vec3::Z,
+    );
+    let un = PixelUnprojector::new(&camera, VW, VH);
+    let view = camera.view_matrix();
+    for x in [-1.0, 0.0, 1.0] {
+        let (pix, _) = un
+            .project(view.transform_point3(Vec3::new(x, 0.4, 4.2)))
+            .unwrap();
+        assert!(
+            pix.y > VH as f32,
+            "the wall's top edge is on screen at row {}",
+            pix.y
+        );
+    }
+    let (t, world) = truth_of(&mesh, &camera, 256);
+    // Nothing the camera sees occludes a floor point (a plane does not occlude itself): the
+    // visible truth is exactly unoccluded everywhere.
+    let max_vis = t.occlusion_visible.iter().fold(0.0f32, |m, &o| m.max(o));
+    assert_eq!(max_vis, 0.0, "visible occlusion {max_vis}");
+    assert_eq!(t.ao_visible_mean, 1.0);
+    // The full truth is occluded by the wall where the floor is within R of it: the bottom
+    // rows, |x| < 1.
+    let near: Vec<usize> = (0..world.len())
+        .filter(|&i| world[i].z > 3.6 && world[i].x.abs() < 1.0)
+        .collect();
+    assert!(near.len() > 30, "{} pixels near the wall", near.len());
+    for &i in &near {
+        let (o, se) = (t.occlusion[i], t.occlusion_error[i]);
+        assert!(
+            o > 0.03 && o > 6.0 * se,
+            "pixel {i} at {}: full occlusion {o} ± {se}",
+            world[i]
+        );
+    }
+    // Far from it the full truth is unoccluded too.
+    let far_max = (0..world.len())
+        .filter(|&i| world[i].z < 1.5)
+        .map(|i| t.occlusion[i])
+        .fold(0.0f32, f32::max);
+    assert_eq!(far_max, 0.0);
+}
+
+#[test]
+fn a_hidden_occluder_darkens_only_the_full_truth() {
+    // Floor y = 0 and a slab x in [-1.5, 1.5], y in [0.3, 0.9], z in [-1, 0] hovering over it.
+    // Seen from above and in front, the floor just in front of the slab (z in [0.05, 0.5]) is
+    // visible and occluded by the slab's front face (visible) and its underside and far faces
+    // (hidden behind the top and front faces). Removing everything but the front face leaves
+    // that floor's G-buffer and rays unchanged, so the visible truth of the slab scene must be
+    // the full truth of the front-face-only scene, and the full truth must be darker.
+    let camera = CameraDesc {
+        eye: [0.0, 4.0, 6.0],
+        target: [0.0, 0.0, 0.0],
+        ..CameraDesc::default()
+    };
+    let (lo, hi) = (Vec3::new(-1.5, 0.3, -1.0), Vec3::new(1.5, 0.9, 0.0));
+    let mut slab = open_plane();
+    add_box(&mut slab, lo, hi);
+    let mut front = open_plane();
+    add_grid(
+        &mut front,
+        Vec3::new(lo.x, lo.y, hi.z),
+        Vec3::new(hi.x - lo.x, 0.0, 0.0),
+        Vec3::new(0.0, hi.y - lo.y, 0.0),
+        4,
+        4,
+        Vec3::Z,
+    );
+    let (t, world) = truth_of(&slab, &camera, 512);
+    let (t_front, world_front) = truth_of(&front, &camera, 512);
+    let region: Vec<usize> = (0..world.len())
+        .filter(|&i| {
+            let p = world[i];
+            p.y.abs() < 1e-3 && p.z > 0.05 && p.z < 0.5 && p.x.abs() < 1.2
+        })
+        .collect();
+    assert!(
+        region.len() > 40,
+        "{} pixels in front of the slab",
+        region.len()
+    );
+    let (mut hidden, mut vis_vs_front, mut vis) = (0.0f64, 0.0f64, 0.0f64);
+    let mut off = 0;
+    for &i in &region {
+        assert!(
+            (world[i] - world_front[i]).length() < 1e-4,
+            "G-buffers differ at {i}"
+        );
+        let (full, v, f) = (t.occlusion[i], t.occlusion_visible[i], t_front.occlusion[i]);
+        let se = t.occlusion_error[i].hypot(t_front.occlusion_error[i]);
+        assert!(v <= full, "pixel {i}: visible {v} > full {full}");
+        // The hidden faces add occlusion: by far more than the noise at every pixel.
+        assert!(
+            full - v > 0.02 && full - v > 4.0 * t.occlusion_error[i],
+            "pixel {i} at {}: full {full} visible {v}",
+            world[i]
+        );
+        // The visible truth is the front face's alone (same rays; hits within half a pixel
+        // of the face's edges may be classified either way).
+        if (v - f).abs() > 4.0 * se.max(1e-3) {
+            off += 1;
+        }
+        hidden += (full - v) as f64;
+        vis_vs_front += (v - f).abs() as f64;
+        vis += v as f64;
+    }
+    let n = region.len() as f64;
+    let (hidden, vis_vs_front, vis) = (hidden / n, vis_vs_front / n, vis / n);
+    eprintln!(
+        "{} pixels: mean hidden occlusion {hidden:.4}, visible {vis:.4}, \
+         mean |visible - front-face-only truth| {vis_vs_front:.5}, {off} off by > 4 se",
+        region.len()
+    );
+    assert!(vis > 0.02, "the visible front face does not count: {vis}");
+    assert!(hidden > 0.05, "mean hidden occlusion {hidden}");
+    assert!(
+        vis_vs_front < 0.002,
+        "mean |visible - front only| {vis_vs_front}"
+    );
+    assert!(
+        off * 20 <= region.len(),
+        "{off} of {} pixels off",
+        region.len()
+    );
+}

@@ -4,7 +4,7 @@
 //! Key: FNV-1a (64 bit) over [`TRUTH_VERSION`], the mesh's positions and indices, the camera, the
 //! size, the AO parameters the estimate uses ([`AoParams`](crate::passes::ao::AoParams)`::radius`
 //! and `::seed`), the rays per pixel and the G-buffer's depth *and* normal bytes (the estimate
-//! depends on both). The file holds the unshaded occlusion, so the intensity is applied on
+//! depends on both). The file holds the unshaded occlusion (full and screen-visible), so the intensity is applied on
 //! reading and is not part of the key; nor are the parameters of the screen-space methods
 //! (samples, directions, bias, blur), so a sweep over them reuses one truth. FNV-1a because
 //! std's `DefaultHasher` may change between Rust releases.
@@ -14,12 +14,14 @@
 //! ```text
 //! magic "PLTRUTH\0" | version u32 | key u64 | width u32 | height u32 | rays_per_pixel u32
 //! | seconds f64 | occlusion f32 × w·h | occlusion std error f32 × w·h
+//! | visible occlusion f32 × w·h | visible occlusion std error f32 × w·h
 //! | FNV-1a u64 of all the bytes before it
 //! ```
 //!
 //! A file is used only if its length, magic, version, key, size, rays and checksum all match
 //! and every value is in range (occlusion in [0, 1] or NaN, error ≥ 0 or NaN); anything else is
-//! ignored and the truth recomputed. Files are written to a temporary name and renamed, so a
+//! ignored and the truth recomputed. Version 2 files (no visible truth) fail the version and
+//! length checks, and their keys differ (the version is hashed into the key). Files are written to a temporary name and renamed, so a
 //! crash mid-write leaves no half file under the real name.
 
 use std::path::{Path, PathBuf};
@@ -28,6 +30,8 @@ use super::{TruthRequest, TRUTH_VERSION};
 
 const MAGIC: &[u8; 8] = b"PLTRUTH\0";
 const HEADER_BYTES: usize = 8 + 4 + 8 + 4 + 4 + 4 + 8;
+/// Per-pixel arrays in a file: occlusion, its error, visible occlusion, its error.
+const ARRAYS: usize = 4;
 
 /// FNV-1a, 64 bit.
 #[derive(Debug, Clone, Copy)]
@@ -118,19 +122,22 @@ pub fn cache_path(dir: &Path, key: u64) -> PathBuf {
 pub(crate) struct Cached {
     pub occlusion: Vec<f32>,
     pub occlusion_error: Vec<f32>,
+    pub occlusion_visible: Vec<f32>,
+    pub occlusion_visible_error: Vec<f32>,
     pub seconds: f64,
 }
 
+/// `arrays`: occlusion, its error, visible occlusion, its error (each w·h).
 pub(crate) fn encode(
     key: u64,
     width: u32,
     height: u32,
     rays: u32,
     seconds: f64,
-    ao: &[f32],
-    se: &[f32],
+    arrays: [&[f32]; ARRAYS],
 ) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER_BYTES + 8 * ao.len() + 8);
+    let n: usize = arrays.iter().map(|a| a.len()).sum();
+    let mut out = Vec::with_capacity(HEADER_BYTES + 4 * n + 8);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&TRUTH_VERSION.to_le_bytes());
     out.extend_from_slice(&key.to_le_bytes());
@@ -138,7 +145,7 @@ pub(crate) fn encode(
     out.extend_from_slice(&height.to_le_bytes());
     out.extend_from_slice(&rays.to_le_bytes());
     out.extend_from_slice(&seconds.to_le_bytes());
-    for v in ao.iter().chain(se) {
+    for v in arrays.iter().flat_map(|a| a.iter()) {
         out.extend_from_slice(&v.to_le_bytes());
     }
     let sum = fnv1a64(&out);
@@ -149,7 +156,7 @@ pub(crate) fn encode(
 /// Decodes and checks a cache file's bytes; `None` for anything that does not match exactly.
 pub(crate) fn decode(bytes: &[u8], key: u64, width: u32, height: u32, rays: u32) -> Option<Cached> {
     let n = width as usize * height as usize;
-    if bytes.len() != HEADER_BYTES + 8 * n + 8 {
+    if bytes.len() != HEADER_BYTES + 4 * ARRAYS * n + 8 {
         return None;
     }
     let (body, sum) = bytes.split_at(bytes.len() - 8);
@@ -172,17 +179,20 @@ pub(crate) fn decode(bytes: &[u8], key: u64, width: u32, height: u32, rays: u32)
         .chunks_exact(4)
         .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
         .collect();
-    let (ao, se) = floats.split_at(n);
-    let ao_ok = ao.iter().all(|v| v.is_nan() || (0.0..=1.0).contains(v));
-    let se_ok = se
-        .iter()
-        .all(|v| v.is_nan() || (*v >= 0.0 && v.is_finite()));
-    if !(ao_ok && se_ok && seconds.is_finite() && seconds >= 0.0) {
+    let mut parts = floats.chunks_exact(n.max(1));
+    let mut next = || parts.next().unwrap_or(&[]).to_vec();
+    let (ao, se, ao_vis, se_vis) = (next(), next(), next(), next());
+    let occ_ok = |v: &[f32]| v.iter().all(|v| v.is_nan() || (0.0..=1.0).contains(v));
+    let se_ok = |v: &[f32]| v.iter().all(|v| v.is_nan() || (*v >= 0.0 && v.is_finite()));
+    let ok = occ_ok(&ao) && se_ok(&se) && occ_ok(&ao_vis) && se_ok(&se_vis);
+    if !(ok && seconds.is_finite() && seconds >= 0.0) {
         return None;
     }
     Some(Cached {
-        occlusion: ao.to_vec(),
-        occlusion_error: se.to_vec(),
+        occlusion: ao,
+        occlusion_error: se,
+        occlusion_visible: ao_vis,
+        occlusion_visible_error: se_vis,
         seconds,
     })
 }
@@ -212,11 +222,32 @@ mod tests {
     fn encode_decode_round_trip_and_rejections() {
         let ao = [0.0, 0.5, 1.0, f32::NAN];
         let se = [0.0, 0.01, 0.0, f32::NAN];
-        let bytes = encode(42, 2, 2, 64, 1.5, &ao, &se);
+        let ao_vis = [0.0, 0.25, 0.75, f32::NAN];
+        let se_vis = [0.0, 0.02, 0.001, f32::NAN];
+        let bytes = encode(42, 2, 2, 64, 1.5, [&ao, &se, &ao_vis, &se_vis]);
         let c = decode(&bytes, 42, 2, 2, 64).unwrap();
         assert_eq!(c.occlusion[..3], ao[..3]);
         assert!(c.occlusion[3].is_nan());
         assert_eq!(c.occlusion_error[..3], se[..3]);
+        assert_eq!(c.occlusion_visible[..3], ao_vis[..3]);
+        assert!(c.occlusion_visible[3].is_nan());
+        assert_eq!(c.occlusion_visible_error[..3], se_vis[..3]);
+        // A version-2 layout (two arrays) of the same size is refused.
+        let mut old = bytes[..HEADER_BYTES + 8 * 4].to_vec();
+        old[8..12].copy_from_slice(&2u32.to_le_bytes());
+        let sum = fnv1a64(&old);
+        old.extend_from_slice(&sum.to_le_bytes());
+        assert!(decode(&old, 42, 2, 2, 64).is_none());
+        // An out-of-range visible occlusion is refused.
+        let bad = encode(
+            42,
+            2,
+            2,
+            64,
+            1.5,
+            [&ao, &se, &[0.0, 1.5, 0.0, 0.0], &se_vis],
+        );
+        assert!(decode(&bad, 42, 2, 2, 64).is_none());
         assert_eq!(c.seconds, 1.5);
         assert!(decode(&bytes, 43, 2, 2, 64).is_none());
         assert!(decode(&bytes, 42, 2, 2, 65).is_none());

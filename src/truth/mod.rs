@@ -20,6 +20,23 @@
 //!    the estimator's variance, stratification gain included). It is the error of the unclamped
 //!    `1 − intensity·occlusion`; clamping can only shrink the error.
 //!
+//! The same rays also give the **screen-visible truth** (`ao_visible`, `occlusion_visible`): the
+//! best a screen-space method could do. A hit within R counts for it only if the camera sees the
+//! hit point in the G-buffer ([`VISIBLE_DEPTH_TOLERANCE`], [`Visibility`]): it projects (with the
+//! G-buffer's camera and projection) inside the image rectangle at a linear depth in
+//! [near, far], and the G-buffer's linear depth matches it at one of the four pixel centres
+//! around the projected point (the nearest one and its 2×2 block). The match does not compare
+//! the hit's own depth (it is up to a pixel off those centres, and on a surface seen obliquely
+//! that is many times 1e-3·depth) but the depth at which the primary ray through the pixel
+//! centre meets the hit triangle's plane, which is what the G-buffer holds there when the hit
+//! surface is the one seen; for planes within ~6° of edge-on ([`VISIBLE_MIN_COS`]) it falls
+//! back to the hit's own depth. Why four pixels, not the nearest one alone: with the nearest
+//! one, hits within half a pixel of a crease (where the nearest pixel shows the other plane)
+//! were called hidden, 8.5 % of the occlusion on the oblique corner of `tests/ao_truth.rs`
+//! (0 with four). The price: a hidden hit within a pixel of a silhouette of its own plane can
+//! be called visible, as a bilinear depth fetch would see it. Its standard error comes from
+//! the same K replicates.
+//!
 //! Background pixels (depth ≤ 0) are 1 with error 0. Pixels whose depth or normal is not finite
 //! have no truth: NaN in `ao` and `std_error`, counted in [`Truth::invalid_pixels`]. Faces are hit
 //! from both sides (no culling, as the geometry pass draws).
@@ -32,17 +49,18 @@
 //! tessellated mesh), in world space; the camera transforms it to view space once.
 //!
 //! What a comparison with the screen-space methods measures: the truth sees every surface
-//! within R, the methods only what the depth buffer holds. Where every occluder is on screen
-//! and in view (a floor meeting a wall seen obliquely, `tests/ao_truth.rs`) they agree within
-//! about 0.02 a pixel and FLIP 0.03–0.05. On the built-in hall at 640×360 (camera at eye
-//! height among pews and columns) they do not, and that is the estimators' bias. Measured,
-//! classifying each truth ray's hit: of the mean occlusion 0.137, 0.065 comes from hits the
-//! camera sees, 0.035 from hits hidden behind nearer surfaces and 0.037 from hits outside the
-//! frustum. The truth shaded from the visible hits alone has mean AO 0.903 (HBAO 0.901, HBAO+
-//! 0.908) and FLIP 0.28 against the full truth. SSAO (mean 0.828) also counts samples hidden far
-//! behind foreground objects (its range check only weights them down), which is
-//! over-occlusion, and it misses occluders seen edge-on. FLIP rises fast on grey images: the
-//! truth plus 0.05 everywhere scores 0.16, plus 0.1 scores 0.25, an all-white image 0.47.
+//! within R, the methods only what the depth buffer holds (hence the visible truth). Where every
+//! occluder is on screen and in view (a floor meeting a wall seen obliquely, `tests/ao_truth.rs`)
+//! they agree within about 0.02 a pixel and FLIP 0.03–0.05. On the built-in hall at 640×360
+//! (camera at eye height among pews and columns) they do not, and that is the estimators' bias.
+//! Measured with a one-off classifier of each hit (nearest pixel, before the visible truth
+//! existed): of the mean occlusion 0.137, 0.065 came from hits the camera sees, 0.035 from hits
+//! hidden behind nearer surfaces and 0.037 from hits outside the frustum. The visible truth
+//! above has mean AO 0.921 there (full truth 0.795; HBAO 0.901, HBAO+ 0.908), and HBAO's FLIP
+//! against it is 0.26 instead of 0.33. SSAO (mean 0.828) also counts samples hidden far behind
+//! foreground objects (its range check only weights them down), which is over-occlusion, and it
+//! misses occluders seen edge-on. FLIP rises fast on grey images: the truth plus 0.05
+//! everywhere scores 0.16, plus 0.1 scores 0.25, an all-white image 0.47.
 
 pub mod bvh;
 pub mod cache;
@@ -67,7 +85,8 @@ pub use reconstruct::{view_position, world_position, PixelUnprojector};
 
 /// Version of the estimator; part of the cache key and file, so a change of the algorithm
 /// invalidates old cache files.
-pub const TRUTH_VERSION: u32 = 2;
+/// 3: the screen-visible truth is traced alongside and cached with it.
+pub const TRUTH_VERSION: u32 = 3;
 
 /// Default rays per pixel. Measured on the built-in hall (AO defaults: R = 2, intensity 1.5),
 /// standard error of the shaded AO over covered pixels:
@@ -91,6 +110,18 @@ pub const REPLICATES: u32 = 16;
 pub const EPS_SCENE: f32 = 1e-5;
 /// ... plus this fraction of the pixel's depth.
 pub const EPS_DEPTH: f32 = 1e-5;
+
+/// Relative part of the screen-visible truth's depth tolerance: a hit is seen when
+/// |depth on its plane at a pixel centre around it − G-buffer depth there| ≤
+/// max(`VISIBLE_DEPTH_TOLERANCE`·depth, [`VISIBLE_EPS_FACTOR`]·ε), ε the ray-origin offset
+/// (module doc). 1e-3 is ~10× the f32 error of the transfer and of GL's interpolated depth
+/// and far below any surface separation a depth buffer resolves as two layers.
+pub const VISIBLE_DEPTH_TOLERANCE: f32 = 1e-3;
+/// Absolute floor of the tolerance, in units of the ray-origin offset ε.
+pub const VISIBLE_EPS_FACTOR: f32 = 4.0;
+/// Below this |cos| between the pixel's primary ray and the hit triangle's normal the plane
+/// transfer is not used (the hit's own depth is compared).
+pub const VISIBLE_MIN_COS: f32 = 0.1;
 
 /// What to compute the truth of.
 #[derive(Clone, Copy)]
@@ -120,6 +151,17 @@ pub struct Truth {
     /// G-buffer was not finite), and its standard error: for shading with another intensity.
     pub occlusion: Vec<f32>,
     pub occlusion_error: Vec<f32>,
+    /// The screen-visible truth (module doc), from the same rays: hits the G-buffer shows only.
+    /// Shaded, its standard error, unshaded and its standard error, as the four above.
+    pub ao_visible: Vec<f32>,
+    pub std_error_visible: Vec<f32>,
+    pub occlusion_visible: Vec<f32>,
+    pub occlusion_visible_error: Vec<f32>,
+    /// Mean of `ao` / `ao_visible` over covered, finite pixels.
+    pub ao_mean: f64,
+    pub ao_visible_mean: f64,
+    /// Mean of `std_error_visible` over covered, finite pixels.
+    pub std_error_visible_mean: f64,
     /// Mean, 99th percentile and maximum of `std_error` over covered, finite pixels.
     pub std_error_mean: f64,
     pub std_error_p99: f64,
@@ -150,6 +192,11 @@ pub struct TruthSummary {
     pub invalid_pixels: usize,
     pub from_cache: bool,
     pub estimator: &'static str,
+    /// Mean shaded AO of the full truth and of the screen-visible truth (covered pixels).
+    pub ao_mean: f64,
+    pub ao_visible_mean: f64,
+    pub std_error_visible_mean: f64,
+    pub visible_truth: &'static str,
 }
 
 impl Truth {
@@ -166,6 +213,13 @@ impl Truth {
             from_cache: self.from_cache,
             estimator: "cosine-weighted rays, closest hit within R (obvhs CWBVH), \
                         mean of W(d)=max(0,1-d²/R²); shifted Hammersley replicates",
+            ao_mean: self.ao_mean,
+            ao_visible_mean: self.ao_visible_mean,
+            std_error_visible_mean: self.std_error_visible_mean,
+            visible_truth: "same rays, a hit counts only if it projects inside the image at \
+                            depth in [near, far] and at one of the 4 pixel centres around it \
+                            the G-buffer depth equals the hit plane's depth within \
+                            max(1e-3·depth, 4·ε)",
         }
     }
 }
@@ -226,25 +280,123 @@ pub fn default_threads() -> usize {
         .unwrap_or(1)
 }
 
-/// Runs `row_fn(y, row_a, row_b)` over all rows on `threads` threads.
-fn for_rows<F>(threads: usize, width: usize, a: &mut [f32], b: &mut [f32], row_fn: F)
+/// Runs `row_fn(y, row)` over all rows of `out` on `threads` threads.
+fn for_rows<T, F>(threads: usize, width: usize, out: &mut [T], row_fn: F)
 where
-    F: Fn(usize, &mut [f32], &mut [f32]) + Sync,
+    T: Send,
+    F: Fn(usize, &mut [T]) + Sync,
 {
     if width == 0 {
         return;
     }
-    let threads = threads.min(a.len() / width).max(1);
-    let rows = Mutex::new(a.chunks_mut(width).zip(b.chunks_mut(width)).enumerate());
+    let threads = threads.min(out.len() / width).max(1);
+    let rows = Mutex::new(out.chunks_mut(width).enumerate());
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| loop {
                 let next = rows.lock().unwrap().next();
-                let Some((y, (ra, rb))) = next else { break };
-                row_fn(y, ra, rb);
+                let Some((y, row)) = next else { break };
+                row_fn(y, row);
             });
         }
     });
+}
+
+/// Mean of `v` over covered (depth > 0) pixels where it is finite; 1 with none.
+fn covered_mean(v: &[f32], depth: &[f32]) -> f64 {
+    let (mut s, mut n) = (0.0f64, 0usize);
+    for (x, d) in v.iter().zip(depth) {
+        if *d > 0.0 && x.is_finite() {
+            s += *x as f64;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        1.0
+    } else {
+        s / n as f64
+    }
+}
+
+/// Whether the camera sees a view-space point in the G-buffer (module doc).
+pub struct Visibility<'a> {
+    un: PixelUnprojector,
+    depth: &'a [f32],
+    near: f32,
+    far: f32,
+    /// Absolute floor of the depth tolerance.
+    abs_tol: f32,
+}
+
+impl<'a> Visibility<'a> {
+    /// For a G-buffer's linear depths (`un.width`×`un.height`, rows top-down) rendered with
+    /// `camera`; `abs_tol` is the absolute floor of the depth tolerance.
+    pub fn new(
+        camera: &CameraDesc,
+        un: PixelUnprojector,
+        depth: &'a [f32],
+        abs_tol: f32,
+    ) -> Visibility<'a> {
+        Visibility {
+            un,
+            depth,
+            near: camera.near,
+            far: camera.far,
+            abs_tol,
+        }
+    }
+
+    /// Whether the view-space point `q` on a surface with (unnormalized, either-facing)
+    /// geometric normal `ng` is the one the G-buffer shows at the pixel `q` projects to.
+    pub fn sees(&self, q: Vec3, ng: Vec3) -> bool {
+        let Some((pix, d)) = self.un.project(q) else {
+            return false;
+        };
+        let (w, h) = (self.un.width as f32, self.un.height as f32);
+        // `!(a <= b)` rather than `a > b`: NaN is not seen.
+        let in_image = pix.x >= 0.0 && pix.x < w && pix.y >= 0.0 && pix.y < h;
+        if !(d >= self.near && d <= self.far && in_image) {
+            return false;
+        }
+        let tol = (VISIBLE_DEPTH_TOLERANCE * d).max(self.abs_tol);
+        let (n, qd) = (ng.as_dvec3(), q.as_dvec3());
+        // The 2×2 block of pixel centres around the point (the nearest pixel among them),
+        // clamped to the image.
+        let (fx, fy) = (pix.x - 0.5, pix.y - 0.5);
+        let (x0, y0) = (fx.floor().max(0.0) as u32, fy.floor().max(0.0) as u32);
+        let (x1, y1) = (
+            (x0 + 1).min(self.un.width - 1),
+            (y0 + 1).min(self.un.height - 1),
+        );
+        [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+            .into_iter()
+            .any(|(px, py)| self.matches(px, py, n, qd, d, tol))
+    }
+
+    /// Whether the G-buffer at pixel (px, py) holds the plane through `q` with normal `n`
+    /// (or, for a plane near edge-on to that pixel's ray, the depth `d`), within `tol`.
+    fn matches(&self, px: u32, py: u32, n: glam::DVec3, q: glam::DVec3, d: f32, tol: f32) -> bool {
+        let Some(&g) = self
+            .depth
+            .get(py as usize * self.un.width as usize + px as usize)
+        else {
+            return false;
+        };
+        if !(g > 0.0 && g.is_finite()) {
+            return false;
+        }
+        // Depth along the primary ray through the pixel centre where it meets the hit's plane:
+        // ray r·t with r.z = −1, so t is the linear depth.
+        let r = self.un.position_f64(px, py, 1.0);
+        let den = n.dot(r);
+        let cos = den.abs() / (n.length() * r.length());
+        let expected = if cos >= VISIBLE_MIN_COS as f64 {
+            (n.dot(q) / den) as f32
+        } else {
+            d
+        };
+        (expected - g).abs() <= tol
+    }
 }
 
 /// Mean, 99th percentile, max of the standard errors of covered finite pixels.
@@ -281,38 +433,63 @@ fn counts(depth: &[f32], normals: &[Vec3]) -> (usize, usize) {
     (covered, invalid)
 }
 
-/// The occlusion estimate and its standard error at one view-space point.
+/// Mean and standard error of the mean of K replicate means.
+fn mean_and_error(means: &[f64]) -> (f32, f32) {
+    let k = means.len() as f64;
+    let occ = means.iter().sum::<f64>() / k;
+    let var = means.iter().map(|x| (x - occ) * (x - occ)).sum::<f64>() / (k * (k - 1.0));
+    (occ as f32, var.sqrt() as f32)
+}
+
+/// One pixel's estimates: (occlusion, its error) of the full and of the screen-visible truth.
+type PixelEstimate = [f32; 4];
+
+/// The occlusion estimates and their standard errors at one view-space point: all hits, and
+/// the hits `vis` sees. `indices` are the mesh's (for the hit triangle's normal).
+#[allow(clippy::too_many_arguments)]
 fn occlusion_at(
     bvh: &SceneBvh,
+    indices: &[u32],
+    vis: &Visibility<'_>,
     origin: Vec3,
     n: Vec3,
     params: &AoParams,
     k: u32,
     m: u32,
     seed: u64,
-) -> (f32, f32) {
+) -> PixelEstimate {
     let r = params.radius;
     let (t, b) = sampling::orthonormal_basis(n);
     let mut rng = SplitMix64(seed);
     let mut means = [0.0f64; REPLICATES as usize];
-    for mean in means.iter_mut().take(k as usize) {
+    let mut means_vis = [0.0f64; REPLICATES as usize];
+    for (mean, mean_vis) in means.iter_mut().zip(&mut means_vis).take(k as usize) {
         let (sx, sy) = (rng.next_f32(), rng.next_f32());
-        let mut sum = 0.0f64;
+        let (mut sum, mut sum_vis) = (0.0f64, 0.0f64);
         for i in 0..m {
             let (u, v) = sampling::hammersley(i, m);
             let l = sampling::cosine_hemisphere(sampling::wrap01(u + sx), sampling::wrap01(v + sy));
             let dir = t * l.x + b * l.y + n * l.z;
             if let Some(hit) = bvh.closest_hit(origin, dir, 0.0, r) {
-                sum += params.falloff(hit.t) as f64;
+                let wgt = params.falloff(hit.t) as f64;
+                if wgt <= 0.0 {
+                    continue;
+                }
+                sum += wgt;
+                let ti = hit.triangle as usize * 3;
+                let [a, bb, c] = [indices[ti], indices[ti + 1], indices[ti + 2]]
+                    .map(|j| bvh.positions[j as usize]);
+                if vis.sees(origin + dir * hit.t, (bb - a).cross(c - a)) {
+                    sum_vis += wgt;
+                }
             }
         }
         *mean = sum / m as f64;
+        *mean_vis = sum_vis / m as f64;
     }
-    let means = &means[..k as usize];
-    let occ = means.iter().sum::<f64>() / k as f64;
-    let var =
-        means.iter().map(|x| (x - occ) * (x - occ)).sum::<f64>() / (k as f64 * (k as f64 - 1.0));
-    (occ as f32, var.sqrt() as f32)
+    let (o, e) = mean_and_error(&means[..k as usize]);
+    let (ov, ev) = mean_and_error(&means_vis[..k as usize]);
+    [o, e, ov, ev]
 }
 
 /// Ray-traced ground truth of the AO image (see the module documentation), on
@@ -325,6 +502,8 @@ pub fn ground_truth(req: &TruthRequest<'_>) -> Result<Truth> {
 struct Estimate {
     occlusion: Vec<f32>,
     occlusion_error: Vec<f32>,
+    occlusion_visible: Vec<f32>,
+    occlusion_visible_error: Vec<f32>,
     rays_per_pixel: u32,
     seconds: f64,
 }
@@ -345,15 +524,13 @@ fn estimate(req: &TruthRequest<'_>, threads: usize) -> Estimate {
     };
     let scene_scale = req.mesh.bbox_diagonal();
 
-    let mut occ = vec![0.0f32; w * h];
-    let mut se = vec![0.0f32; w * h];
-    for_rows(threads, w, &mut occ, &mut se, |y, row_occ, row_se| {
-        for x in 0..w {
+    let mut est: Vec<PixelEstimate> = vec![[0.0; 4]; w * h];
+    for_rows(threads, w, &mut est, |y, row| {
+        for (x, out) in row.iter_mut().enumerate() {
             let i = y * w + x;
             let (d, n) = (g.depth[i], g.normals[i]);
             if !(d.is_finite() && n.is_finite()) {
-                row_occ[x] = f32::NAN;
-                row_se[x] = f32::NAN;
+                *out = [f32::NAN; 4];
                 continue;
             }
             if d <= 0.0 || params.radius <= 0.0 {
@@ -363,14 +540,26 @@ fn estimate(req: &TruthRequest<'_>, threads: usize) -> Estimate {
             let n = n.try_normalize().unwrap_or_else(|| -p.normalize_or_zero());
             let eps = EPS_SCENE * scene_scale + EPS_DEPTH * d;
             let origin = p + n * eps;
-            let (o, e) = occlusion_at(&bvh, origin, n, &params, k, m, pixel_seed(params.seed, i));
-            row_occ[x] = o;
-            row_se[x] = e;
+            let vis = Visibility::new(req.camera, un, &g.depth, VISIBLE_EPS_FACTOR * eps);
+            *out = occlusion_at(
+                &bvh,
+                &req.mesh.indices,
+                &vis,
+                origin,
+                n,
+                &params,
+                k,
+                m,
+                pixel_seed(params.seed, i),
+            );
         }
     });
+    let column = |c: usize| est.iter().map(|e| e[c]).collect::<Vec<f32>>();
     Estimate {
-        occlusion: occ,
-        occlusion_error: se,
+        occlusion: column(0),
+        occlusion_error: column(1),
+        occlusion_visible: column(2),
+        occlusion_visible_error: column(3),
         rays_per_pixel: k * m,
         seconds: start.elapsed().as_secs_f64(),
     }
@@ -380,23 +569,30 @@ fn estimate(req: &TruthRequest<'_>, threads: usize) -> Estimate {
 fn shaded(req: &TruthRequest<'_>, e: Estimate, from_cache: bool) -> Truth {
     let p = req.params;
     let g = req.gbuffer;
-    let ao: Vec<f32> = e
-        .occlusion
-        .iter()
-        .map(|&o| if o.is_nan() { o } else { p.shade(o) })
-        .collect();
-    let std_error: Vec<f32> = e
-        .occlusion_error
-        .iter()
-        .map(|&s| p.intensity.abs() * s)
-        .collect();
+    let shade = |occ: &[f32]| -> Vec<f32> {
+        occ.iter()
+            .map(|&o| if o.is_nan() { o } else { p.shade(o) })
+            .collect()
+    };
+    let scale = |se: &[f32]| -> Vec<f32> { se.iter().map(|&s| p.intensity.abs() * s).collect() };
+    let (ao, ao_visible) = (shade(&e.occlusion), shade(&e.occlusion_visible));
+    let std_error = scale(&e.occlusion_error);
+    let std_error_visible = scale(&e.occlusion_visible_error);
     let (covered, invalid) = counts(&g.depth, &g.normals);
     let (mean, p99, max) = error_stats(&std_error, &g.depth);
+    let (visible_mean, _, _) = error_stats(&std_error_visible, &g.depth);
     Truth {
+        ao_mean: covered_mean(&ao, &g.depth),
+        ao_visible_mean: covered_mean(&ao_visible, &g.depth),
+        std_error_visible_mean: visible_mean,
         ao,
         std_error,
         occlusion: e.occlusion,
         occlusion_error: e.occlusion_error,
+        ao_visible,
+        std_error_visible,
+        occlusion_visible: e.occlusion_visible,
+        occlusion_visible_error: e.occlusion_visible_error,
         std_error_mean: mean,
         std_error_p99: p99,
         std_error_max: max,
@@ -429,6 +625,8 @@ pub fn ground_truth_cached(req: &TruthRequest<'_>, cache_dir: &Path) -> Result<T
             let e = Estimate {
                 occlusion: c.occlusion,
                 occlusion_error: c.occlusion_error,
+                occlusion_visible: c.occlusion_visible,
+                occlusion_visible_error: c.occlusion_visible_error,
                 rays_per_pixel: k * m,
                 seconds: c.seconds,
             };
@@ -442,8 +640,12 @@ pub fn ground_truth_cached(req: &TruthRequest<'_>, cache_dir: &Path) -> Result<T
         req.height,
         e.rays_per_pixel,
         e.seconds,
-        &e.occlusion,
-        &e.occlusion_error,
+        [
+            &e.occlusion,
+            &e.occlusion_error,
+            &e.occlusion_visible,
+            &e.occlusion_visible_error,
+        ],
     );
     let mut truth = shaded(req, e, false);
     let written = std::fs::create_dir_all(cache_dir)
