@@ -319,7 +319,7 @@ pub fn csv(rows: &[SweepRow]) -> String {
 /// The rows as a printed table.
 pub fn format_table(rows: &[SweepRow]) -> String {
     let mut s = format!(
-        "{:<6} {:<7} {:<8} {:<18} {:>9} {:>9} {:>11} {:>12} {:>11} {:>6}\n",
+        "{:<6} {:<7} {:<8} {:<18} {:>9} {:>9} {:>11} {:>12} {:>11} {:>10} {:>9} {:>6}\n",
         "method",
         "profile",
         "tier",
@@ -329,11 +329,13 @@ pub fn format_table(rows: &[SweepRow]) -> String {
         "FLIP v gl4",
         "FLIP v truth",
         "PSNR truth",
+        "FLIP v vis",
+        "PSNR vis",
         "pareto"
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<6} {:<7} {:<8} {:<18} {:>9.2} {:>9.2} {:>11} {:>12} {:>11} {:>6}\n",
+            "{:<6} {:<7} {:<8} {:<18} {:>9.2} {:>9.2} {:>11} {:>12} {:>11} {:>10} {:>9} {:>6}\n",
             r.method,
             r.profile,
             r.tier,
@@ -343,6 +345,8 @@ pub fn format_table(rows: &[SweepRow]) -> String {
             opt(r.flip_vs_gl4, 4),
             opt(r.flip_vs_truth, 4),
             opt(r.psnr_vs_truth, 2),
+            opt(r.flip_vs_truth_visible, 4),
+            opt(r.psnr_vs_truth_visible, 2),
             if r.pareto { "*" } else { "" }
         ));
     }
