@@ -139,3 +139,44 @@ fn bad_arguments_are_clear_errors_not_panics() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("'abc' is not a whole number"));
 }
+
+#[test]
+fn bench_ao_writes_its_table_and_json_and_refuses_zero_rounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("bench");
+    let out = portloss()
+        .args([
+            "bench", "ao", "--size", "64x36", "--frames", "1", "--rounds", "1",
+        ])
+        .args(["--warmup", "0", "--tier", "desktop", "--quiet", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("hbao+/hbao") && stdout.contains("webgl1/gl4"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("bench-ao.json")).unwrap()).unwrap();
+    // gl4 and webgl1 desktop, three methods each.
+    assert_eq!(json["rows"].as_array().unwrap().len(), 6);
+
+    let out = portloss()
+        .args(["bench", "ao", "--rounds", "0", "--out"])
+        .arg(dir.path().join("none"))
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--rounds") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!dir.path().join("none").exists());
+}
