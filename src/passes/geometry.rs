@@ -70,12 +70,13 @@ impl GeometryPass {
         }
     }
 
-    /// Free the G-buffer targets (the program stays with the context).
+    /// Free the G-buffer targets and the program.
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_target(self.gbuffer);
         if let Some(t) = self.packed_depth {
             gpu.delete_target(t);
         }
+        gpu.delete_program(self.program);
     }
 
     pub fn record(&self, gpu: &dyn Gpu, mesh: &GpuMesh) -> PassRecord {

@@ -505,6 +505,10 @@ impl Gpu for Gl4Gpu {
         true
     }
 
+    fn delete_program(&mut self, program: Program) {
+        unsafe { self.gl.delete_program(program.raw) };
+    }
+
     fn delete_texture(&mut self, texture: glow::NativeTexture) {
         unsafe { self.gl.delete_texture(texture) };
     }

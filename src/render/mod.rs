@@ -181,6 +181,10 @@ pub trait Gpu {
 
     fn delete_mesh(&mut self, mesh: GpuMesh);
 
+    /// Free a program (its shaders went with linking). Passes free theirs in `delete`, so that
+    /// sweeps and benchmarks that build many pipelines on one context do not pile them up.
+    fn delete_program(&mut self, program: Program);
+
     // ---- added for the AO passes (implemented in aux_gl4.rs / aux_webgl1.rs) -------------
 
     /// [`Gpu::program`] with `#define NAME VALUE` lines inserted right after the `#version`

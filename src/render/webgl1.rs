@@ -417,6 +417,10 @@ impl Gpu for Webgl1Gpu {
         self.tier().fragment_precision_high
     }
 
+    fn delete_program(&mut self, program: Program) {
+        self.gate.delete_program(program.raw);
+    }
+
     fn delete_texture(&mut self, texture: glow::NativeTexture) {
         self.gate.delete_texture(texture);
     }

@@ -415,6 +415,14 @@ impl Gate {
         unsafe { self.gl.delete_framebuffer(fb) };
     }
 
+    pub fn delete_program(&mut self, program: glow::NativeProgram) {
+        self.programs.remove(&program);
+        if self.current_program == Some(program) {
+            self.current_program = None;
+        }
+        unsafe { self.gl.delete_program(program) };
+    }
+
     pub fn delete_renderbuffer(&mut self, rb: glow::NativeRenderbuffer) {
         self.renderbuffers.remove(&rb);
         if self.bound_renderbuffer == Some(rb) {

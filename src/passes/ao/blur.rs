@@ -92,6 +92,7 @@ impl BlurPass {
         let [a, b] = self.targets;
         gpu.delete_target(a);
         gpu.delete_target(b);
+        gpu.delete_program(self.program);
     }
 
     pub fn record(&self) -> PassRecord {

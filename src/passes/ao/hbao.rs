@@ -133,6 +133,7 @@ impl HbaoPass {
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_texture(self.jitter);
         gpu.delete_target(self.output);
+        gpu.delete_program(self.program);
     }
 
     pub fn record(&self) -> PassRecord {

@@ -432,6 +432,13 @@ impl HbaoPlusPass {
             }
         }
         gpu.delete_target(self.output);
+        for p in [
+            self.deinterleave_program,
+            self.layer_program,
+            self.reinterleave_program,
+        ] {
+            gpu.delete_program(p);
+        }
     }
 
     pub fn record(&self) -> PassRecord {

@@ -85,6 +85,7 @@ impl LinearizePass {
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_target(self.output);
+        gpu.delete_program(self.program);
     }
 
     pub fn record(&self) -> PassRecord {

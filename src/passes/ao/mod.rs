@@ -531,7 +531,7 @@ impl AoPipeline {
         Ok(Image::from_gl_rgba8(t.width, t.height, &gpu.read_rgba8(t)?))
     }
 
-    /// Free every target and texture of the pipeline (programs stay with the context). Call it
+    /// Free every target, texture and program of the pipeline. Call it
     /// when a run builds many pipelines on one context (sweeps): each holds several full-size
     /// targets (HBAO+ also 32 quarter-size ones on webgl1).
     pub fn delete(self, gpu: &mut dyn Gpu) {

@@ -108,6 +108,7 @@ impl SsaoPass {
         gpu.delete_texture(self.kernel);
         gpu.delete_texture(self.noise);
         gpu.delete_target(self.output);
+        gpu.delete_program(self.program);
     }
 
     pub fn record(&self) -> PassRecord {
