@@ -11,7 +11,7 @@ use ao_common::*;
 use glam::Vec3;
 use portloss::measure::metrics::compare_grey;
 use portloss::passes::ao::AoParams;
-use portloss::passes::geometry::GeometryPass;
+use portloss::passes::geometry::{GBufferData, GeometryPass};
 use portloss::profile::Tier;
 use portloss::scene::{CameraDesc, Mesh};
 use portloss::truth::{ground_truth, PixelUnprojector, TruthRequest};
@@ -46,6 +46,26 @@ fn corner() -> Mesh {
     m
 }
 
+/// The camera both tests look at the corner with: above and to the side, so both planes face it.
+fn oblique_camera() -> CameraDesc {
+    CameraDesc {
+        eye: [5.0, 3.0, 6.0],
+        target: [0.0, 0.5, 0.5],
+        ..CameraDesc::default()
+    }
+}
+
+/// gl4's G-buffer of `mesh`: what `run` gives the ground truth.
+fn gl4_gbuffer(mesh: &Mesh, camera: &CameraDesc, w: u32, h: u32) -> GBufferData {
+    with_gpu(&Under::Gl4, |gpu| {
+        let frame = frame_for(camera, w, h);
+        let geometry = GeometryPass::new(gpu, w, h).unwrap();
+        let gm = gpu.upload_mesh(mesh).unwrap();
+        geometry.draw(gpu, &gm, &frame).unwrap();
+        geometry.read(gpu, frame.far).unwrap()
+    })
+}
+
 /// Mean |a − b| over the pixels of `mask`, `b` read at (x + dx, y + dy) (rows top-down).
 fn mean_abs(w: u32, h: u32, mask: &[bool], a: &[f32], b: &[f32], dx: i32, flip: bool) -> f64 {
     let (mut s, mut n) = (0.0f64, 0usize);
@@ -66,24 +86,14 @@ fn mean_abs(w: u32, h: u32, mask: &[bool], a: &[f32], b: &[f32], dx: i32, flip: 
 #[test]
 fn truth_and_ao_images_are_registered_and_agree_where_every_occluder_is_seen() {
     let mesh = corner();
-    let camera = CameraDesc {
-        eye: [5.0, 3.0, 6.0],
-        target: [0.0, 0.5, 0.5],
-        ..CameraDesc::default()
-    };
+    let camera = oblique_camera();
     let (w, h) = (160u32, 120u32);
     let base = AoParams {
         intensity: 1.0,
         bias: 0.0,
         ..AoParams::default()
     };
-    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
-        let frame = frame_for(&camera, w, h);
-        let geometry = GeometryPass::new(gpu, w, h).unwrap();
-        let gm = gpu.upload_mesh(&mesh).unwrap();
-        geometry.draw(gpu, &gm, &frame).unwrap();
-        geometry.read(gpu, frame.far).unwrap()
-    });
+    let gbuffer = gl4_gbuffer(&mesh, &camera, w, h);
     let truth = ground_truth(&TruthRequest {
         mesh: &mesh,
         camera: &camera,
@@ -169,23 +179,13 @@ fn the_visible_truth_is_the_full_truth_where_every_occluder_is_seen() {
     // pixel is hidden; pixels whose R-ball (its bounding cube) projects inside the image in
     // front of the near plane have every occluder on screen.
     let mesh = corner();
-    let camera = CameraDesc {
-        eye: [5.0, 3.0, 6.0],
-        target: [0.0, 0.5, 0.5],
-        ..CameraDesc::default()
-    };
+    let camera = oblique_camera();
     let (w, h) = (120u32, 90u32);
     let params = AoParams {
         radius: 1.0,
         ..AoParams::default()
     };
-    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
-        let frame = frame_for(&camera, w, h);
-        let geometry = GeometryPass::new(gpu, w, h).unwrap();
-        let gm = gpu.upload_mesh(&mesh).unwrap();
-        geometry.draw(gpu, &gm, &frame).unwrap();
-        geometry.read(gpu, frame.far).unwrap()
-    });
+    let gbuffer = gl4_gbuffer(&mesh, &camera, w, h);
     let truth = ground_truth(&TruthRequest {
         mesh: &mesh,
         camera: &camera,
