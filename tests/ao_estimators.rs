@@ -8,10 +8,10 @@
 mod ao_common;
 
 use ao_common::*;
-use glam::{Vec3, Vec4};
+use glam::Vec4;
 use portloss::passes::ao::{AoParams, ViewUniforms};
 use portloss::profile::Tier;
-use portloss::scene::{CameraDesc, Mesh};
+use portloss::scene::CameraDesc;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// (1/π) ∫ W(d(ω)) cosθ dω over the floor's hemisphere, d the distance to the wall at z = 0.
@@ -31,40 +31,6 @@ fn analytic(z: f64, r: f64) -> f64 {
         }
     }
     s / PI
-}
-
-fn corner() -> Mesh {
-    let mut m = Mesh {
-        positions: vec![],
-        normals: vec![],
-        indices: vec![],
-    };
-    let mut quad = |p: [Vec3; 4], n: Vec3| {
-        let o = m.positions.len() as u32;
-        m.positions.extend(p);
-        m.normals.extend([n; 4]);
-        m.indices.extend([o, o + 1, o + 2, o, o + 2, o + 3]);
-    };
-    // Floor y = 0 in front of the wall (z > 0); wall z = 0 facing +z.
-    quad(
-        [
-            Vec3::new(-20.0, 0.0, 0.0),
-            Vec3::new(-20.0, 0.0, 20.0),
-            Vec3::new(20.0, 0.0, 20.0),
-            Vec3::new(20.0, 0.0, 0.0),
-        ],
-        Vec3::Y,
-    );
-    quad(
-        [
-            Vec3::new(-20.0, 0.0, 0.0),
-            Vec3::new(20.0, 0.0, 0.0),
-            Vec3::new(20.0, 20.0, 0.0),
-            Vec3::new(-20.0, 20.0, 0.0),
-        ],
-        Vec3::Z,
-    );
-    m
 }
 
 const BIN: f32 = 0.25;

@@ -16,36 +16,6 @@ use portloss::profile::Tier;
 use portloss::scene::{CameraDesc, Mesh};
 use portloss::truth::{ground_truth, PixelUnprojector, TruthRequest};
 
-/// Floor y = 0 (z > 0) and wall z = 0 facing +z, 40 × 20 units each.
-fn corner() -> Mesh {
-    let mut m = Mesh::default();
-    let mut quad = |p: [Vec3; 4], n: Vec3| {
-        let o = m.positions.len() as u32;
-        m.positions.extend(p);
-        m.normals.extend([n; 4]);
-        m.indices.extend([o, o + 1, o + 2, o, o + 2, o + 3]);
-    };
-    quad(
-        [
-            Vec3::new(-20.0, 0.0, 0.0),
-            Vec3::new(-20.0, 0.0, 20.0),
-            Vec3::new(20.0, 0.0, 20.0),
-            Vec3::new(20.0, 0.0, 0.0),
-        ],
-        Vec3::Y,
-    );
-    quad(
-        [
-            Vec3::new(-20.0, 0.0, 0.0),
-            Vec3::new(20.0, 0.0, 0.0),
-            Vec3::new(20.0, 20.0, 0.0),
-            Vec3::new(-20.0, 20.0, 0.0),
-        ],
-        Vec3::Z,
-    );
-    m
-}
-
 /// The camera both tests look at the corner with: above and to the side, so both planes face it.
 fn oblique_camera() -> CameraDesc {
     CameraDesc {

@@ -139,3 +139,33 @@ pub fn grey(width: u32, height: u32, v: &[f32]) -> Image {
 pub fn all_finite(v: &[f32]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
+
+/// Floor y = 0 (z > 0) and wall z = 0 facing +z, 40 × 20 units each.
+pub fn corner() -> Mesh {
+    let mut m = Mesh::default();
+    let mut quad = |p: [Vec3; 4], n: Vec3| {
+        let o = m.positions.len() as u32;
+        m.positions.extend(p);
+        m.normals.extend([n; 4]);
+        m.indices.extend([o, o + 1, o + 2, o, o + 2, o + 3]);
+    };
+    quad(
+        [
+            Vec3::new(-20.0, 0.0, 0.0),
+            Vec3::new(-20.0, 0.0, 20.0),
+            Vec3::new(20.0, 0.0, 20.0),
+            Vec3::new(20.0, 0.0, 0.0),
+        ],
+        Vec3::Y,
+    );
+    quad(
+        [
+            Vec3::new(-20.0, 0.0, 0.0),
+            Vec3::new(20.0, 0.0, 0.0),
+            Vec3::new(20.0, 20.0, 0.0),
+            Vec3::new(-20.0, 20.0, 0.0),
+        ],
+        Vec3::Z,
+    );
+    m
+}
