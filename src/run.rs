@@ -284,20 +284,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             levels: vec![level as i32],
         });
     }
-    let tess_level = match &scene.needs.tessellation {
-        None => None,
-        Some(t) => {
-            let level = t.levels.iter().copied().max().unwrap_or(0);
-            if level < 0 || level as u32 > crate::tess::MAX_LEVEL {
-                bail!(
-                    "scene `{}`: tessellation level {level}: the webgl1 CPU lattice takes levels 0 to {}",
-                    scene.name,
-                    crate::tess::MAX_LEVEL
-                );
-            }
-            Some(level as u32)
-        }
-    };
+    let tess_level = scene_tess_level(&scene)?;
     let prepared = scene.load_mesh()?;
     let ao_methods = resolve_ao_methods(opts.ao.as_deref(), &scene)?;
     if !ao_methods.is_empty() {
@@ -657,6 +644,23 @@ fn frame_median(times: &[PassTime]) -> f64 {
         .map(|i| times.iter().map(|t| t.samples_ms[i]).sum())
         .collect();
     timing::median(&per_frame)
+}
+
+/// The level a scene is tessellated at: its highest requested level, or None when it does not
+/// tessellate. An error when the webgl1 CPU lattice cannot take it.
+pub(crate) fn scene_tess_level(scene: &Scene) -> Result<Option<u32>> {
+    let Some(t) = &scene.needs.tessellation else {
+        return Ok(None);
+    };
+    let level = t.levels.iter().copied().max().unwrap_or(0);
+    if level < 0 || level as u32 > crate::tess::MAX_LEVEL {
+        bail!(
+            "scene `{}`: tessellation level {level}: the webgl1 CPU lattice takes levels 0 to {}",
+            scene.name,
+            crate::tess::MAX_LEVEL
+        );
+    }
+    Ok(Some(level as u32))
 }
 
 /// The tessellate pass as prepared for one profile: what to upload, how the geometry pass draws

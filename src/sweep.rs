@@ -369,20 +369,7 @@ pub(crate) fn scene_and_level(
             scene.size.1
         );
     }
-    let level = match &scene.needs.tessellation {
-        None => None,
-        Some(t) => {
-            let level = t.levels.iter().copied().max().unwrap_or(0);
-            if level < 0 || level as u32 > crate::tess::MAX_LEVEL {
-                bail!(
-                    "scene `{}`: tessellation level {level}: the webgl1 CPU lattice takes levels 0 to {}",
-                    scene.name,
-                    crate::tess::MAX_LEVEL
-                );
-            }
-            Some(level as u32)
-        }
-    };
+    let level = run::scene_tess_level(&scene)?;
     Ok((scene, level))
 }
 

@@ -608,7 +608,7 @@ pub fn capture_agreement(mesh: &Mesh, capture: &VsCapture) -> super::tessellate:
         .iter()
         .map(|c| crate::pn::PnBasis::new(c.x, c.y, c.z))
         .collect();
-    let (mut max, mut sum_sq, mut max_deg, mut nonfinite, mut count) = (0f64, 0f64, 0f64, 0, 0);
+    let mut sum = super::tessellate::AgreementSum::new(diag);
     for (t, tri) in pm.indices.chunks_exact(3).enumerate() {
         let [a, b, c] = [0, 1, 2].map(|k| tri[k] as usize);
         let patch = crate::pn::PnPatch::new(
@@ -617,35 +617,12 @@ pub fn capture_agreement(mesh: &Mesh, capture: &VsCapture) -> super::tessellate:
         );
         for (id, k) in basis.iter().enumerate() {
             let s = t * capture.points_per_patch + id;
-            let (p, n) = (capture.positions[s], capture.normals[s]);
-            count += 1;
-            if !(p.is_finite() && n.is_finite()) {
-                nonfinite += 1;
-                continue;
-            }
-            let (q, m) = patch.eval_basis(k);
-            let d = (p.as_dvec3() - q.as_dvec3()).length() / diag;
-            max = max.max(d);
-            sum_sq += d * d;
-            let cos = n
-                .as_dvec3()
-                .normalize_or_zero()
-                .dot(m.as_dvec3().normalize_or_zero())
-                .clamp(-1.0, 1.0);
-            max_deg = max_deg.max(cos.acos().to_degrees());
+            sum.add(capture.positions[s], capture.normals[s], || {
+                patch.eval_basis(k)
+            });
         }
     }
-    super::tessellate::Agreement {
-        pos_max_rel: max,
-        pos_rms_rel: if count > 0 {
-            (sum_sq / count as f64).sqrt()
-        } else {
-            0.0
-        },
-        normal_max_deg: max_deg,
-        nonfinite,
-        vertices: count,
-    }
+    sum.finish()
 }
 
 /// Per patch: corners, sanitized unit normals ([`crate::tess::sanitize_vertex_normals`], as the

@@ -333,39 +333,81 @@ pub struct Agreement {
     pub vertices: usize,
 }
 
-pub fn agreement(mesh: &Mesh, capture: &TesCapture) -> Agreement {
-    let patches = patches_of(mesh);
-    let diag = mesh_diagonal(mesh);
-    let (mut max, mut sum_sq, mut max_deg, mut nonfinite) = (0.0f64, 0.0f64, 0.0f64, 0);
-    for v in &capture.vertices {
-        if !(v.position.is_finite() && v.normal.is_finite()) {
-            nonfinite += 1;
-            continue;
+/// Accumulates [`Agreement`] over captured vertices, each against the exact PN evaluation at
+/// the same coordinates: shared by the TES capture and the webgl1 vertex-shader capture.
+pub(crate) struct AgreementSum {
+    diag: f64,
+    max: f64,
+    sum_sq: f64,
+    max_deg: f64,
+    nonfinite: usize,
+    count: usize,
+}
+
+impl AgreementSum {
+    /// `diag`: the mesh's bounding-box diagonal, which position differences are relative to.
+    pub(crate) fn new(diag: f64) -> Self {
+        AgreementSum {
+            diag,
+            max: 0.0,
+            sum_sq: 0.0,
+            max_deg: 0.0,
+            nonfinite: 0,
+            count: 0,
         }
-        let t = v.tess_coord;
-        let (p, n) = patches[v.patch as usize].eval(t.x, t.y, t.z);
-        let d = (p.as_dvec3() - v.position.as_dvec3()).length() / diag;
-        max = max.max(d);
-        sum_sq += d * d;
-        let cos = (n
+    }
+
+    /// One captured vertex (position, normal); `exact` evaluates the PN patch there, called
+    /// only when the captured vertex is finite (a non-finite one is counted, not compared).
+    pub(crate) fn add(
+        &mut self,
+        position: Vec3,
+        normal: Vec3,
+        exact: impl FnOnce() -> (Vec3, Vec3),
+    ) {
+        self.count += 1;
+        if !(position.is_finite() && normal.is_finite()) {
+            self.nonfinite += 1;
+            return;
+        }
+        let (p, n) = exact();
+        let d = (p.as_dvec3() - position.as_dvec3()).length() / self.diag;
+        self.max = self.max.max(d);
+        self.sum_sq += d * d;
+        let cos = n
             .as_dvec3()
             .normalize_or_zero()
-            .dot(v.normal.as_dvec3().normalize_or_zero()))
-        .clamp(-1.0, 1.0);
-        max_deg = max_deg.max(cos.acos().to_degrees());
+            .dot(normal.as_dvec3().normalize_or_zero())
+            .clamp(-1.0, 1.0);
+        self.max_deg = self.max_deg.max(cos.acos().to_degrees());
     }
-    let count = capture.vertices.len();
-    Agreement {
-        pos_max_rel: max,
-        pos_rms_rel: if count > 0 {
-            (sum_sq / count as f64).sqrt()
-        } else {
-            0.0
-        },
-        normal_max_deg: max_deg,
-        nonfinite,
-        vertices: count,
+
+    /// RMS over every captured vertex, non-finite ones included (they add 0).
+    pub(crate) fn finish(self) -> Agreement {
+        Agreement {
+            pos_max_rel: self.max,
+            pos_rms_rel: if self.count > 0 {
+                (self.sum_sq / self.count as f64).sqrt()
+            } else {
+                0.0
+            },
+            normal_max_deg: self.max_deg,
+            nonfinite: self.nonfinite,
+            vertices: self.count,
+        }
     }
+}
+
+pub fn agreement(mesh: &Mesh, capture: &TesCapture) -> Agreement {
+    let patches = patches_of(mesh);
+    let mut sum = AgreementSum::new(mesh_diagonal(mesh));
+    for v in &capture.vertices {
+        let t = v.tess_coord;
+        sum.add(v.position, v.normal, || {
+            patches[v.patch as usize].eval(t.x, t.y, t.z)
+        });
+    }
+    sum.finish()
 }
 
 fn patches_of(mesh: &Mesh) -> Vec<PnPatch> {
