@@ -353,7 +353,7 @@ impl<'a> Visibility<'a> {
             return false;
         };
         let (w, h) = (self.un.width as f32, self.un.height as f32);
-        // `!(a <= b)` rather than `a > b`: NaN is not seen.
+        // Written as `!(in range)`, so a NaN depth or position is not seen.
         let in_image = pix.x >= 0.0 && pix.x < w && pix.y >= 0.0 && pix.y < h;
         if !(d >= self.near && d <= self.far && in_image) {
             return false;
