@@ -10,6 +10,7 @@ mod ao_common;
 use ao_common::*;
 use glam::Vec4;
 use portloss::passes::ao::{AoParams, ViewUniforms};
+use portloss::passes::FrameParams;
 use portloss::profile::Tier;
 use portloss::scene::CameraDesc;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -48,7 +49,7 @@ fn binned_occlusion(under: &Under, method: &str, params: &AoParams) -> Vec<(f64,
         render_ao(g, &corner(), &camera, (w, h), method, params, 1)
     })
     .unwrap_or_else(|e| panic!("{} {method}: {e:#}", under.label()));
-    let frame = frame_for(&camera, w, h);
+    let frame = FrameParams::from_camera(&camera, w, h);
     let view = ViewUniforms::new(&frame, params);
     let inv = frame.model_view.inverse();
     let mut bins = [(0.0f64, 0usize); 8];

@@ -36,18 +36,21 @@ fn check(under: &Under, width: u32, height: u32) {
 
 const SIZES: [(u32, u32); 2] = [(160, 90), (127, 129)];
 
-#[test]
-fn gl4_every_pixel_comes_from_its_own_slice() {
+/// [`check`] at every size of [`SIZES`].
+fn check_every_size(under: &Under) {
     for (w, h) in SIZES {
-        check(&Under::Gl4, w, h);
+        check(under, w, h);
     }
 }
 
 #[test]
+fn gl4_every_pixel_comes_from_its_own_slice() {
+    check_every_size(&Under::Gl4);
+}
+
+#[test]
 fn webgl1_desktop_every_pixel_comes_from_its_own_slice() {
-    for (w, h) in SIZES {
-        check(&Under::Webgl1(Tier::desktop()), w, h);
-    }
+    check_every_size(&Under::Webgl1(Tier::desktop()));
 }
 
 #[test]
@@ -55,16 +58,12 @@ fn webgl1_four_draw_buffers_every_pixel_comes_from_its_own_slice() {
     let mut tier = Tier::desktop();
     tier.name = "desktop-4-draw-buffers".into();
     tier.max_draw_buffers = 4;
-    for (w, h) in SIZES {
-        check(&Under::Webgl1(tier.clone()), w, h);
-    }
+    check_every_size(&Under::Webgl1(tier));
 }
 
 #[test]
 fn webgl1_min_every_pixel_comes_from_its_own_slice() {
-    for (w, h) in SIZES {
-        check(&Under::Webgl1(Tier::min()), w, h);
-    }
+    check_every_size(&Under::Webgl1(Tier::min()));
 }
 
 #[test]

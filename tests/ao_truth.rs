@@ -12,9 +12,10 @@ use glam::Vec3;
 use portloss::measure::metrics::compare_grey;
 use portloss::passes::ao::AoParams;
 use portloss::passes::geometry::{GBufferData, GeometryPass};
+use portloss::passes::FrameParams;
 use portloss::profile::Tier;
 use portloss::scene::{CameraDesc, Mesh};
-use portloss::truth::{ground_truth, PixelUnprojector, TruthRequest};
+use portloss::truth::{ground_truth, PixelUnprojector, Truth, TruthRequest};
 
 /// The camera both tests look at the corner with: above and to the side, so both planes face it.
 fn oblique_camera() -> CameraDesc {
@@ -25,15 +26,32 @@ fn oblique_camera() -> CameraDesc {
     }
 }
 
-/// gl4's G-buffer of `mesh`: what `run` gives the ground truth.
-fn gl4_gbuffer(mesh: &Mesh, camera: &CameraDesc, w: u32, h: u32) -> GBufferData {
-    with_gpu(&Under::Gl4, |gpu| {
-        let frame = frame_for(camera, w, h);
+/// gl4's G-buffer of `mesh` (what `run` gives the ground truth) and the truth computed from it.
+fn gl4_truth(
+    mesh: &Mesh,
+    camera: &CameraDesc,
+    (w, h): (u32, u32),
+    params: &AoParams,
+    rays_per_pixel: u32,
+) -> (GBufferData, Truth) {
+    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
+        let frame = FrameParams::from_camera(camera, w, h);
         let geometry = GeometryPass::new(gpu, w, h).unwrap();
         let gm = gpu.upload_mesh(mesh).unwrap();
         geometry.draw(gpu, &gm, &frame).unwrap();
         geometry.read(gpu, frame.far).unwrap()
+    });
+    let truth = ground_truth(&TruthRequest {
+        mesh,
+        camera,
+        width: w,
+        height: h,
+        gbuffer: &gbuffer,
+        params,
+        rays_per_pixel,
     })
+    .unwrap();
+    (gbuffer, truth)
 }
 
 /// Mean |a − b| over the pixels of `mask`, `b` read at (x + dx, y + dy) (rows top-down).
@@ -63,17 +81,7 @@ fn truth_and_ao_images_are_registered_and_agree_where_every_occluder_is_seen() {
         bias: 0.0,
         ..AoParams::default()
     };
-    let gbuffer = gl4_gbuffer(&mesh, &camera, w, h);
-    let truth = ground_truth(&TruthRequest {
-        mesh: &mesh,
-        camera: &camera,
-        width: w,
-        height: h,
-        gbuffer: &gbuffer,
-        params: &base,
-        rays_per_pixel: 1024,
-    })
-    .unwrap();
+    let (gbuffer, truth) = gl4_truth(&mesh, &camera, (w, h), &base, 1024);
     // Pixels within 1.5 of the crease, |x| < 1.5: their occluders are on screen and in view.
     let inv = camera.view_matrix().inverse();
     let un = PixelUnprojector::new(&camera, w, h);
@@ -155,17 +163,7 @@ fn the_visible_truth_is_the_full_truth_where_every_occluder_is_seen() {
         radius: 1.0,
         ..AoParams::default()
     };
-    let gbuffer = gl4_gbuffer(&mesh, &camera, w, h);
-    let truth = ground_truth(&TruthRequest {
-        mesh: &mesh,
-        camera: &camera,
-        width: w,
-        height: h,
-        gbuffer: &gbuffer,
-        params: &params,
-        rays_per_pixel: 512,
-    })
-    .unwrap();
+    let (gbuffer, truth) = gl4_truth(&mesh, &camera, (w, h), &params, 512);
     let un = PixelUnprojector::new(&camera, w, h);
     let r = params.radius;
     let inside = |p: Vec3| {

@@ -1,10 +1,13 @@
 //! The ground-truth cache: identical results from the cache, recomputation on a corrupt, short
 //! or foreign file, and a new key when anything the truth depends on changes.
 
+mod truth_common;
+
 use glam::Vec3;
 use portloss::passes::ao::AoParams;
 use portloss::scene::{CameraDesc, Mesh};
 use portloss::truth::{cache_key, cache_path, cpu_gbuffer, ground_truth_cached, TruthRequest};
+use truth_common::TruthSetup;
 
 fn box_corner() -> Mesh {
     // A floor quad and a wall quad meeting at x = 0.
@@ -33,6 +36,15 @@ fn box_corner() -> Mesh {
     }
 }
 
+/// The camera both tests look into the corner with.
+fn corner_camera() -> CameraDesc {
+    CameraDesc {
+        eye: [-4.0, 3.0, 0.5],
+        target: [0.0, 0.3, 0.0],
+        ..CameraDesc::default()
+    }
+}
+
 fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
 }
@@ -42,23 +54,10 @@ fn the_cache_returns_identical_results_and_survives_corruption() {
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("truth-cache");
     let mesh = box_corner();
-    let cam = CameraDesc {
-        eye: [-4.0, 3.0, 0.5],
-        target: [0.0, 0.3, 0.0],
-        ..CameraDesc::default()
-    };
-    let (w, h) = (32, 24);
-    let g = cpu_gbuffer(&mesh, &cam, w, h);
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: w,
-        height: h,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 64,
-    };
+    let cam = corner_camera();
+    let setup = TruthSetup::new(&mesh, &cam, 32, 24);
+    let params = setup.params;
+    let req = setup.request(64);
 
     let first = ground_truth_cached(&req, &cache).unwrap();
     assert!(!first.from_cache);
@@ -164,23 +163,11 @@ fn the_cache_returns_identical_results_and_survives_corruption() {
 #[test]
 fn the_key_changes_with_everything_the_truth_depends_on() {
     let mesh = box_corner();
-    let cam = CameraDesc {
-        eye: [-4.0, 3.0, 0.5],
-        target: [0.0, 0.3, 0.0],
-        ..CameraDesc::default()
-    };
+    let cam = corner_camera();
     let (w, h) = (16, 12);
-    let g = cpu_gbuffer(&mesh, &cam, w, h);
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: w,
-        height: h,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 64,
-    };
+    let setup = TruthSetup::new(&mesh, &cam, w, h);
+    let params = setup.params;
+    let req = setup.request(64);
     let k = cache_key(&req);
     let copy = req;
     assert_eq!(k, cache_key(&copy));

@@ -2,6 +2,8 @@
 //! and a 90° inner corner (occlusion against an analytic integral computed here, independently
 //! of the ray tracer). Small images (64×48) so the tests stay fast.
 
+mod truth_common;
+
 use glam::Vec3;
 use portloss::passes::ao::AoParams;
 use portloss::scene::{CameraDesc, Mesh};
@@ -9,6 +11,7 @@ use portloss::truth::{
     cpu_gbuffer, ground_truth, ground_truth_with_threads, world_position, PixelUnprojector,
     TruthRequest,
 };
+use truth_common::TruthSetup;
 
 const W: u32 = 64;
 const H: u32 = 48;
@@ -77,6 +80,15 @@ fn inner_corner() -> Mesh {
     m
 }
 
+/// The camera both open-plane tests look down at the plane with.
+fn plane_camera() -> CameraDesc {
+    CameraDesc {
+        eye: [0.7, 6.0, 3.0],
+        target: [0.0, 0.0, -1.0],
+        ..CameraDesc::default()
+    }
+}
+
 fn corner_camera() -> CameraDesc {
     CameraDesc {
         eye: [-4.0, 3.0, 0.0],
@@ -140,11 +152,7 @@ fn the_wedge_integral_quadrature_matches_its_closed_form() {
 #[test]
 fn cpu_gbuffer_reconstructs_points_on_the_plane() {
     let mesh = open_plane();
-    let cam = CameraDesc {
-        eye: [0.7, 6.0, 3.0],
-        target: [0.0, 0.0, -1.0],
-        ..CameraDesc::default()
-    };
+    let cam = plane_camera();
     let g = cpu_gbuffer(&mesh, &cam, W, H);
     let un = PixelUnprojector::new(&cam, W, H);
     let view = cam.view_matrix();
@@ -178,23 +186,9 @@ fn cpu_gbuffer_reconstructs_points_on_the_plane() {
 #[test]
 fn an_open_plane_is_unoccluded() {
     let mesh = open_plane();
-    let cam = CameraDesc {
-        eye: [0.7, 6.0, 3.0],
-        target: [0.0, 0.0, -1.0],
-        ..CameraDesc::default()
-    };
-    let g = cpu_gbuffer(&mesh, &cam, W, H);
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: W,
-        height: H,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 256,
-    };
-    let t = ground_truth(&req).unwrap();
+    let cam = plane_camera();
+    let setup = TruthSetup::new(&mesh, &cam, W, H);
+    let t = ground_truth(&setup.request(256)).unwrap();
     assert_eq!(t.ao.len(), (W * H) as usize);
     assert_eq!(t.rays_per_pixel, 256);
     assert_eq!(t.invalid_pixels, 0);
@@ -220,18 +214,11 @@ struct CornerRun {
 fn corner_run(rays: u32) -> CornerRun {
     let mesh = inner_corner();
     let cam = corner_camera();
-    let g = cpu_gbuffer(&mesh, &cam, W, H);
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: W,
-        height: H,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: rays,
-    };
-    let truth = ground_truth(&req).unwrap();
+    let setup = TruthSetup::new(&mesh, &cam, W, H);
+    let truth = ground_truth(&setup.request(rays)).unwrap();
+    let TruthSetup {
+        gbuffer: g, params, ..
+    } = setup;
     CornerRun {
         cam,
         g,
@@ -317,18 +304,9 @@ fn an_inner_corner_darkens_toward_the_crease_as_the_integral_says() {
 fn the_truth_is_deterministic_and_independent_of_the_thread_count() {
     let mesh = inner_corner();
     let cam = corner_camera();
-    let (w, h) = (24, 16);
-    let g = cpu_gbuffer(&mesh, &cam, w, h);
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: w,
-        height: h,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 64,
-    };
+    let setup = TruthSetup::new(&mesh, &cam, 24, 16);
+    let params = setup.params;
+    let req = setup.request(64);
     let a = ground_truth_with_threads(&req, 1).unwrap();
     let b = ground_truth_with_threads(&req, 3).unwrap();
     let c = ground_truth(&req).unwrap();
@@ -353,22 +331,14 @@ fn the_truth_is_deterministic_and_independent_of_the_thread_count() {
 fn broken_gbuffer_pixels_and_bad_requests() {
     let mesh = inner_corner();
     let cam = corner_camera();
-    let (w, h) = (16, 12);
-    let mut g = cpu_gbuffer(&mesh, &cam, w, h);
+    let mut setup = TruthSetup::new(&mesh, &cam, 16, 12);
+    let g = &mut setup.gbuffer;
     g.depth[3] = f32::NAN;
     g.normals[40] = Vec3::new(f32::INFINITY, 0.0, 0.0);
     g.depth[41] = 0.0; // background
     g.normals[42] = Vec3::ZERO; // faces the camera instead
-    let params = AoParams::default();
-    let req = TruthRequest {
-        mesh: &mesh,
-        camera: &cam,
-        width: w,
-        height: h,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 32,
-    };
+    let params = setup.params;
+    let req = setup.request(32);
     let t = ground_truth(&req).unwrap();
     assert!(t.ao[3].is_nan() && t.ao[40].is_nan());
     assert_eq!(t.invalid_pixels, 2);
@@ -409,20 +379,10 @@ fn the_hall_gets_a_sane_truth_at_a_tiny_size() {
     let scene = portloss::scene::Scene::builtin("hall").unwrap();
     let prepared = scene.load_mesh().unwrap();
     let (w, h) = (48, 27);
-    let g = cpu_gbuffer(&prepared.mesh, &prepared.camera, w, h);
-    let covered = g.depth.iter().filter(|d| **d > 0.0).count();
+    let setup = TruthSetup::new(&prepared.mesh, &prepared.camera, w, h);
+    let covered = setup.gbuffer.depth.iter().filter(|d| **d > 0.0).count();
     assert!(covered > (w * h) as usize * 9 / 10, "{covered} covered");
-    let params = AoParams::default();
-    let t = ground_truth(&TruthRequest {
-        mesh: &prepared.mesh,
-        camera: &prepared.camera,
-        width: w,
-        height: h,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: 64,
-    })
-    .unwrap();
+    let t = ground_truth(&setup.request(64)).unwrap();
     assert_eq!(t.invalid_pixels, 0);
     assert!(t.ao.iter().all(|v| (0.0..=1.0).contains(v)));
     let mean = t.ao.iter().map(|&v| v as f64).sum::<f64>() / t.ao.len() as f64;
@@ -447,18 +407,9 @@ const VW: u32 = 96;
 const VH: u32 = 72;
 
 fn truth_of(mesh: &Mesh, camera: &CameraDesc, rays: u32) -> (portloss::truth::Truth, Vec<Vec3>) {
-    let g = cpu_gbuffer(mesh, camera, VW, VH);
-    let params = AoParams::default();
-    let t = ground_truth(&TruthRequest {
-        mesh,
-        camera,
-        width: VW,
-        height: VH,
-        gbuffer: &g,
-        params: &params,
-        rays_per_pixel: rays,
-    })
-    .unwrap();
+    let setup = TruthSetup::new(mesh, camera, VW, VH);
+    let t = ground_truth(&setup.request(rays)).unwrap();
+    let g = &setup.gbuffer;
     let world: Vec<Vec3> = (0..VW * VH)
         .map(|i| {
             let d = g.depth[i as usize];

@@ -1,7 +1,7 @@
 //! Shared by the tests/ao_*.rs files: contexts, a G-buffer and the AO pipeline of one profile.
 #![allow(dead_code)]
 
-use glam::{Mat3, Vec3};
+use glam::Vec3;
 use portloss::context::{GlContext, Headless};
 use portloss::measure::image_diff::Image;
 use portloss::measure::timing::PassTimer;
@@ -49,19 +49,6 @@ pub fn with_gpu<T>(under: &Under, f: impl FnOnce(&mut dyn Gpu) -> T) -> T {
     }
 }
 
-pub fn frame_for(camera: &CameraDesc, width: u32, height: u32) -> FrameParams {
-    let view = camera.view_matrix();
-    FrameParams {
-        model_view: view,
-        projection: camera.projection_matrix(width as f32 / height as f32),
-        normal_matrix: Mat3::from_mat4(view).inverse().transpose(),
-        near: camera.near,
-        far: camera.far,
-        width,
-        height,
-    }
-}
-
 /// What one AO run gives back.
 pub struct AoRun {
     pub ao: Vec<f32>,
@@ -82,7 +69,7 @@ pub fn render_ao(
     params: &AoParams,
     frames: usize,
 ) -> anyhow::Result<AoRun> {
-    let frame = frame_for(camera, width, height);
+    let frame = FrameParams::from_camera(camera, width, height);
     let geometry = GeometryPass::new(gpu, width, height)?;
     let gpu_mesh = gpu.upload_mesh(mesh)?;
     let ao = AoPipeline::new(gpu, method, params, width, height, &geometry)?;

@@ -1,0 +1,43 @@
+//! Shared by tests/truth_cache.rs and tests/truth_scenes.rs: the inputs of a ground-truth request.
+
+use portloss::passes::ao::AoParams;
+use portloss::passes::geometry::GBufferData;
+use portloss::scene::{CameraDesc, Mesh};
+use portloss::truth::{cpu_gbuffer, TruthRequest};
+
+/// A mesh seen by a camera at `width`×`height`, with its CPU G-buffer and the default AO
+/// parameters: everything a [`TruthRequest`] borrows.
+pub struct TruthSetup<'a> {
+    pub mesh: &'a Mesh,
+    pub camera: &'a CameraDesc,
+    pub width: u32,
+    pub height: u32,
+    pub gbuffer: GBufferData,
+    pub params: AoParams,
+}
+
+impl<'a> TruthSetup<'a> {
+    pub fn new(mesh: &'a Mesh, camera: &'a CameraDesc, width: u32, height: u32) -> Self {
+        TruthSetup {
+            mesh,
+            camera,
+            width,
+            height,
+            gbuffer: cpu_gbuffer(mesh, camera, width, height),
+            params: AoParams::default(),
+        }
+    }
+
+    /// The request for the truth at `rays_per_pixel`.
+    pub fn request(&self, rays_per_pixel: u32) -> TruthRequest<'_> {
+        TruthRequest {
+            mesh: self.mesh,
+            camera: self.camera,
+            width: self.width,
+            height: self.height,
+            gbuffer: &self.gbuffer,
+            params: &self.params,
+            rays_per_pixel,
+        }
+    }
+}
