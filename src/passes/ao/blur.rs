@@ -3,10 +3,10 @@
 //! σ = radius / 2 (nvpro-samples gl_ssao's bilateral blur, depth in view units). Math:
 //! `glsl_gl4/blur.frag` = `glsl_es2/blur.frag`.
 
-use super::{set_uniforms, AoParams, Storage, ViewUniforms};
+use super::{draw_fullscreen_pass, fullscreen_program, AoParams, Storage, ViewUniforms};
 use crate::passes::PassRecord;
 use crate::profile::ProfileKind;
-use crate::render::{Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::json;
 
@@ -26,13 +26,11 @@ impl BlurPass {
         width: u32,
         height: u32,
     ) -> Result<Self> {
-        let mut defines = storage.defines();
-        defines.push(("BLUR_RADIUS", params.blur_radius.to_string()));
-        let program = gpu.program_with_defines(
-            "fullscreen.vert",
+        let program = fullscreen_program(
+            gpu,
+            &storage,
             "blur.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &defines,
+            &[("BLUR_RADIUS", params.blur_radius.to_string())],
         )?;
         let a = gpu.create_target(width, height, &[storage.ao], false)?;
         let b = gpu.create_target(width, height, &[storage.ao], false)?;
@@ -65,16 +63,12 @@ impl BlurPass {
             (self.targets[0].colors[0].0, &self.targets[1], [0.0, 1.0]),
         ];
         for (source, target, direction) in passes {
-            gpu.bind_target(target)?;
-            gpu.use_program(&self.program);
-            gpu.bind_texture(0, source)?;
-            gpu.bind_texture(1, depth)?;
-            set_uniforms(
+            draw_fullscreen_pass(
                 gpu,
+                target,
                 &self.program,
+                &[("uAo", source), ("uDepth", depth)],
                 &[
-                    ("uAo", Uniform::Int(0)),
-                    ("uDepth", Uniform::Int(1)),
                     ("uSize", Uniform::Vec4(view.size)),
                     ("uDirection", Uniform::Vec2(direction)),
                     (
@@ -83,7 +77,6 @@ impl BlurPass {
                     ),
                 ],
             )?;
-            gpu.draw_fullscreen()?;
         }
         Ok(())
     }

@@ -1,11 +1,11 @@
 //! Composite: the shade pass's directional lighting (same constants as `shade.frag`) times the
 //! blurred AO, into RGBA8: the final image of AO scenes.
 
-use super::{set_uniforms, Storage};
+use super::{draw_fullscreen_pass, fullscreen_program, webgl1_inv_size, Storage};
 use crate::passes::geometry::GeometryPass;
 use crate::passes::PassRecord;
 use crate::profile::ProfileKind;
-use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::render::{ColorFormat, Gpu, Program, Target};
 use anyhow::Result;
 use serde_json::json;
 
@@ -17,12 +17,7 @@ pub struct CompositePass {
 
 impl CompositePass {
     pub fn new(gpu: &mut dyn Gpu, storage: Storage, width: u32, height: u32) -> Result<Self> {
-        let program = gpu.program_with_defines(
-            "fullscreen.vert",
-            "composite.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &storage.defines(),
-        )?;
+        let program = fullscreen_program(gpu, &storage, "composite.frag", &[])?;
         let output = gpu.create_target(width, height, &[ColorFormat::Rgba8], false)?;
         Ok(CompositePass {
             program,
@@ -37,21 +32,14 @@ impl CompositePass {
         geometry: &GeometryPass,
         ao: glow::NativeTexture,
     ) -> Result<()> {
-        gpu.bind_target(&self.output)?;
-        gpu.use_program(&self.program);
-        gpu.bind_texture(0, geometry.gbuffer.colors[0].0)?;
-        gpu.bind_texture(1, ao)?;
-        let p = &self.program;
-        set_uniforms(
+        let inv_size = webgl1_inv_size(gpu, &self.output);
+        draw_fullscreen_pass(
             gpu,
-            p,
-            &[("uGBuffer", Uniform::Int(0)), ("uAo", Uniform::Int(1))],
-        )?;
-        if gpu.profile() == ProfileKind::Webgl1 {
-            let (w, h) = (self.output.width as f32, self.output.height as f32);
-            gpu.set_uniform(p, "uInvSize", Uniform::Vec2([1.0 / w, 1.0 / h]))?;
-        }
-        gpu.draw_fullscreen()
+            &self.output,
+            &self.program,
+            &[("uGBuffer", geometry.gbuffer.colors[0].0), ("uAo", ao)],
+            inv_size.as_slice(),
+        )
     }
 
     pub fn delete(self, gpu: &mut dyn Gpu) {

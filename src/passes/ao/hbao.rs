@@ -19,10 +19,12 @@
 //! is found only at the step samples). Math: `glsl_gl4/hbao.frag` = `glsl_es2/hbao.frag`.
 
 use super::tables::AoTables;
-use super::{set_uniforms, AoParams, Storage, ViewUniforms};
+use super::{
+    draw_fullscreen_pass, fullscreen_program, table_texture, AoParams, Storage, ViewUniforms,
+};
 use crate::passes::PassRecord;
 use crate::profile::ProfileKind;
-use crate::render::{DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::{json, Value};
 
@@ -61,6 +63,27 @@ pub fn horizon_json(a: &AoParams) -> Value {
     })
 }
 
+/// The loop-bound defines of both horizon shaders (`hbao.frag`, HBAO+'s `hbao_layer.frag`).
+pub fn horizon_defines(a: &AoParams) -> [(&'static str, String); 2] {
+    [
+        ("DIRECTIONS", a.hbao_directions.to_string()),
+        ("STEPS", a.hbao_steps.to_string()),
+    ]
+}
+
+/// The projection and horizon-method uniforms both horizon shaders read, in the order they
+/// are set: `uProjInfo`, `uParams` (radius, angle bias sine, intensity, far), `uRadiusToScreen`.
+pub fn horizon_uniforms(a: &AoParams, view: &ViewUniforms) -> [(&'static str, Uniform); 3] {
+    [
+        ("uProjInfo", Uniform::Vec4(view.proj_info)),
+        (
+            "uParams",
+            Uniform::Vec4([a.radius, a.bias, a.intensity, view.far]),
+        ),
+        ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
+    ]
+}
+
 impl HbaoPass {
     pub fn new(
         gpu: &mut dyn Gpu,
@@ -70,22 +93,14 @@ impl HbaoPass {
         height: u32,
     ) -> Result<Self> {
         let tables = AoTables::new(params);
-        let jitter = if storage.data_float {
-            let (w, h, v) = tables.jitter_f32();
-            gpu.create_data_texture(w, h, DataTexels::RgbaF32(&v))?
-        } else {
-            let (w, h, v) = tables.jitter_rgba8();
-            gpu.create_data_texture(w, h, DataTexels::Rgba8(&v))?
-        };
-        let mut defines = storage.defines();
-        defines.push(("DIRECTIONS", params.hbao_directions.to_string()));
-        defines.push(("STEPS", params.hbao_steps.to_string()));
-        let program = gpu.program_with_defines(
-            "fullscreen.vert",
-            "hbao.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &defines,
+        let jitter = table_texture(
+            gpu,
+            &storage,
+            &tables,
+            AoTables::jitter_f32,
+            AoTables::jitter_rgba8,
         )?;
+        let program = fullscreen_program(gpu, &storage, "hbao.frag", &horizon_defines(params))?;
         let output = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(HbaoPass {
             program,
@@ -107,27 +122,19 @@ impl HbaoPass {
         depth: glow::NativeTexture,
         view: &ViewUniforms,
     ) -> Result<()> {
-        gpu.bind_target(&self.output)?;
-        gpu.use_program(&self.program);
-        gpu.bind_texture(0, depth)?;
-        gpu.bind_texture(1, self.jitter)?;
-        let a = &self.params;
-        set_uniforms(
+        let [proj_info, params, radius_to_screen] = horizon_uniforms(&self.params, view);
+        draw_fullscreen_pass(
             gpu,
+            &self.output,
             &self.program,
+            &[("uDepth", depth), ("uJitter", self.jitter)],
             &[
-                ("uDepth", Uniform::Int(0)),
-                ("uJitter", Uniform::Int(1)),
                 ("uSize", Uniform::Vec4(view.size)),
-                ("uProjInfo", Uniform::Vec4(view.proj_info)),
-                (
-                    "uParams",
-                    Uniform::Vec4([a.radius, a.bias, a.intensity, view.far]),
-                ),
-                ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
+                proj_info,
+                params,
+                radius_to_screen,
             ],
-        )?;
-        gpu.draw_fullscreen()
+        )
     }
 
     pub fn delete(self, gpu: &mut dyn Gpu) {

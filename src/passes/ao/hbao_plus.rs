@@ -17,9 +17,11 @@
 //! two passes of 8 where the tier has only 8 texture units (each pass discards the pixels of the
 //! other half).
 
-use super::hbao::horizon_json;
+use super::hbao::{horizon_defines, horizon_json, horizon_uniforms};
 use super::tables::AoTables;
-use super::{set_uniforms, AoParams, DepthStorage, Storage, ViewUniforms};
+use super::{
+    fullscreen_program, set_uniforms, size_vec4, AoParams, DepthStorage, Storage, ViewUniforms,
+};
 use crate::passes::PassRecord;
 use crate::profile::ProfileKind;
 use crate::render::{
@@ -88,15 +90,8 @@ impl HbaoPlusPass {
         let quarter = (width.div_ceil(4), height.div_ceil(4));
         let (qw, qh) = quarter;
         let tables = AoTables::new(params);
-        let mut layer_defines = storage.defines();
-        layer_defines.push(("DIRECTIONS", params.hbao_directions.to_string()));
-        layer_defines.push(("STEPS", params.hbao_steps.to_string()));
-        let layer_program = gpu.program_with_defines(
-            "fullscreen.vert",
-            "hbao_layer.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &layer_defines,
-        )?;
+        let layer_program =
+            fullscreen_program(gpu, &storage, "hbao_layer.frag", &horizon_defines(params))?;
         let (backend, deinterleave_program, reinterleave_program) = match storage.profile {
             ProfileKind::Gl4 => {
                 if gpu.max_draw_buffers() < 8 {
@@ -210,8 +205,7 @@ impl HbaoPlusPass {
     }
 
     fn quarter_size(&self) -> [f32; 4] {
-        let (qw, qh) = (self.quarter.0 as f32, self.quarter.1 as f32);
-        [qw, qh, 1.0 / qw, 1.0 / qh]
+        size_vec4(self.quarter.0, self.quarter.1)
     }
 
     /// Slice k's depth texture (webgl1).
@@ -242,7 +236,7 @@ impl HbaoPlusPass {
             Backend::Slices {
                 depth_groups, mrt, ..
             } => {
-                let (w, h) = (self.output.width as f32, self.output.height as f32);
+                let size = size_vec4(self.output.width, self.output.height);
                 for (g, target) in depth_groups.iter().enumerate() {
                     gpu.bind_target(target)?;
                     gpu.use_program(p);
@@ -252,7 +246,7 @@ impl HbaoPlusPass {
                         p,
                         &[
                             ("uDepth", Uniform::Int(0)),
-                            ("uSize", Uniform::Vec4([w, h, 1.0 / w, 1.0 / h])),
+                            ("uSize", Uniform::Vec4(size)),
                             ("uFirstSlice", Uniform::Float((g as u32 * mrt) as f32)),
                         ],
                     )?;
@@ -273,16 +267,13 @@ impl HbaoPlusPass {
         check: Option<&Program>,
     ) -> Result<()> {
         let p = check.unwrap_or(&self.layer_program);
-        let a = &self.params;
+        let [proj_info, params, radius_to_screen] = horizon_uniforms(&self.params, view);
         let shared = [
             ("uSize", Uniform::Vec4(view.size)),
             ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
-            ("uProjInfo", Uniform::Vec4(view.proj_info)),
-            (
-                "uParams",
-                Uniform::Vec4([a.radius, a.bias, a.intensity, view.far]),
-            ),
-            ("uRadiusToScreen", Uniform::Float(view.radius_to_screen)),
+            proj_info,
+            params,
+            radius_to_screen,
         ];
         let per_slice = |k: u32| {
             let j = self.tables.hbao_jitter[k as usize];
@@ -524,29 +515,14 @@ pub fn reinterleave_slice_ids(gpu: &mut dyn Gpu, width: u32, height: u32) -> Res
     let params = AoParams::default();
     let pass = HbaoPlusPass::new(gpu, storage, &params, width, height)?;
     let source = gpu.create_target(width, height, &[storage.depth_format()], false)?;
-    let ids = gpu.program_with_defines(
-        "fullscreen.vert",
-        "slice_ids.frag",
-        &FULLSCREEN_ATTRIBUTES,
-        &storage.defines(),
-    )?;
+    let ids = fullscreen_program(gpu, &storage, "slice_ids.frag", &[])?;
     gpu.bind_target(&source)?;
     gpu.use_program(&ids);
     gpu.draw_fullscreen()?;
     pass.deinterleave(gpu, source.colors[0].0)?;
-    let check = gpu.program_with_defines(
-        "fullscreen.vert",
-        "slice_check.frag",
-        &FULLSCREEN_ATTRIBUTES,
-        &storage.defines(),
-    )?;
+    let check = fullscreen_program(gpu, &storage, "slice_check.frag", &[])?;
     let check_view = ViewUniforms {
-        size: [
-            width as f32,
-            height as f32,
-            1.0 / width as f32,
-            1.0 / height as f32,
-        ],
+        size: size_vec4(width, height),
         proj_info: [0.0; 4],
         radius_to_screen: 0.0,
         far: 1.0,

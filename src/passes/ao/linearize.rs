@@ -4,11 +4,12 @@
 //! an RGBA float target (no one-channel float colour buffer in WebGL 1), or, without float
 //! colour buffers, the geometry pass's RGBA8 packing of depth / far, copied byte for byte.
 
-use super::{read_channel, set_uniforms, DepthStorage, Storage};
+use super::{
+    draw_fullscreen_pass, fullscreen_program, read_channel, webgl1_inv_size, DepthStorage, Storage,
+};
 use crate::passes::geometry::{unpack_depth, GeometryPass};
 use crate::passes::PassRecord;
-use crate::profile::ProfileKind;
-use crate::render::{Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::render::{Gpu, Program, Target};
 use anyhow::{anyhow, Result};
 use serde_json::json;
 
@@ -20,12 +21,7 @@ pub struct LinearizePass {
 
 impl LinearizePass {
     pub fn new(gpu: &mut dyn Gpu, storage: Storage, width: u32, height: u32) -> Result<Self> {
-        let program = gpu.program_with_defines(
-            "fullscreen.vert",
-            "linearize.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &storage.defines(),
-        )?;
+        let program = fullscreen_program(gpu, &storage, "linearize.frag", &[])?;
         let output = gpu.create_target(width, height, &[storage.depth_format()], false)?;
         Ok(LinearizePass {
             program,
@@ -52,16 +48,14 @@ impl LinearizePass {
             }
             DepthStorage::R32F | DepthStorage::RgbaF32 => geometry.gbuffer.colors[0].0,
         };
-        gpu.bind_target(&self.output)?;
-        gpu.use_program(&self.program);
-        gpu.bind_texture(0, source)?;
-        let p = &self.program;
-        gpu.set_uniform(p, "uSource", Uniform::Int(0))?;
-        if gpu.profile() == ProfileKind::Webgl1 {
-            let (w, h) = (self.output.width as f32, self.output.height as f32);
-            set_uniforms(gpu, p, &[("uInvSize", Uniform::Vec2([1.0 / w, 1.0 / h]))])?;
-        }
-        gpu.draw_fullscreen()
+        let inv_size = webgl1_inv_size(gpu, &self.output);
+        draw_fullscreen_pass(
+            gpu,
+            &self.output,
+            &self.program,
+            &[("uSource", source)],
+            inv_size.as_slice(),
+        )
     }
 
     /// The linear depth as the AO passes see it, decoded, rows top-down.

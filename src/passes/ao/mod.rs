@@ -25,7 +25,9 @@ use crate::measure::timing::PassTimer;
 use crate::passes::geometry::{GBufferLayout, GeometryPass};
 use crate::passes::{FrameParams, PassRecord};
 use crate::profile::ProfileKind;
-use crate::render::{ColorFormat, Gpu, Program, Target, Uniform};
+use crate::render::{
+    ColorFormat, DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES,
+};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -325,13 +327,19 @@ pub struct ViewUniforms {
     pub far: f32,
 }
 
+/// `(w, h, 1/w, 1/h)` of a `width`×`height` image: the `uSize` / `uQuarterSize` layout.
+pub(crate) fn size_vec4(width: u32, height: u32) -> [f32; 4] {
+    let (w, h) = (width as f32, height as f32);
+    [w, h, 1.0 / w, 1.0 / h]
+}
+
 impl ViewUniforms {
     pub fn new(frame: &FrameParams, params: &AoParams) -> ViewUniforms {
         let p = frame.projection;
         let (p00, p11, p20, p21) = (p.x_axis.x, p.y_axis.y, p.z_axis.x, p.z_axis.y);
-        let (w, h) = (frame.width as f32, frame.height as f32);
+        let h = frame.height as f32;
         ViewUniforms {
-            size: [w, h, 1.0 / w, 1.0 / h],
+            size: size_vec4(frame.width, frame.height),
             proj_info: [2.0 / p00, 2.0 / p11, (p20 - 1.0) / p00, (p21 - 1.0) / p11],
             radius_to_screen: params.radius * h * p11 * 0.5,
             far: frame.far,
@@ -349,6 +357,74 @@ pub(crate) fn set_uniforms(
         gpu.set_uniform(program, name, *v)?;
     }
     Ok(())
+}
+
+/// The fullscreen program of `fragment` with this storage's shader variants plus `extra`
+/// defines (loop bounds). Every AO pass builds its program this way, so the variant defines
+/// cannot drift between passes.
+pub(crate) fn fullscreen_program(
+    gpu: &mut dyn Gpu,
+    storage: &Storage,
+    fragment: &str,
+    extra: &[(&'static str, String)],
+) -> Result<Program> {
+    let mut defines = storage.defines();
+    defines.extend_from_slice(extra);
+    gpu.program_with_defines(
+        "fullscreen.vert",
+        fragment,
+        &FULLSCREEN_ATTRIBUTES,
+        &defines,
+    )
+}
+
+/// One fullscreen draw of `program` into `target`: texture `samplers[i].1` on unit i, its
+/// sampler uniform `samplers[i].0` set to i, then `uniforms`. The single-draw AO passes
+/// (linearize, SSAO, HBAO, each blur direction, composite) all bind and draw in this order.
+pub(crate) fn draw_fullscreen_pass(
+    gpu: &mut dyn Gpu,
+    target: &Target,
+    program: &Program,
+    samplers: &[(&str, glow::NativeTexture)],
+    uniforms: &[(&str, Uniform)],
+) -> Result<()> {
+    gpu.bind_target(target)?;
+    gpu.use_program(program);
+    for (unit, (_, texture)) in samplers.iter().enumerate() {
+        gpu.bind_texture(unit as u32, *texture)?;
+    }
+    for (unit, (name, _)) in samplers.iter().enumerate() {
+        gpu.set_uniform(program, name, Uniform::Int(unit as i32))?;
+    }
+    set_uniforms(gpu, program, uniforms)?;
+    gpu.draw_fullscreen()
+}
+
+/// `uInvSize` of `target` on webgl1, whose shaders read texel centres with texture2D instead
+/// of texelFetch (linearize and composite); none on gl4.
+pub(crate) fn webgl1_inv_size(gpu: &dyn Gpu, target: &Target) -> Option<(&'static str, Uniform)> {
+    (gpu.profile() == ProfileKind::Webgl1).then(|| {
+        let (w, h) = (target.width as f32, target.height as f32);
+        ("uInvSize", Uniform::Vec2([1.0 / w, 1.0 / h]))
+    })
+}
+
+/// One of the random tables (SSAO kernel or noise, HBAO jitter) as a float texture where the
+/// profile samples float textures, else as RGBA8, two bytes a value: both passes choose alike.
+pub(crate) fn table_texture(
+    gpu: &mut dyn Gpu,
+    storage: &Storage,
+    tables: &tables::AoTables,
+    float: fn(&tables::AoTables) -> (u32, u32, Vec<f32>),
+    rgba8: fn(&tables::AoTables) -> (u32, u32, Vec<u8>),
+) -> Result<glow::NativeTexture> {
+    if storage.data_float {
+        let (w, h, v) = float(tables);
+        gpu.create_data_texture(w, h, DataTexels::RgbaF32(&v))
+    } else {
+        let (w, h, v) = rgba8(tables);
+        gpu.create_data_texture(w, h, DataTexels::Rgba8(&v))
+    }
 }
 
 /// Read an AO target's first channel, rows top-down.

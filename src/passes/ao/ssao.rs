@@ -5,11 +5,13 @@
 //! occupancy assumption. Math: `glsl_gl4/ssao.frag` = `glsl_es2/ssao.frag`.
 
 use super::tables::AoTables;
-use super::{set_uniforms, AoParams, Storage, ViewUniforms};
+use super::{
+    draw_fullscreen_pass, fullscreen_program, table_texture, AoParams, Storage, ViewUniforms,
+};
 use crate::passes::geometry::GeometryPass;
 use crate::passes::PassRecord;
 use crate::profile::ProfileKind;
-use crate::render::{DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::json;
 
@@ -32,28 +34,25 @@ impl SsaoPass {
         height: u32,
     ) -> Result<Self> {
         let tables = AoTables::new(params);
-        let (kernel, noise) = if storage.data_float {
-            let (kw, kh, k) = tables.kernel_f32();
-            let (nw, nh, n) = tables.noise_f32();
-            (
-                gpu.create_data_texture(kw, kh, DataTexels::RgbaF32(&k))?,
-                gpu.create_data_texture(nw, nh, DataTexels::RgbaF32(&n))?,
-            )
-        } else {
-            let (kw, kh, k) = tables.kernel_rgba8();
-            let (nw, nh, n) = tables.noise_rgba8();
-            (
-                gpu.create_data_texture(kw, kh, DataTexels::Rgba8(&k))?,
-                gpu.create_data_texture(nw, nh, DataTexels::Rgba8(&n))?,
-            )
-        };
-        let mut defines = storage.defines();
-        defines.push(("SAMPLES", params.ssao_samples.to_string()));
-        let program = gpu.program_with_defines(
-            "fullscreen.vert",
+        let kernel = table_texture(
+            gpu,
+            &storage,
+            &tables,
+            AoTables::kernel_f32,
+            AoTables::kernel_rgba8,
+        )?;
+        let noise = table_texture(
+            gpu,
+            &storage,
+            &tables,
+            AoTables::noise_f32,
+            AoTables::noise_rgba8,
+        )?;
+        let program = fullscreen_program(
+            gpu,
+            &storage,
             "ssao.frag",
-            &FULLSCREEN_ATTRIBUTES,
-            &defines,
+            &[("SAMPLES", params.ssao_samples.to_string())],
         )?;
         let output = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(SsaoPass {
@@ -78,21 +77,18 @@ impl SsaoPass {
         geometry: &GeometryPass,
         view: &ViewUniforms,
     ) -> Result<()> {
-        gpu.bind_target(&self.output)?;
-        gpu.use_program(&self.program);
-        gpu.bind_texture(0, depth)?;
-        gpu.bind_texture(1, geometry.gbuffer.colors[0].0)?;
-        gpu.bind_texture(2, self.kernel)?;
-        gpu.bind_texture(3, self.noise)?;
         let a = &self.params;
-        set_uniforms(
+        draw_fullscreen_pass(
             gpu,
+            &self.output,
             &self.program,
             &[
-                ("uDepth", Uniform::Int(0)),
-                ("uNormals", Uniform::Int(1)),
-                ("uKernel", Uniform::Int(2)),
-                ("uNoise", Uniform::Int(3)),
+                ("uDepth", depth),
+                ("uNormals", geometry.gbuffer.colors[0].0),
+                ("uKernel", self.kernel),
+                ("uNoise", self.noise),
+            ],
+            &[
                 ("uSize", Uniform::Vec4(view.size)),
                 ("uProjInfo", Uniform::Vec4(view.proj_info)),
                 (
@@ -100,8 +96,7 @@ impl SsaoPass {
                     Uniform::Vec4([a.radius, a.bias * a.radius, a.intensity, view.far]),
                 ),
             ],
-        )?;
-        gpu.draw_fullscreen()
+        )
     }
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
