@@ -30,7 +30,7 @@ uniform sampler2D uKernel;
 uniform sampler2D uNoise;
 uniform vec4 uSize;      // (w, h, 1/w, 1/h)
 uniform vec4 uProjInfo;  // view.xy = (uv * xy + zw) * depth
-uniform vec4 uParams;    // (R, bias * R, intensity, far)
+uniform vec4 uParams;    // (R, depth bias in pixels, intensity, far)
 
 #include "depth.glsl"
 #include "gbuffer.glsl"

@@ -15,7 +15,7 @@ uniform sampler2D uKernel;   // SAMPLES x 1 RGBA32F (x, y, z, 0)
 uniform sampler2D uNoise;    // 4 x 4 RGBA32F (cos, sin, 0, 0)
 uniform vec4 uSize;          // (w, h, 1/w, 1/h)
 uniform vec4 uProjInfo;      // view.xy = (uv * xy + zw) * depth
-uniform vec4 uParams;        // (R, bias * R, intensity, far)
+uniform vec4 uParams;        // (R, depth bias in pixels, intensity, far)
 out vec4 oAo;
 
 #include "gbuffer.glsl"

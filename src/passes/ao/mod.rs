@@ -32,14 +32,18 @@ use crate::scene::AoMethod;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
-/// Parameters of the AO passes. Defaults follow nvpro-samples `gl_ssao` (radius 2, bias 0.1,
-/// intensity 1.5, blur sharpness 40) and the thesis (16 SSAO samples, 8 directions × 4 steps).
+/// Parameters of the AO passes. Defaults follow nvpro-samples `gl_ssao` (radius 2, angle bias
+/// 0.1, intensity 1.5, blur sharpness 40) and the thesis (16 SSAO samples, 8 directions × 4
+/// steps); SSAO's depth bias is in pixels (1 px: measured on `hall`, README).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AoParams {
     /// World-space radius R of the falloff.
     pub radius: f32,
-    /// Angle bias (HBAO: sin of the tangent bias) / depth bias (SSAO), fraction of R.
+    /// HBAO and HBAO+ angle bias: the sine of the elevation a sample must exceed.
     pub bias: f32,
+    /// SSAO depth bias in pixels of the footprint at the sample's depth (a sample is occluded
+    /// when the depth buffer is in front of it by more than this many pixels' width).
+    pub ssao_bias_px: f32,
     /// Multiplier of the occlusion in [`AoParams::shade`].
     pub intensity: f32,
     /// Cross-bilateral blur sharpness (depth weight).
@@ -60,6 +64,7 @@ impl Default for AoParams {
         AoParams {
             radius: 2.0,
             bias: 0.1,
+            ssao_bias_px: 1.0,
             intensity: 1.5,
             blur_sharpness: 40.0,
             blur_radius: 4,
@@ -116,9 +121,11 @@ impl AoParams {
         finite_nonneg("radius", self.radius)?;
         finite_nonneg("intensity", self.intensity)?;
         finite_nonneg("blur_sharpness", self.blur_sharpness)?;
+        finite_nonneg("ssao_bias_px", self.ssao_bias_px)?;
         if !(self.bias.is_finite() && (0.0..1.0).contains(&self.bias)) {
             bail!(
-                "AO parameter bias = {}: must be in [0, 1) (HBAO divides by 1 - bias)",
+                "AO parameter bias = {}: must be in [0, 1) (the sine of an elevation angle \
+                 below 90°)",
                 self.bias
             );
         }

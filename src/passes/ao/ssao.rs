@@ -93,7 +93,7 @@ impl SsaoPass {
                 ("uProjInfo", Uniform::Vec4(view.proj_info)),
                 (
                     "uParams",
-                    Uniform::Vec4([a.radius, a.bias * a.radius, a.intensity, view.far]),
+                    Uniform::Vec4([a.radius, a.ssao_bias_px, a.intensity, view.far]),
                 ),
             ],
         )
@@ -122,19 +122,18 @@ impl SsaoPass {
             params: json!({
                 "samples": a.ssao_samples,
                 "radius": a.radius,
-                "depth_bias": a.bias * a.radius,
-                "bias_fraction_of_radius": a.bias,
+                "depth_bias_px": a.ssao_bias_px,
                 "intensity": a.intensity,
                 "seed": a.seed,
                 "kernel": "cosine-weighted hemisphere directions about the G-buffer normal, \
                            lengths sqrt(u) R with u stratified: P(occluded) = W(d) = 1 - d²/R²",
                 "noise": "4x4 rotations about the normal, read at gl_FragCoord mod 4",
-                "occluded_when": "stored depth < sample depth - depth_bias - slope * stored depth, \
-                                  slope = half a pixel's depth change per unit depth of a surface \
-                                  tilted like the centre's (0.5 * pixel size at depth 1 * tan(view angle), \
-                                  view angle cosine clamped at 0.05): NEAREST reads depth at the texel \
+                "occluded_when": "stored depth < sample depth - (depth_bias_px + slope) * pixel \
+                                  size at depth 1 * stored depth, slope = half a pixel's depth change \
+                                  of a surface tilted like the centre's (0.5 * tan(view angle), view \
+                                  angle cosine clamped at 0.05): NEAREST reads depth at the texel \
                                   centre, not where the sample projects",
-                "range_check": "smoothstep(0, 1, R / |depth - stored depth|)",
+                "range_check": "clamp(2.5 - |depth - stored depth| / R, 0, 1): full weight to 1.5 R in depth, none past 2.5 R",
                 "output": "clamp(1 - intensity * occluded fraction, 0, 1)",
                 "off_screen_and_background_samples": "unoccluded",
                 "tables": self.tables.ssao_json(),
