@@ -9,11 +9,9 @@ use crate::support::ao::*;
 use glam::Vec3;
 use portloss::measure::metrics::compare_grey;
 use portloss::passes::ao::AoParams;
-use portloss::passes::geometry::{GBufferData, GeometryPass};
-use portloss::passes::FrameParams;
 use portloss::profile::Tier;
-use portloss::scene::{AoMethod, CameraDesc, Mesh};
-use portloss::truth::{ground_truth, PixelUnprojector, Truth, TruthRequest};
+use portloss::scene::{AoMethod, CameraDesc};
+use portloss::truth::PixelUnprojector;
 
 /// The camera both tests look at the corner with: above and to the side, so both planes face it.
 fn oblique_camera() -> CameraDesc {
@@ -22,35 +20,6 @@ fn oblique_camera() -> CameraDesc {
         target: [0.0, 0.5, 0.5],
         ..CameraDesc::default()
     }
-}
-
-/// gl4's G-buffer of `mesh` (what `run` gives the ground truth) and the truth computed from it.
-fn gl4_truth(
-    mesh: &Mesh,
-    camera: &CameraDesc,
-    (w, h): (u32, u32),
-    params: &AoParams,
-    rays_per_pixel: u32,
-) -> (GBufferData, Truth) {
-    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
-        let frame = FrameParams::from_camera(camera, w, h);
-        let geometry = GeometryPass::new(gpu, w, h).unwrap();
-        let gm = gpu.upload_mesh(mesh).unwrap();
-        geometry.draw(gpu, &gm, &frame).unwrap();
-        geometry.read(gpu, frame.far).unwrap()
-    });
-    let truth = ground_truth(&TruthRequest {
-        mesh,
-        camera,
-        width: w,
-        height: h,
-        gbuffer: &gbuffer,
-        params,
-        max_rays: rays_per_pixel,
-        target_error: 0.0,
-    })
-    .unwrap();
-    (gbuffer, truth)
 }
 
 /// Mean |a − b| over the pixels of `mask`, `b` read at (x + dx, y + dy) (rows top-down).

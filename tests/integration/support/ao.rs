@@ -10,6 +10,7 @@ use portloss::render::Gpu;
 use portloss::rig::frames::FrameArgs;
 use portloss::rig::Rig;
 use portloss::scene::{AoMethod, CameraDesc, Mesh, Scene};
+use portloss::truth::{ground_truth, Truth, TruthRequest};
 
 /// Which profile (and tier) a test renders under.
 pub use portloss::rig::Under;
@@ -73,6 +74,35 @@ pub fn render_ao(
     ao.delete(gpu);
     gpu.delete_mesh(gpu_mesh);
     Ok(run)
+}
+
+/// gl4's G-buffer of `mesh` (what `run` gives the ground truth) and the truth computed from it.
+pub fn gl4_truth(
+    mesh: &Mesh,
+    camera: &CameraDesc,
+    (w, h): (u32, u32),
+    params: &AoParams,
+    rays_per_pixel: u32,
+) -> (GBufferData, Truth) {
+    let gbuffer = with_gpu(&Under::Gl4, |gpu| {
+        let frame = FrameParams::from_camera(camera, w, h);
+        let geometry = GeometryPass::new(gpu, w, h).unwrap();
+        let gm = gpu.upload_mesh(mesh).unwrap();
+        geometry.draw(gpu, &gm, &frame).unwrap();
+        geometry.read(gpu, frame.far).unwrap()
+    });
+    let truth = ground_truth(&TruthRequest {
+        mesh,
+        camera,
+        width: w,
+        height: h,
+        gbuffer: &gbuffer,
+        params,
+        max_rays: rays_per_pixel,
+        target_error: 0.0,
+    })
+    .unwrap();
+    (gbuffer, truth)
 }
 
 /// The built-in hall with its camera.

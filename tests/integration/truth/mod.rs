@@ -5,4 +5,4 @@ mod adaptive;
 mod bench;
 mod cache;
 mod cost;
-mod scenes;
+pub(crate) mod scenes;

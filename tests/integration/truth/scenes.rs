@@ -125,7 +125,7 @@ fn wedge_occlusion_quadrature(x: f64, radius: f64) -> f64 {
 
 /// The same integral in closed form (projecting the cosine-weighted hemisphere onto the disk,
 /// a = x/R): (1 + 2a²)(1/2 − asin(a)/π) − 3a√(1−a²)/π for a < 1, else 0.
-pub(super) fn wedge_occlusion_closed(x: f64, radius: f64) -> f64 {
+pub(crate) fn wedge_occlusion_closed(x: f64, radius: f64) -> f64 {
     let a = x / radius;
     if a >= 1.0 {
         return 0.0;
