@@ -19,6 +19,7 @@ use crate::rig::render::{self, ProfileRun, RenderOptions};
 use crate::rig::scene::SceneSetup;
 use crate::rig::truth::{self, TruthArgs, TruthInput, TruthRun};
 use crate::rig::{OpenOptions, Progress, Recording, Rig, Under};
+use crate::scene::description::DEFAULT_RUN_SCENE;
 use crate::scene::{AoMethod, Region, Scene, Size, TessNeeds};
 use crate::truth::Truth;
 use crate::webgl1::precision::PrecisionSwitch;
@@ -28,10 +29,11 @@ use std::process::ExitCode;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
-    /// A built-in scene (blob, blob-ao, hall), a scene TOML file or an OBJ mesh (framed
-    /// automatically; --tess and --ao give it its needs).
-    #[arg(long, default_value = "blob", value_parser = Scene::resolve)]
-    pub scene: Scene,
+    /// A built-in scene (showcase, blob, blob-ao, hall), a scene TOML file or an OBJ mesh
+    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase, taking
+    /// its AO ground truth from the cache only (`--scene showcase` traces it).
+    #[arg(long, value_parser = Scene::resolve)]
+    pub scene: Option<Scene>,
     /// The profiles to render under.
     #[arg(long, value_enum, default_value_t = ProfileChoice::Both)]
     pub profile: ProfileChoice,
@@ -89,6 +91,8 @@ pub struct RunSummary {
     pub final_diff: Option<ImageDiff>,
     /// The AO ground truth, when one was computed.
     pub truth: Option<Truth>,
+    /// Why a run with AO has no truth, and the command that traces it.
+    pub truth_skipped: Option<String>,
     /// Per profile, per AO method: its comparisons.
     pub ao: Vec<Vec<AoComparison>>,
 }
@@ -99,6 +103,8 @@ pub struct RunPlan {
     pub unders: Vec<Under>,
     pub ao_methods: Vec<AoMethod>,
     pub pass_plan: PassPlan,
+    /// False for the default run: a truth not in the cache is skipped, not traced.
+    pub trace_truth: bool,
 }
 
 /// The comparisons of a run's renderings.
@@ -107,6 +113,8 @@ pub struct RunComparison {
     pub ao: Vec<Vec<AoComparison>>,
     pub difference: Option<ProfileDiff>,
     pub truth: Option<TruthRun>,
+    /// Why a run with AO has no truth, and the command that traces it.
+    pub truth_skipped: Option<String>,
     /// With a truth: the converged estimates, the blurred truth and its composite (gl4).
     pub references: Option<References>,
     /// The scene region each pixel shows, where the scene defines regions (with a truth).
@@ -174,6 +182,7 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
             ao_comparisons: &comparison.ao,
             difference: comparison.difference.as_ref(),
             truth: comparison.truth.as_ref(),
+            truth_skipped: comparison.truth_skipped.as_deref(),
             references: comparison.references.as_ref(),
         },
     )?;
@@ -181,13 +190,15 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
         out,
         final_diff: comparison.difference.map(|d| d.final_image),
         truth: comparison.truth.map(|t| t.truth),
+        truth_skipped: comparison.truth_skipped,
         ao: comparison.ao,
         profiles,
     })
 }
 
-/// The scene with `--size` and `--tess` applied and set up, the rigs to open, the AO methods
-/// (`--ao` or the scene's, duplicates dropped) and the pass list.
+/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`] with the truth from the cache only) with
+/// `--size` and `--tess` applied and set up, the rigs to open, the AO methods (`--ao` or the
+/// scene's, duplicates dropped) and the pass list.
 pub fn plan(args: &RunArgs) -> Result<RunPlan> {
     args.frames.validate()?;
     if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {
@@ -197,7 +208,13 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
             ProfileKind::Gl4
         );
     }
-    let mut scene = args.scene.clone();
+    let (mut scene, trace_truth) = match &args.scene {
+        Some(scene) => (scene.clone(), true),
+        None => (
+            Scene::builtin(DEFAULT_RUN_SCENE).context("the default scene is built in")?,
+            false,
+        ),
+    };
     if let Some(size) = args.size {
         scene.size = size.into();
     }
@@ -232,6 +249,7 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
         unders: Under::each(&args.profile.profiles(), std::slice::from_ref(&args.tier)),
         ao_methods,
         pass_plan,
+        trace_truth,
     })
 }
 
@@ -254,18 +272,26 @@ pub fn compare(
         _ => None,
     };
     let base = find(truth::gbuffer_profile(&plan.setup)).or(profiles.first());
+    let mut truth_skipped = None;
     let truth = match base {
-        Some(base) if !args.truth.no_truth && !plan.ao_methods.is_empty() => Some(truth::compute(
-            &TruthInput {
+        Some(base) if !args.truth.no_truth && !plan.ao_methods.is_empty() => {
+            let cache_dir = args.truth.cache_dir_for(&args.out);
+            let input = TruthInput {
                 setup: &plan.setup,
                 gbuffer: &base.gbuffer,
                 gbuffer_from: base.under.profile(),
                 params: &args.ao_params,
-                cache_dir: &args.truth.cache_dir_for(&args.out),
-            },
-            &args.truth,
-            progress,
-        )?),
+                cache_dir: &cache_dir,
+            };
+            if plan.trace_truth || truth::is_cached(&input, &args.truth)? {
+                Some(truth::compute(&input, &args.truth, progress)?)
+            } else {
+                let why = default_truth_skipped(&cache_dir);
+                progress.say(format!("AO ground truth skipped: {why}"));
+                truth_skipped = Some(why);
+                None
+            }
+        }
         _ => None,
     };
     let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
@@ -323,9 +349,23 @@ pub fn compare(
         ao,
         difference,
         truth,
+        truth_skipped,
         references,
         regions,
     })
+}
+
+/// Why the default run has no truth, and the one command that traces it: the same run with
+/// the scene named, which keeps the size, the G-buffer and the cache folder, so the next
+/// default run finds it.
+fn default_truth_skipped(cache_dir: &std::path::Path) -> String {
+    format!(
+        "the AO ground truth is not in the cache ({}), and the default run does not trace it, \
+         to stay short: `portloss run --scene {DEFAULT_RUN_SCENE}` (with this run's other \
+         options) traces it once and caches it; the next `portloss run` then compares every AO \
+         image with it",
+        cache_dir.display()
+    )
 }
 
 fn frame_images(r: &ProfileRun) -> FrameImages<'_> {
@@ -385,6 +425,9 @@ fn print_summary(summary: &RunSummary) {
                 println!("         {line}");
             }
         }
+    }
+    if let Some(why) = &summary.truth_skipped {
+        println!("AO ground truth skipped: {why}");
     }
     if let Some(t) = &summary.truth {
         println!(

@@ -20,7 +20,7 @@ use crate::rig::references::References;
 use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
 use crate::rig::truth::TruthRun;
-use crate::scene::{AoMethod, CameraDesc, NormalSource};
+use crate::scene::{AoMethod, CameraDesc, MeshSource, NormalSource};
 use crate::truth::TruthSummary;
 use crate::webgl1::precision::PrecisionSwitch;
 use anyhow::{Context, Result};
@@ -58,6 +58,8 @@ pub struct RunReport<'a> {
     /// webgl1 against gl4, when both ran.
     pub difference: Option<&'a ProfileDiff>,
     pub truth: Option<&'a TruthRun>,
+    /// Why the run has no truth although it ran AO, and the command that traces it.
+    pub truth_skipped: Option<&'a str>,
     /// The converged estimates and the blurred truth (with a truth).
     pub references: Option<&'a References>,
 }
@@ -139,6 +141,8 @@ struct TruthRecord {
 #[derive(Serialize)]
 struct SceneRecord<'a> {
     name: &'a str,
+    /// What a built-in scene shows, for a newcomer.
+    about: Option<&'static str>,
     description_file: Option<String>,
     mesh: &'a str,
     triangles: usize,
@@ -175,6 +179,8 @@ struct RunRecord<'a> {
     difference: Option<DiffRecord>,
     ao_params: Option<AoParams>,
     ao_truth: Option<TruthRecord>,
+    /// Why a run with AO has no truth, and the command that traces it.
+    ao_truth_skipped: Option<&'a str>,
     /// What each AO reference answers and at which stage it is compared.
     ao_comparison: Option<serde_json::Value>,
 }
@@ -223,6 +229,7 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
         }),
         ao_params: report.ao_params.copied(),
         ao_truth: report.truth.map(truth_record),
+        ao_truth_skipped: report.truth_skipped,
         ao_comparison: report.truth.map(|_| comparison_record(report.references)),
     };
     let json = serde_json::to_string_pretty(&record).context("cannot serialize run.json")?;
@@ -504,6 +511,10 @@ fn scene_record(setup: &SceneSetup) -> SceneRecord<'_> {
     let (scene, prepared) = (&setup.scene, &setup.prepared);
     SceneRecord {
         name: &scene.name,
+        about: match &scene.mesh_source {
+            MeshSource::Builtin(b) => Some(b.about()),
+            MeshSource::Obj(_) => None,
+        },
         description_file: scene.file.as_ref().map(|p| p.display().to_string()),
         mesh: &prepared.source,
         triangles: prepared.mesh.triangle_count(),

@@ -18,11 +18,17 @@ pub struct RunData {
     pub profiles: Vec<ProfileData>,
     pub difference: Option<DiffData>,
     pub ao_truth: Option<TruthData>,
+    /// Why a run with AO has no truth, and the command that traces it (absent in older runs).
+    #[serde(default)]
+    pub ao_truth_skipped: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 pub struct SceneData {
     pub name: String,
+    /// What a built-in scene shows (absent in older runs and for files).
+    #[serde(default)]
+    pub about: Option<String>,
     pub description_file: Option<String>,
     pub mesh: String,
     pub triangles: usize,

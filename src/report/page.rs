@@ -285,6 +285,9 @@ fn scene_section(index: usize, scene: &Scene, ids: &mut usize) -> Result<String>
     );
     if let Some(r) = scene.runs.first() {
         let sc = &r.data.scene;
+        if let Some(about) = &sc.about {
+            s += &para(&format!("What you are looking at: {about}"));
+        }
         let mut facts = vec![format!(
             "mesh: {}; {} triangles, {} vertices; normals: {}",
             sc.mesh, sc.triangles, sc.vertices, sc.normals
@@ -297,6 +300,9 @@ fn scene_section(index: usize, scene: &Scene, ids: &mut usize) -> Result<String>
     }
     for r in &scene.runs {
         s += &summary(r);
+        if let Some(why) = &r.data.ao_truth_skipped {
+            s += &para(&format!("No AO ground truth in run `{}`: {why}.", r.label));
+        }
     }
     if !scene.runs.is_empty() {
         s += "<h3>Verdict, pass by pass</h3>\n";

@@ -7,7 +7,7 @@
 //! ```toml
 //! name = "blob"                  # optional; default: the file's stem
 //! [mesh]                         # exactly one of:
-//! builtin = "blob"               #   a built-in mesh ("blob", "hall"), or
+//! builtin = "blob"               #   a built-in mesh ("blob", "hall", "showcase"), or
 //! # obj = "meshes/suzanne.obj"   #   an OBJ file, relative to this TOML file
 //! [camera]                       # optional, every key too; defaults from thesis Ch. 5
 //! eye = [0, 0, 5]                # eye and target: both or neither; neither = the built-in
@@ -34,7 +34,7 @@ use toml::Spanned;
 use super::error::SceneError;
 use super::mesh::Mesh;
 use super::obj;
-use super::procedural::BuiltinMesh;
+use super::procedural::{BuiltinMesh, BuiltinNormals};
 
 /// Thesis Chapter 5 defaults.
 pub const DEFAULT_FOV_Y_DEG: f32 = 45.0;
@@ -248,6 +248,10 @@ pub enum NormalSource {
     FromFile,
     /// A built-in mesh's own smooth normals (the blob's are area-weighted per position).
     Procedural,
+    /// A built-in mesh's own normals, smooth on its curved part and face normals on its planar
+    /// parts (the showcase): kept as they are when it tessellates, so that PN rounds the blob
+    /// and leaves the floor, the walls and their creases flat and sharp.
+    ProceduralSmoothAndFace,
     /// Face normals, flat shading (hard-edged architecture, or an OBJ file without normals).
     Face,
 }
@@ -283,7 +287,14 @@ pub struct Scene {
 }
 
 /// Built-in scene names, in catalogue order.
-const BUILTIN_SCENES: [&str; 3] = ["blob", "blob-ao", "hall"];
+const BUILTIN_SCENES: [&str; 4] = ["showcase", "blob", "blob-ao", "hall"];
+
+/// The scene `run` renders when no `--scene` is given.
+pub const DEFAULT_RUN_SCENE: &str = "showcase";
+
+/// The showcase's own size: small enough that its whole run, both profiles and the three AO
+/// methods, takes seconds on two cores.
+pub const SHOWCASE_SIZE: (u32, u32) = (384, 216);
 
 impl Scene {
     /// A scene around one OBJ file, with a camera framing the mesh, the default size and no
@@ -314,14 +325,32 @@ impl Scene {
         &BUILTIN_SCENES
     }
 
-    /// A built-in scene: `blob` (tessellation levels 1, 2, 3; no AO), `blob-ao` (the same, then
-    /// SSAO, HBAO and HBAO+: the whole pipeline), `hall` (no tessellation; SSAO, HBAO, HBAO+).
-    /// All at 1920×1080 with the mesh's suggested camera.
+    /// A built-in scene: `showcase` (the blob on a floor in a wall corner, tessellation levels
+    /// 1, 2, 3, then SSAO, HBAO and HBAO+: the whole pipeline, at [`SHOWCASE_SIZE`]; `run`'s
+    /// default), `blob` (tessellation levels 1, 2, 3; no AO), `blob-ao` (the same, then SSAO,
+    /// HBAO and HBAO+), `hall` (no tessellation; SSAO, HBAO, HBAO+). All but the showcase at
+    /// 1920×1080; each with its mesh's suggested camera.
     pub fn builtin(name: &str) -> Option<Scene> {
-        let (mesh, tess, ao) = match name {
-            "blob" => (BuiltinMesh::Blob, true, vec![]),
-            "blob-ao" => (BuiltinMesh::Blob, true, AoMethod::ALL.to_vec()),
-            "hall" => (BuiltinMesh::Hall, false, AoMethod::ALL.to_vec()),
+        let (mesh, tess, ao, size) = match name {
+            "showcase" => (
+                BuiltinMesh::Showcase,
+                true,
+                AoMethod::ALL.to_vec(),
+                SHOWCASE_SIZE,
+            ),
+            "blob" => (BuiltinMesh::Blob, true, vec![], DEFAULT_SIZE),
+            "blob-ao" => (
+                BuiltinMesh::Blob,
+                true,
+                AoMethod::ALL.to_vec(),
+                DEFAULT_SIZE,
+            ),
+            "hall" => (
+                BuiltinMesh::Hall,
+                false,
+                AoMethod::ALL.to_vec(),
+                DEFAULT_SIZE,
+            ),
             _ => return None,
         };
         Some(Scene {
@@ -329,7 +358,7 @@ impl Scene {
             mesh_source: MeshSource::Builtin(mesh),
             camera: mesh.camera(),
             frame_camera: false,
-            size: DEFAULT_SIZE,
+            size,
             needs: Needs {
                 tessellation: tess.then(|| TessNeeds {
                     levels: vec![1, 2, 3],
@@ -644,21 +673,26 @@ impl Scene {
     /// [`NormalSource::RebuiltAreaWeighted`]. One that does not keeps the file's normals
     /// ([`NormalSource::FromFile`]), face normals where the file has none or for the hall
     /// ([`NormalSource::Face`]), or the blob's own smooth normals ([`NormalSource::Procedural`]).
-    /// The result is validated.
+    /// The showcase keeps its own normals either way
+    /// ([`NormalSource::ProceduralSmoothAndFace`]): they are fit for PN, and rebuilding them
+    /// would round its creases. The result is validated.
     pub fn load_mesh(&self) -> Result<PreparedMesh, SceneError> {
         let tess = self.needs.tessellation.is_some();
         let source = self.mesh_source.label();
         let (mesh, normals, warnings) = match &self.mesh_source {
             MeshSource::Builtin(b) => {
                 let m = b.mesh();
-                if tess {
-                    let mut w = m.weld_by_position();
-                    w.rebuild_normals_area_weighted();
-                    (w, NormalSource::RebuiltAreaWeighted, vec![])
-                } else if b.smooth_normals() {
-                    (m, NormalSource::Procedural, vec![])
-                } else {
-                    (m, NormalSource::Face, vec![])
+                match b.normals() {
+                    BuiltinNormals::SmoothAndFlat => {
+                        (m, NormalSource::ProceduralSmoothAndFace, vec![])
+                    }
+                    _ if tess => {
+                        let mut w = m.weld_by_position();
+                        w.rebuild_normals_area_weighted();
+                        (w, NormalSource::RebuiltAreaWeighted, vec![])
+                    }
+                    BuiltinNormals::Smooth => (m, NormalSource::Procedural, vec![]),
+                    BuiltinNormals::Flat => (m, NormalSource::Face, vec![]),
                 }
             }
             MeshSource::Obj(p) => {
@@ -913,7 +947,7 @@ ao = ["ssao", "hbao", "hbao+"]
         }
         assert!(Scene::builtin("nope").is_none());
         let e = Scene::resolve("nope").unwrap_err().to_string();
-        assert!(e.contains("blob, blob-ao, hall"), "{e}");
+        assert!(e.contains("showcase, blob, blob-ao, hall"), "{e}");
         let e = Scene::resolve("missing/x.toml").unwrap_err().to_string();
         assert!(
             e.contains("missing/x.toml: scene description not found"),

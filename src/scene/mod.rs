@@ -2,7 +2,8 @@
 //!
 //! - [`description`]: [`Scene`] (built-in, TOML or an OBJ file), [`CameraDesc`], [`Needs`], and
 //!   [`Scene::load_mesh`], which prepares the mesh for the pipeline ([`PreparedMesh`]).
-//! - [`procedural`]: the built-in meshes, `blob` (980 triangles) and `hall` (74 322).
+//! - [`procedural`]: the built-in meshes, `blob` (980 triangles), `hall` (74 322) and
+//!   `showcase` (the blob on a floor in a wall corner, 986).
 //! - [`obj`]: OBJ files through `tobj`, with `file:line` errors and warnings.
 //! - [`mesh`]: [`Mesh`], welding, normals, bounds, validation.
 //! - [`size`]: [`Size`], an image size as `--size WxH` writes it.

@@ -3,6 +3,10 @@
 //!
 //! - [`blob`]: a low-poly organic closed shape for PN tessellation, **980 triangles, 492
 //!   vertices** (Suzanne has 968 / 507), one smooth normal per position.
+//! - [`showcase`]: the blob resting on a floor in a wall corner, **986 triangles**: the blob
+//!   smooth (for PN tessellation), the floor and the two walls flat (face normals, which PN
+//!   leaves flat), so that one small scene shows tessellation and AO's contact and crease
+//!   occlusion together.
 //! - [`hall`]: an AO-heavy hall for ambient occlusion, **74 322 triangles** (Sibenik: 75 283
 //!   faces in the thesis), flat-shaded: one face normal per face (vertices split where the
 //!   normals differ), as hard-edged architecture should be.
@@ -24,6 +28,8 @@ pub const BLOB_VERTICES: usize = 492;
 /// Exact triangle count of [`hall`] (134 592 vertices: more than 16-bit indices address, so
 /// webgl1 needs OES_element_index_uint or split draws).
 pub const HALL_TRIANGLES: usize = 74_322;
+/// Exact triangle count of [`showcase`]: the blob, the floor and two walls (two triangles each).
+pub const SHOWCASE_TRIANGLES: usize = BLOB_TRIANGLES + 6;
 
 /// The built-in meshes by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -31,15 +37,17 @@ pub const HALL_TRIANGLES: usize = 74_322;
 pub enum BuiltinMesh {
     Blob,
     Hall,
+    Showcase,
 }
 
 impl BuiltinMesh {
-    pub const ALL: [BuiltinMesh; 2] = [BuiltinMesh::Blob, BuiltinMesh::Hall];
+    pub const ALL: [BuiltinMesh; 3] = [BuiltinMesh::Blob, BuiltinMesh::Hall, BuiltinMesh::Showcase];
 
     pub fn name(self) -> &'static str {
         match self {
             BuiltinMesh::Blob => "blob",
             BuiltinMesh::Hall => "hall",
+            BuiltinMesh::Showcase => "showcase",
         }
     }
 
@@ -51,6 +59,7 @@ impl BuiltinMesh {
         match self {
             BuiltinMesh::Blob => blob(),
             BuiltinMesh::Hall => hall(),
+            BuiltinMesh::Showcase => showcase(),
         }
     }
 
@@ -59,6 +68,7 @@ impl BuiltinMesh {
         match self {
             BuiltinMesh::Blob => blob_camera(),
             BuiltinMesh::Hall => hall_camera(),
+            BuiltinMesh::Showcase => showcase_camera(),
         }
     }
 
@@ -66,16 +76,54 @@ impl BuiltinMesh {
     /// defines parts (the hall); None for the others.
     pub fn regions(self) -> Option<Vec<Region>> {
         match self {
-            BuiltinMesh::Blob => None,
+            BuiltinMesh::Blob | BuiltinMesh::Showcase => None,
             BuiltinMesh::Hall => Some(hall_parts().regions),
         }
     }
 
-    /// Whether the mesh's own normals are smooth per position (true: fit for PN as they are) or
-    /// flat per face (false).
-    pub fn smooth_normals(self) -> bool {
-        matches!(self, BuiltinMesh::Blob)
+    /// What a newcomer is looking at, in a sentence or two (the report's scene section).
+    pub fn about(self) -> &'static str {
+        match self {
+            BuiltinMesh::Blob => {
+                "A low-poly organic shape (bulges, creases, pockets) for PN tessellation: gl4 \
+                 tessellates it in hardware; webgl1, which has no tessellation shaders, on the CPU."
+            }
+            BuiltinMesh::Hall => {
+                "An AO-heavy hall: fluted columns on plinths, arches, ribs and pews, whose \
+                 contacts are where screen-space AO bleeds (the thesis' Figure 7)."
+            }
+            BuiltinMesh::Showcase => {
+                "The whole pipeline on one small scene: a blob, rounded by PN tessellation (in \
+                 hardware on gl4; on the CPU on webgl1, which has no tessellation shaders), resting \
+                 on a floor in a wall corner. Three ambient occlusion methods (SSAO, HBAO, HBAO+) \
+                 darken the contact under the blob and the corner's creases. The verdict says, pass \
+                 by pass, which fallback webgl1 ran and what it cost; the images show each AO \
+                 method under both profiles."
+            }
+        }
     }
+
+    /// What the mesh's own normals are.
+    pub fn normals(self) -> BuiltinNormals {
+        match self {
+            BuiltinMesh::Blob => BuiltinNormals::Smooth,
+            BuiltinMesh::Hall => BuiltinNormals::Flat,
+            BuiltinMesh::Showcase => BuiltinNormals::SmoothAndFlat,
+        }
+    }
+}
+
+/// The normals a built-in mesh comes with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BuiltinNormals {
+    /// One smooth normal per position (the blob): fit for PN as they are.
+    Smooth,
+    /// Face normals, vertices split where they differ (the hall): PN would need them rebuilt.
+    Flat,
+    /// Smooth per position on the curved part, face normals on the planar parts, which share
+    /// no position with the curved one (the showcase): fit for PN as they are, and rebuilding
+    /// them would round the floor's and walls' creases.
+    SmoothAndFlat,
 }
 
 // ------------------------------------------------------------------------------------------
@@ -230,6 +278,79 @@ fn geodesic_sphere(freq: u32) -> (Vec<DVec3>, Vec<u32>) {
         }
     }
     (dirs, indices)
+}
+
+// ------------------------------------------------------------------------------------------
+// showcase
+// ------------------------------------------------------------------------------------------
+
+/// The showcase's planes, in the blob's units: the back wall is the plane z = BACK_Z (facing
+/// +z), the left wall x = LEFT_X (facing +x); the floor runs from the walls to FAR_EDGE in x and
+/// z, the walls up to WALL_HEIGHT above it. The blob sinks SINK into the floor (below its lowest
+/// vertex), so that it rests on it with a contact crease rather than floating.
+mod showcase_dims {
+    pub const BACK_Z: f64 = -2.0;
+    pub const LEFT_X: f64 = -2.2;
+    pub const FAR_EDGE: f64 = 8.0;
+    pub const WALL_HEIGHT: f64 = 5.0;
+    pub const SINK: f64 = 0.04;
+}
+
+/// The [`blob`] resting on a floor in front of a wall corner, **986 triangles**: the blob as it
+/// is (welded, smooth normals), then the floor and the back and left walls, two triangles each
+/// with face normals and positions of their own. With the AO radius of 2 units the floor
+/// darkens under the blob (contact occlusion), the walls behind it, and the three creases of the
+/// corner; PN tessellation rounds the blob and leaves the planes flat (a triangle whose normals
+/// are its face normal stays planar).
+pub fn showcase() -> Mesh {
+    use showcase_dims::*;
+    let mut mesh = blob();
+    let floor_y = mesh.bounds().0.y as f64 + SINK;
+    let top = floor_y + WALL_HEIGHT;
+    let mut planes = Builder::default();
+    planes.quad_facing(
+        [
+            DVec3::new(LEFT_X, floor_y, BACK_Z),
+            DVec3::new(FAR_EDGE, floor_y, BACK_Z),
+            DVec3::new(FAR_EDGE, floor_y, FAR_EDGE),
+            DVec3::new(LEFT_X, floor_y, FAR_EDGE),
+        ],
+        DVec3::Y,
+    );
+    planes.quad_facing(
+        [
+            DVec3::new(LEFT_X, floor_y, BACK_Z),
+            DVec3::new(FAR_EDGE, floor_y, BACK_Z),
+            DVec3::new(FAR_EDGE, top, BACK_Z),
+            DVec3::new(LEFT_X, top, BACK_Z),
+        ],
+        DVec3::Z,
+    );
+    planes.quad_facing(
+        [
+            DVec3::new(LEFT_X, floor_y, BACK_Z),
+            DVec3::new(LEFT_X, floor_y, FAR_EDGE),
+            DVec3::new(LEFT_X, top, FAR_EDGE),
+            DVec3::new(LEFT_X, top, BACK_Z),
+        ],
+        DVec3::X,
+    );
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend(planes.mesh.positions);
+    mesh.normals.extend(planes.mesh.normals);
+    mesh.indices
+        .extend(planes.mesh.indices.iter().map(|i| base + i));
+    mesh
+}
+
+/// Suggested camera for [`showcase`]: in front of the blob, to the right and above, looking
+/// into the corner so that the floor under the blob and both walls are in view.
+pub fn showcase_camera() -> CameraDesc {
+    CameraDesc {
+        eye: [2.2, 1.4, 4.6],
+        target: [-0.4, -0.3, -0.4],
+        ..CameraDesc::default()
+    }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -784,6 +905,7 @@ impl Builder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     #[test]
     fn blob_counts() {
@@ -792,6 +914,38 @@ mod tests {
         assert_eq!(m.vertex_count(), BLOB_VERTICES);
         assert_eq!(m.distinct_position_count(), BLOB_VERTICES);
         m.validate("blob").unwrap();
+    }
+
+    #[test]
+    fn showcase_is_the_blob_on_flat_planes_that_share_no_position_with_it() {
+        let m = showcase();
+        assert_eq!(m.triangle_count(), SHOWCASE_TRIANGLES);
+        m.validate("showcase").unwrap();
+        let blob = blob();
+        assert_eq!(m.positions[..BLOB_VERTICES], blob.positions[..]);
+        assert_eq!(m.normals[..BLOB_VERTICES], blob.normals[..]);
+        let floor_y = blob.bounds().0.y;
+        let planar = &m.indices[3 * BLOB_TRIANGLES..];
+        for t in planar.chunks_exact(3) {
+            let [p, q, r] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
+            let face = (q - p).cross(r - p).normalize();
+            // Face normals (PN keeps such a triangle planar), and one of the three planes.
+            for &i in t {
+                assert!(i as usize >= BLOB_VERTICES);
+                assert!((m.normals[i as usize] - face).length() < 1e-6, "{face}");
+            }
+            assert!([Vec3::Y, Vec3::Z, Vec3::X].contains(&face), "{face}");
+        }
+        // The blob sinks into the floor a little: it touches it, no gap.
+        let floor = m.positions[BLOB_VERTICES].y;
+        assert!(
+            floor > floor_y && floor - floor_y < 0.1,
+            "{floor} vs {floor_y}"
+        );
+        // The camera sees the blob from in front, the walls behind it.
+        let cam = showcase_camera();
+        cam.validate("showcase").unwrap();
+        assert!(cam.eye[2] > blob.bounds().1.z && cam.eye[1] > floor);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use std::time::Duration;
 /// A webgl1-only traced run of `scene` at `width`×`height`, one warm-up and one measured frame.
 fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
     let mut args = RunArgs {
-        scene: Scene::resolve(scene).unwrap(),
+        scene: Some(Scene::resolve(scene).unwrap()),
         profile: ProfileChoice::Webgl1,
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(width, height).unwrap()),

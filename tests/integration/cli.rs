@@ -6,18 +6,23 @@ fn portloss() -> Command {
     Command::new(env!("CARGO_BIN_EXE_portloss"))
 }
 
+/// `portloss run` with no arguments: the showcase (the PN-tessellated blob on a floor in a wall
+/// corner) at its own size, both profiles, the three AO methods, and report.html with a section
+/// for each; with an empty cache the truth is skipped and stdout, run.json and the report give
+/// the one command that traces it.
 #[test]
-fn run_with_no_arguments_writes_the_default_outputs() {
+fn run_with_no_arguments_shows_the_whole_pipeline_and_says_how_to_get_the_truth() {
     let dir = tempfile::tempdir().unwrap();
     let out = portloss()
         .arg("run")
         .current_dir(dir.path())
+        .env("XDG_CACHE_HOME", dir.path().join("empty-cache"))
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "exit {:?}\n{stderr}", out.status);
     assert!(
-        stderr.contains("portloss: scene `blob`"),
+        stderr.contains("portloss: scene `showcase`"),
         "progress lines on stderr: {stderr}"
     );
     let base = dir.path().join("portloss-out");
@@ -26,19 +31,70 @@ fn run_with_no_arguments_writes_the_default_outputs() {
         "webgl1/final.png",
         "side-by-side.png",
         "run.json",
+        "report.html",
+        "gl4/ao/ssao.png",
+        "webgl1/ao/hbao.png",
+        "webgl1/ao/hbao+.png",
     ] {
         assert!(base.join(f).is_file(), "{f} missing");
     }
     let png = image::open(base.join("gl4/final.png")).unwrap();
     assert_eq!(
         (png.width(), png.height()),
-        (1920, 1080),
-        "thesis default size"
+        (384, 216),
+        "the showcase's size"
     );
     let sbs = image::open(base.join("side-by-side.png")).unwrap();
-    assert_eq!(sbs.width(), 3 * 1920 + 2 * 4);
+    assert_eq!(sbs.width(), 3 * 384 + 2 * 4);
+    let command = "`portloss run --scene showcase`";
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("final image webgl1 vs gl4"), "{stdout}");
+    assert!(
+        stdout.contains("AO ground truth skipped") && stdout.contains(command),
+        "{stdout}"
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(base.join("run.json")).unwrap()).unwrap();
+    let passes: Vec<&str> = record["pass_plan"]["run"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_str().unwrap())
+        .collect();
+    for pass in [
+        "tessellate",
+        "geometry",
+        "ssao",
+        "hbao",
+        "hbao+",
+        "blur",
+        "composite",
+    ] {
+        assert!(passes.contains(&pass), "{pass} not run: {passes:?}");
+    }
+    // The planes keep their face normals: PN leaves them flat.
+    assert_eq!(record["scene"]["normals"], "procedural_smooth_and_face");
+    assert!(record["ao_truth"].is_null());
+    assert!(
+        record["ao_truth_skipped"]
+            .as_str()
+            .is_some_and(|s| s.contains(command)),
+        "{}",
+        record["ao_truth_skipped"]
+    );
+    let html = std::fs::read_to_string(base.join("report.html")).unwrap();
+    for section in [
+        "<h2>Scene showcase (384×216)</h2>",
+        "What you are looking at: The whole pipeline",
+        "<h4>AO: ssao (blurred, the composite&#39;s input)</h4>",
+        "<h4>AO: hbao (blurred, the composite&#39;s input)</h4>",
+        "<h4>AO: hbao+ (blurred, the composite&#39;s input)</h4>",
+        "<td>tessellate</td>",
+        "No AO ground truth in run `portloss-out`: the AO ground truth is not in the cache",
+        command,
+    ] {
+        assert!(html.contains(section), "report.html lacks {section}");
+    }
 }
 
 #[test]
@@ -375,7 +431,7 @@ fn a_broken_obj_names_its_file_and_line_and_other_files_say_what_is_accepted() {
         err.contains("notes.txt: not a scene")
             && err.contains(".toml")
             && err.contains(".obj")
-            && err.contains("blob, blob-ao, hall"),
+            && err.contains("showcase, blob, blob-ao, hall"),
         "{err}"
     );
 }
@@ -515,7 +571,7 @@ fn commands_that_print_tables_print_json_with_json() {
     assert!(out.status.success(), "{out:?}");
     let html = std::fs::read_to_string(dir.path().join("portloss-report.html")).unwrap();
     assert!(
-        html.contains("<h2>Scene blob (64×36)</h2>")
+        html.contains("<h2>Scene showcase (64×36)</h2>")
             && html.contains("<h2>Scene hall (64×36)</h2>")
     );
     let start = html

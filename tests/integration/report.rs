@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 /// truth (for AO scenes) traced into `cache`.
 fn small_run(out: &Path, scene: &str, tier: &str, cache: &Path) -> String {
     let mut args = RunArgs {
-        scene: Scene::resolve(scene).unwrap(),
+        scene: Some(Scene::resolve(scene).unwrap()),
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(160, 90).unwrap()),
         out: out.to_path_buf(),

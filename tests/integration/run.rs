@@ -1,17 +1,19 @@
-//! `portloss run` end to end on llvmpipe: both profiles render the default scene, the images
-//! agree within the stated tolerance, and the outputs are complete and replaced atomically.
+//! `portloss run` end to end on llvmpipe: both profiles render the blob (tessellation, no AO),
+//! the images agree within the stated tolerance, and the outputs are complete and replaced
+//! atomically.
 
 use crate::support::tolerance::ImageTolerance;
 use portloss::cli::run::{run, RunArgs, RunSummary};
 use portloss::measure::image_diff::Image;
 use portloss::profile::Tier;
 use portloss::rig::frames::FrameArgs;
-use portloss::scene::Size;
+use portloss::scene::{Scene, Size};
 use portloss::webgl1::gate::GateError;
 use std::path::Path;
 
 fn options(out: &Path, tier: &str) -> RunArgs {
     RunArgs {
+        scene: Scene::builtin("blob"),
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(320, 180).unwrap()),
         out: out.to_path_buf(),
@@ -51,7 +53,7 @@ fn final_images(summary: &RunSummary) -> (&Image, &Image) {
 }
 
 #[test]
-fn untessellated_default_scene_agrees_between_profiles_within_tolerance() {
+fn untessellated_blob_agrees_between_profiles_within_tolerance() {
     let dir = tempfile::tempdir().unwrap();
     for (tier, tolerance) in [("desktop", DESKTOP), ("min", MIN)] {
         let out = dir.path().join(tier);
@@ -74,7 +76,7 @@ fn untessellated_default_scene_agrees_between_profiles_within_tolerance() {
 /// a pixel here and there, interiors agree. Measured at 640x360: RMSE 0.0019, 4.7% of pixels
 /// differ at all. Tolerance: RMSE <= 0.004, PSNR >= 45 dB.
 #[test]
-fn tessellated_default_scene_agrees_within_the_tessellation_difference() {
+fn tessellated_blob_agrees_within_the_tessellation_difference() {
     let dir = tempfile::tempdir().unwrap();
     let summary = run(&options(&dir.path().join("out"), "desktop")).unwrap();
     let (gl4, webgl1) = final_images(&summary);
@@ -199,4 +201,46 @@ fn a_failed_run_leaves_the_previous_output_intact() {
         1,
         "staging folder left behind"
     );
+}
+
+/// The default run (no scene named) takes the AO ground truth from the cache only: skipped,
+/// with the command that traces it, while the cache lacks it; read from the cache once
+/// `--scene showcase` has traced it (at 160x90 here, to stay short).
+#[test]
+fn the_default_run_reads_the_truth_the_showcase_run_traced() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |out: &str, scene: Option<Scene>| {
+        let mut args = RunArgs {
+            scene,
+            size: Some(Size::new(160, 90).unwrap()),
+            out: dir.path().join(out),
+            frames: FrameArgs {
+                frames: 1,
+                warmup: 0,
+            },
+            quiet: true,
+            ..RunArgs::default()
+        };
+        args.truth.cache_dir = Some(dir.path().join("cache"));
+        args
+    };
+    let skipped = run(&args("default", None)).unwrap();
+    assert!(skipped.truth.is_none());
+    let why = skipped.truth_skipped.as_deref().unwrap_or_default();
+    assert!(why.contains("`portloss run --scene showcase`"), "{why}");
+
+    let traced = run(&args("showcase", Scene::builtin("showcase"))).unwrap();
+    let traced_truth = traced.truth.expect("the showcase run traces the truth");
+    assert!(!traced_truth.from_cache && traced.truth_skipped.is_none());
+
+    let cached = run(&args("default-again", None)).unwrap();
+    let truth = cached
+        .truth
+        .as_ref()
+        .expect("the default run reads the cache");
+    assert!(truth.from_cache && cached.truth_skipped.is_none());
+    assert_eq!(truth.ao, traced_truth.ao);
+    // Every AO image of both profiles is measured against it.
+    assert_eq!(cached.ao.iter().flatten().count(), 6);
+    assert!(cached.ao.iter().flatten().all(|c| c.occlusion.is_some()));
 }

@@ -5,10 +5,13 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use portloss::scene::procedural::{self, BLOB_TRIANGLES, BLOB_VERTICES, HALL_TRIANGLES};
+use portloss::scene::procedural::{
+    self, BLOB_TRIANGLES, BLOB_VERTICES, HALL_TRIANGLES, SHOWCASE_TRIANGLES,
+};
 use portloss::scene::{
     load_obj, AoMethod, BuiltinMesh, Mesh, MeshSource, NormalSource, Scene, SceneError,
 };
+use portloss::tess::{TessMode, TessOptions};
 
 /// The thesis' meshes: Suzanne ships in `assets/`; Sibenik does not (assets/README.md says why
 /// and where to get it), so its test is ignored unless the file is put there.
@@ -589,4 +592,42 @@ fn the_thesis_scenes_in_assets_load_at_the_thesis_settings() {
         err.contains("sibenik.obj") && err.contains("not found") && err.contains("sibenik.toml:"),
         "{err}"
     );
+}
+
+/// The showcase tessellates with its own normals: PN rounds the blob and leaves the floor and
+/// the walls flat (their corners carry face normals), so the corner's creases stay sharp.
+#[test]
+fn the_showcase_keeps_its_normals_and_pn_leaves_its_planes_flat() {
+    let prepared = Scene::builtin("showcase").unwrap().load_mesh().unwrap();
+    assert_eq!(prepared.normals, NormalSource::ProceduralSmoothAndFace);
+    assert_eq!(prepared.mesh, BuiltinMesh::Showcase.mesh());
+    let mesh = &prepared.mesh;
+    let options = TessOptions {
+        level: 3,
+        mode: TessMode::OneShot,
+        threads: 1,
+    };
+    let tess = portloss::tess::tessellate(mesh, &options).unwrap();
+    let mut planar_triangles = 0;
+    for tri in 0..tess.triangle_count() {
+        let patch = tess.patch_of_triangle(tri);
+        if patch < BLOB_TRIANGLES {
+            continue;
+        }
+        let corner = mesh.indices[3 * patch] as usize;
+        let (on_plane, normal) = (mesh.positions[corner], mesh.normals[corner]);
+        for &v in &tess.indices[3 * tri..3 * tri + 3] {
+            let (p, n) = (tess.positions[v as usize], tess.normals[v as usize]);
+            assert!(
+                (p - on_plane).dot(normal).abs() < 1e-5,
+                "patch {patch}: {p} off its plane"
+            );
+            assert!(
+                (n - normal).length() < 1e-5,
+                "patch {patch}: normal {n}, not {normal}"
+            );
+        }
+        planar_triangles += 1;
+    }
+    assert_eq!(planar_triangles, (SHOWCASE_TRIANGLES - BLOB_TRIANGLES) * 64);
 }

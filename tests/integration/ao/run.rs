@@ -66,7 +66,7 @@ fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let opts = RunArgs {
-        scene: hall(),
+        scene: Some(hall()),
         size: Some(SIZE),
         out: out.clone(),
         frames: ONE_FRAME,
@@ -238,7 +238,7 @@ fn run_no_truth_skips_it_and_scene_needs_pick_the_methods() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let summary = run(&RunArgs {
-        scene: hall(),
+        scene: Some(hall()),
         profile: ProfileChoice::Webgl1,
         size: Some(SIZE),
         out: out.clone(),
@@ -448,7 +448,7 @@ fn bench_ao_times_every_method_per_pass_with_the_ratios() {
 fn a_tessellated_scenes_truth_has_no_false_self_occlusion() {
     let dir = tempfile::tempdir().unwrap();
     let opts = RunArgs {
-        scene: Scene::resolve("blob-ao").unwrap(),
+        scene: Some(Scene::resolve("blob-ao").unwrap()),
         size: Some(SIZE),
         out: dir.path().join("out"),
         frames: ONE_FRAME,
