@@ -256,16 +256,6 @@ fn gl4_rows(
     Ok(rows)
 }
 
-fn whole_level(requested: f32) -> Result<u32> {
-    if requested < 0.0 || requested.fract() != 0.0 || requested > crate::tess::MAX_LEVEL as f32 {
-        bail!(
-            "webgl1 tessellation level {requested}: the lattice takes whole levels 0 to {}",
-            crate::tess::MAX_LEVEL
-        );
-    }
-    Ok(requested as u32)
-}
-
 fn webgl1_vs_rows(
     gpu: &mut Webgl1Gpu,
     mesh: &Mesh,
@@ -278,7 +268,7 @@ fn webgl1_vs_rows(
     let patch_mesh = tessellate::patch_mesh(mesh);
     let mut rows = Vec::new();
     for &requested in levels {
-        let level = whole_level(requested)?;
+        let level = crate::tess::lattice_level(requested)?;
         // The one-time upload of what this level draws from: instanced, the corner buffer and
         // the level's lattice block; replicated, the level's replicated vertex buffers (built on
         // the CPU and uploaded).
@@ -364,7 +354,7 @@ fn webgl1_rows(
     let geometry = GeometryPass::new(gpu, frame.width, frame.height)?;
     let mut rows = Vec::new();
     for &requested in levels {
-        let level = whole_level(requested)?;
+        let level = crate::tess::lattice_level(requested)?;
         let tess_opts = TessOptions {
             level,
             mode,

@@ -28,6 +28,24 @@ impl SceneSetup {
     /// Loads and prepares `scene`'s mesh. An error when the size is empty or the webgl1 CPU
     /// lattice cannot take the scene's tessellation level.
     pub fn new(scene: Scene) -> Result<SceneSetup> {
+        SceneSetup::check(&scene)?;
+        let prepared = scene.load_mesh()?;
+        SceneSetup::from_prepared(scene, prepared)
+    }
+
+    /// A scene whose mesh the caller prepared (a stiff case's own mesh, or a scene's mesh moved
+    /// or scaled), with the same checks as [`SceneSetup::new`].
+    pub fn from_prepared(scene: Scene, prepared: PreparedMesh) -> Result<SceneSetup> {
+        let tess_level = SceneSetup::check(&scene)?;
+        Ok(SceneSetup {
+            scene,
+            prepared,
+            tess_level,
+        })
+    }
+
+    /// The size and tessellation checks; the webgl1 lattice level.
+    fn check(scene: &Scene) -> Result<Option<u32>> {
         let (width, height) = scene.size;
         if width == 0 || height == 0 {
             bail!("--size {width}x{height}: width and height must be at least 1");
@@ -46,12 +64,7 @@ impl SceneSetup {
                 Some(level as u32)
             }
         };
-        let prepared = scene.load_mesh()?;
-        Ok(SceneSetup {
-            scene,
-            prepared,
-            tess_level,
-        })
+        Ok(tess_level)
     }
 
     pub fn size(&self) -> (u32, u32) {

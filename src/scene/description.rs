@@ -226,6 +226,9 @@ pub enum MeshSource {
     Builtin(BuiltinMesh),
     /// An OBJ file; absolute (resolved against the description's directory and canonicalized).
     Obj(PathBuf),
+    /// A mesh its caller builds and prepares itself (a stiff case's procedural mesh), by name:
+    /// there is nothing to load.
+    Given(String),
 }
 
 impl MeshSource {
@@ -234,6 +237,7 @@ impl MeshSource {
         match self {
             MeshSource::Builtin(b) => format!("builtin:{}", b.name()),
             MeshSource::Obj(p) => p.display().to_string(),
+            MeshSource::Given(name) => format!("given:{name}"),
         }
     }
 }
@@ -490,7 +494,7 @@ impl Scene {
 
         let base_camera = match &mesh_source {
             MeshSource::Builtin(b) => b.camera(),
-            MeshSource::Obj(_) => CameraDesc::default(),
+            MeshSource::Obj(_) | MeshSource::Given(_) => CameraDesc::default(),
         };
         let (camera, frame_camera) = match raw.camera {
             None => (base_camera, matches!(mesh_source, MeshSource::Obj(_))),
@@ -600,13 +604,15 @@ impl Scene {
         let out = SceneTomlOut {
             name: self.name.clone(),
             mesh: MeshTomlOut {
+                // A given mesh has no file or name to describe it: neither key is written, so
+                // such a description does not read back (it is only ever shown).
                 builtin: match &self.mesh_source {
                     MeshSource::Builtin(b) => Some(b.name().to_owned()),
-                    MeshSource::Obj(_) => None,
+                    MeshSource::Obj(_) | MeshSource::Given(_) => None,
                 },
                 obj: match &self.mesh_source {
                     MeshSource::Obj(p) => Some(p.display().to_string()),
-                    MeshSource::Builtin(_) => None,
+                    MeshSource::Builtin(_) | MeshSource::Given(_) => None,
                 },
             },
             camera: CameraTomlOut {
@@ -673,6 +679,12 @@ impl Scene {
                     (loaded.mesh.face_normals_flat(), NormalSource::Face)
                 };
                 (mesh, normals, loaded.warnings)
+            }
+            MeshSource::Given(_) => {
+                return Err(SceneError::invalid(
+                    source,
+                    "a given mesh is prepared by the code that builds it, not loaded",
+                ))
             }
         };
         mesh.validate(&source)?;

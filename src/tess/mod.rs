@@ -58,6 +58,17 @@ pub use cpu::{tessellate, tessellate_into, Tessellator};
 pub const MAX_LEVEL: u32 = 8;
 /// Levels the webgl1 pipeline offers by default.
 pub const DEFAULT_LEVELS: Range<u32> = 0..4;
+
+/// A requested webgl1 lattice level as the CPU tessellator takes it: a whole number 0 to
+/// [`MAX_LEVEL`]; anything else (negative, fractional, NaN, too high) is an error naming it.
+pub fn lattice_level(requested: f32) -> anyhow::Result<u32> {
+    if !(0.0..=MAX_LEVEL as f32).contains(&requested) || requested.fract() != 0.0 {
+        anyhow::bail!(
+            "webgl1 tessellation level {requested}: the lattice takes whole levels 0 to {MAX_LEVEL}"
+        );
+    }
+    Ok(requested as u32)
+}
 /// Most distinct vertices one 16-bit-indexed draw can reference (indices 0..=65535; WebGL 1 has
 /// no primitive restart, so 65535 is an ordinary index).
 pub const MAX_U16_VERTICES: usize = 65_536;
