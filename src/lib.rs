@@ -30,6 +30,7 @@ pub mod render;
 pub mod report;
 pub mod rig;
 pub mod scene;
+pub mod stiff;
 pub mod tess;
 pub mod truth;
 pub mod webgl1;

@@ -7,6 +7,7 @@ pub mod browser_check;
 pub mod check;
 pub mod report;
 pub mod run;
+pub mod stiff;
 pub mod sweep;
 pub mod tess;
 pub mod tier;
@@ -46,6 +47,9 @@ pub enum Command {
     /// Replay a run's trace (`run --trace`) in headless Chromium and compare every pass with the
     /// emulator's (exit 1 on any WebGL error or warning, 2 when the page cannot run).
     BrowserCheck(browser_check::BrowserCheckArgs),
+    /// Run the stiff-case catalogue (assets/stiff.toml) under both profiles and every tier, each
+    /// case against its expectation (exit 1 if any breaks it).
+    Stiff(stiff::StiffArgs),
     /// Tier files: `tier import CAPS.json --out TIER.toml` makes one from a browser's WebGL 1
     /// capabilities (browser/replay.html?caps).
     Tier(tier::TierArgs),
@@ -62,6 +66,7 @@ impl Command {
             Command::Report(args) => report::execute(&args),
             Command::Check(args) => check::execute(&args),
             Command::BrowserCheck(args) => browser_check::execute(&args),
+            Command::Stiff(args) => stiff::execute(&args),
             Command::Tier(args) => tier::execute(&args),
         }
     }

@@ -109,6 +109,18 @@ pub fn blob() -> Mesh {
     mesh
 }
 
+/// The unit geodesic icosphere of frequency `freq` (`20·freq²` triangles, welded), each normal
+/// its position: the base of the stiff catalogue's large tessellations.
+pub fn geodesic_sphere_mesh(freq: u32) -> Mesh {
+    let (dirs, indices) = geodesic_sphere(freq);
+    let positions: Vec<glam::Vec3> = dirs.iter().map(|d| d.as_vec3()).collect();
+    Mesh {
+        normals: positions.clone(),
+        positions,
+        indices,
+    }
+}
+
 /// Suggested camera for [`blob`]: in front, slightly right and above, framing it at 45°.
 pub fn blob_camera() -> CameraDesc {
     CameraDesc {
