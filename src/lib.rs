@@ -16,7 +16,9 @@
 //! (timing, image differences, the AO and profile comparisons), [`output`] (atomic output
 //! folders, PNG, the run folder), [`report`] (the HTML port-loss report), [`browser`] (replaying a trace in headless Chromium, the
 //! capability page), [`truth`] (the ray-traced AO ground truth), [`pn`] and
-//! [`tess`] (the PN-triangle surface and the CPU tessellator).
+//! [`tess`] (the PN-triangle surface and the CPU tessellator), [`stiff`] (the stiff-case
+//! catalogue and its runner, `portloss stiff`, which it serves beside [`cli`]: it runs `run`'s
+//! frame through [`rig`] and `tess`'s table).
 
 pub mod browser;
 pub mod cli;

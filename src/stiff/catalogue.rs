@@ -406,3 +406,75 @@ fn parse_expect(value: &toml::Value) -> Result<Expect> {
         _ => bail!("{FORMS}"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_built_in_catalogue_reads_and_covers_the_design_list() {
+        let c = Catalogue::built_in().unwrap();
+        let has = |name: &str| c.cases.iter().any(|k| k.name == name);
+        for name in [
+            "sliver-triangles",
+            "degenerate-triangles",
+            "coincident-vertices",
+            "normals-opposite",
+            "normals-zero",
+            "normals-unnormalized",
+            "offset-1e6",
+            "scale-1e-6",
+            "near-1e-3-far-1e6",
+            "fov-1",
+            "fov-170",
+            "ao-radius-0",
+            "ao-radius-tiny",
+            "ao-radius-enormous",
+            "tess-level-0-gl4",
+            "tess-level-64-gl4",
+            "tess-level-65-gl4",
+            "tess-level-negative",
+            "tess-level-nan",
+            "size-1x1",
+            "size-over-max-texture",
+            "mediump-packed-depth-far-1e6",
+            "two-million-triangles-min",
+        ] {
+            assert!(has(name), "{name} missing from {BUILT_IN_LABEL}");
+        }
+    }
+
+    #[test]
+    fn expectations_read_in_each_form() {
+        let read = |s: &str| parse_expect(&toml::from_str::<toml::Table>(s).unwrap()["expect"]);
+        assert_eq!(read("expect = \"finite\"").unwrap(), Expect::Finite);
+        assert_eq!(
+            read("expect = { error = \"MAX\" }").unwrap(),
+            Expect::Error("MAX".into())
+        );
+        assert_eq!(
+            read("expect = { metric = \"pn_err_max_rel\", max = 1e-3 }").unwrap(),
+            Expect::Bounded {
+                metric: Metric::PnErrMaxRel,
+                bound: Bound::AtMost(1e-3)
+            }
+        );
+        assert_eq!(
+            read("expect = { min = 2, metric = \"depth_rel_vs_gl4\" }").unwrap(),
+            Expect::Bounded {
+                metric: Metric::DepthRelVsGl4,
+                bound: Bound::AtLeast(2.0)
+            }
+        );
+        for bad in [
+            "expect = \"fine\"",
+            "expect = { error = \"\" }",
+            "expect = { metric = \"pn_err_max_rel\", max = -1 }",
+            "expect = { metric = \"pn_err_max_rel\", max = nan }",
+            "expect = { metric = \"pn_err_max_rel\", below = 1 }",
+            "expect = { metric = \"pn_err_max_rel\" }",
+        ] {
+            assert!(read(bad).is_err(), "{bad} read");
+        }
+    }
+}

@@ -10,7 +10,7 @@ pub mod meshes;
 use crate::cli::tess::{tess_table, TessArgs, TessPath};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
-use crate::passes::FrameParams;
+use crate::passes::{FrameParams, PassId};
 use crate::profile::{ProfileChoice, ProfileKind, Tier};
 use crate::render::Spacing;
 use crate::rig::frames::FrameArgs;
@@ -252,8 +252,15 @@ fn render_case(
     Ok(Observation {
         nonfinite,
         metric,
-        note: None,
+        note: split_draws_note(&run),
     })
+}
+
+/// The geometry pass's index plan when the mesh did not fit one draw (16-bit split draws).
+fn split_draws_note(run: &ProfileRun) -> Option<String> {
+    let geometry = run.passes.iter().find(|p| p.pass == PassId::Geometry)?;
+    let plan = geometry.params.get("index_plan")?.as_str()?;
+    (!plan.starts_with("one draw")).then(|| plan.to_owned())
 }
 
 fn render_once(setup: &SceneSetup, case: &Case, under: &Under) -> Result<ProfileRun> {

@@ -14,6 +14,7 @@ mod report;
 mod run;
 mod scene;
 mod shaders;
+mod stiff;
 mod support;
 mod tess;
 mod truth;

@@ -1,0 +1,187 @@
+//! `portloss stiff`: the built-in catalogue passes under both profiles and every tier; a case
+//! whose expectation the code does not meet makes the command exit 1; a broken catalogue is
+//! refused naming the file, the case and the field.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn stiff(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .arg("stiff")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn rows_of(out: &Output) -> Vec<Value> {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let rows: Value = serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{e}: {stdout}"));
+    rows.as_array().unwrap().clone()
+}
+
+fn write_catalogue(dir: &Path, text: &str) -> String {
+    let path = dir.join("catalogue.toml");
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn the_built_in_catalogue_passes_under_both_profiles_and_every_tier() {
+    let out = stiff(&["--json", "--quiet"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let rows = rows_of(&out);
+    let failed: Vec<&Value> = rows.iter().filter(|r| r["pass"] != true).collect();
+    assert!(failed.is_empty(), "failing rows: {failed:#?}\n{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let profiles_and_tiers: std::collections::BTreeSet<String> = rows
+        .iter()
+        .map(|r| format!("{} {}", r["profile"], r["tier"]))
+        .collect();
+    assert_eq!(
+        profiles_and_tiers.len(),
+        4,
+        "gl4 and webgl1 at min, desktop, mobile: {profiles_and_tiers:?}"
+    );
+    let case = |name: &str| -> Vec<&Value> { rows.iter().filter(|r| r["case"] == name).collect() };
+    // Each kind of expectation is exercised, and observed as such.
+    let finite = case("offset-1e6");
+    assert_eq!(finite.len(), 4);
+    assert!(finite
+        .iter()
+        .all(|r| r["nonfinite"] == 0 && r["error"].is_null()));
+    let error = case("size-over-max-texture");
+    assert_eq!(error.len(), 3, "webgl1 at each tier");
+    assert!(error.iter().all(|r| r["error"]
+        .as_str()
+        .unwrap()
+        .contains("is larger than MAX_TEXTURE_SIZE")));
+    for r in case("pn-offset-1e6-vs-f64") {
+        let e = r["metric"].as_f64().unwrap();
+        assert!(e > 0.0 && e <= 2e-2, "{r}");
+    }
+    // The 2-million-triangle lattice on `min` is drawn in 16-bit split draws.
+    let big = case("two-million-triangles-min");
+    assert_eq!(big.len(), 1);
+    assert!(
+        big[0]["observed"]
+            .as_str()
+            .unwrap()
+            .contains("draws of 16-bit indices"),
+        "{}",
+        big[0]
+    );
+}
+
+#[test]
+fn a_case_that_breaks_its_expectation_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write_catalogue(
+        dir.path(),
+        r#"
+[defaults]
+size = [16, 16]
+profiles = ["gl4"]
+tiers = ["min"]
+
+[[case]]
+name = "renders-but-expects-an-error"
+scene = "blob"
+expect = { error = "no such message" }
+why = "a deliberately wrong expectation"
+
+[[case]]
+name = "nan-level-expected-finite"
+scene = "blob"
+level = nan
+expect = "finite"
+why = "a deliberately wrong expectation"
+
+[[case]]
+name = "holds"
+scene = "blob"
+expect = "finite"
+why = "the one expectation that holds"
+"#,
+    );
+    let out = stiff(&["--catalogue", &file, "--json", "--quiet"]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = rows_of(&out);
+    let verdicts: Vec<(&str, bool)> = rows
+        .iter()
+        .map(|r| (r["case"].as_str().unwrap(), r["pass"].as_bool().unwrap()))
+        .collect();
+    assert_eq!(
+        verdicts,
+        [
+            ("renders-but-expects-an-error", false),
+            ("nan-level-expected-finite", false),
+            ("holds", true)
+        ]
+    );
+    assert!(rows[1]["error"]
+        .as_str()
+        .unwrap()
+        .contains("tessellation level NaN"));
+    // The table says FAIL where the JSON says false.
+    let table = stiff(&["--catalogue", &file, "--quiet"]);
+    assert_eq!(table.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert_eq!(
+        text.lines().filter(|l| l.ends_with("FAIL")).count(),
+        2,
+        "{text}"
+    );
+    assert!(text.lines().next().unwrap().starts_with("case"), "{text}");
+}
+
+#[test]
+fn a_broken_catalogue_is_refused_naming_the_file_the_case_and_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let head = "[defaults]\nsize = [16, 16]\nprofiles = [\"gl4\"]\ntiers = [\"min\"]\n\n";
+    for (case, wanted) in [
+        (
+            "[[case]]\nname = \"typo\"\nscene = \"blob\"\nsizee = [1, 1]\nexpect = \"finite\"\nwhy = \"x\"\n",
+            vec!["case `typo`", "unknown field `sizee`"],
+        ),
+        (
+            "[[case]]\nname = \"bad-metric\"\nscene = \"blob\"\nexpect = { metric = \"flip\", max = 1 }\nwhy = \"x\"\n",
+            vec!["case `bad-metric`", "metric `flip` is not one of"],
+        ),
+        (
+            "[[case]]\nname = \"bad-mesh\"\nmesh = \"teapot\"\nexpect = \"finite\"\nwhy = \"x\"\n",
+            vec!["case `bad-mesh`", "unknown variant `teapot`"],
+        ),
+        (
+            "[[case]]\nname = \"no-expect\"\nscene = \"blob\"\nwhy = \"x\"\n",
+            vec!["case `no-expect`", "missing field `expect`"],
+        ),
+        (
+            "[[case]]\nname = \"depth-on-gl4\"\nscene = \"blob\"\nexpect = { metric = \"depth_rel_vs_gl4\", max = 1 }\nwhy = \"x\"\n",
+            vec!["case `depth-on-gl4`", "needs profiles = [\"webgl1\"]"],
+        ),
+        (
+            "[[case]]\nname = \"unknown-tier\"\nscene = \"blob\"\ntiers = [\"phone\"]\nexpect = \"finite\"\nwhy = \"x\"\n",
+            vec!["case `unknown-tier`", "tiers: `phone`"],
+        ),
+    ] {
+        let file = write_catalogue(dir.path(), &format!("{head}{case}"));
+        let out = stiff(&["--catalogue", &file, "--quiet"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(out.stdout.is_empty(), "nothing runs: {}", String::from_utf8_lossy(&out.stdout));
+        assert!(stderr.contains(&format!("stiff catalogue {file}")), "{stderr}");
+        for w in wanted {
+            assert!(stderr.contains(w), "`{w}` missing from: {stderr}");
+        }
+    }
+    let missing = dir.path().join("absent.toml").display().to_string();
+    let out = stiff(&["--catalogue", &missing]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains(&missing));
+}
