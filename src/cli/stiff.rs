@@ -1,10 +1,11 @@
 //! `portloss stiff`: the stiff-case catalogue ([`crate::stiff`]) under both profiles and every
 //! tier, one row per case, profile and tier; exit 1 when any case breaks its expectation.
 
+use crate::output::StagedDir;
 use crate::rig::Progress;
 use crate::stiff::catalogue::Catalogue;
-use crate::stiff::{run_cases, StiffRow};
-use anyhow::{bail, Result};
+use crate::stiff::{run_cases, StiffRecord, StiffRow, STIFF_FORMAT, STIFF_JSON};
+use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,6 +20,10 @@ pub struct StiffArgs {
     /// A catalogue file instead of the built-in assets/stiff.toml.
     #[arg(long, value_name = "FILE")]
     pub catalogue: Option<PathBuf>,
+    /// Also write the rows as DIR/stiff.json (the folder replaced whole), for `portloss report`:
+    /// the report shows a scene's rows beside its runs.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -58,6 +63,21 @@ pub fn execute(args: &StiffArgs) -> Result<ExitCode> {
         );
     }
     let rows = run_cases(&cases, &args.tier, Progress { on: !args.quiet });
+    if let Some(dir) = &args.out {
+        let record = StiffRecord {
+            format: STIFF_FORMAT,
+            portloss_version: env!("CARGO_PKG_VERSION"),
+            catalogue: &catalogue.label,
+            rows: &rows,
+        };
+        let staged = StagedDir::new(dir)?;
+        let json = serde_json::to_string_pretty(&record).context("cannot serialize stiff.json")?;
+        staged.write(STIFF_JSON, json.as_bytes())?;
+        eprintln!(
+            "portloss: wrote {}",
+            staged.commit()?.join(STIFF_JSON).display()
+        );
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {

@@ -1,5 +1,5 @@
-//! The records the report reads: the parts of `run.json` ([`crate::output::run_folder`]) and
-//! `sweep.json` (`portloss sweep`) that it shows, read back with serde. A run hands over the
+//! The records the report reads: the parts of `run.json` ([`crate::output::run_folder`]),
+//! `sweep.json` (`portloss sweep`) and `stiff.json` (`portloss stiff --out`) that it shows, read back with serde. A run hands over the
 //! text of its run.json, read the same way, so `portloss report DIR` and the
 //! `report.html` a run writes are one code path. Figures are `Option<f64>`: a NaN is written to
 //! JSON as null, and the report shows it as missing rather than refusing the file.
@@ -215,4 +215,26 @@ impl SweepRowData {
             None => self.profile.to_string(),
         }
     }
+}
+
+/// `stiff.json` (`portloss stiff --out DIR`): the stiff cases as judged.
+#[derive(Debug, Clone, Deserialize)]
+pub struct StiffData {
+    pub format: String,
+    pub portloss_version: String,
+    pub catalogue: String,
+    pub rows: Vec<StiffRowData>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct StiffRowData {
+    pub case: String,
+    /// The built-in scene or stiff mesh the case draws.
+    pub scene: String,
+    pub profile: ProfileKind,
+    pub tier: Option<String>,
+    pub expected: String,
+    pub observed: String,
+    pub pass: bool,
+    pub why: String,
 }

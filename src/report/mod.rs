@@ -1,6 +1,6 @@
 //! The port-loss report: one self-contained HTML page (images inline as data URIs, plots as
-//! inline SVG, no network) built from run records (`run.json`) and sweep records
-//! (`sweep.json`). `portloss run` writes one beside its outputs (`report.html`); `portloss
+//! inline SVG, no network) built from run records (`run.json`), sweep records
+//! (`sweep.json`) and stiff-case records (`stiff.json`: a scene's rows are shown with it). `portloss run` writes one beside its outputs (`report.html`); `portloss
 //! report DIR...` merges several folders, e.g. one run per tier, scene by scene.
 //!
 //! [`data`] reads the records, [`page`] lays out the sections, [`html`] escapes and embeds,
@@ -12,7 +12,7 @@ pub mod page;
 pub mod svg;
 
 use anyhow::{bail, Context, Result};
-use data::{RunData, SweepData};
+use data::{RunData, StiffData, SweepData};
 use std::path::{Path, PathBuf};
 
 /// The report's file name in a run's folder.
@@ -22,6 +22,7 @@ pub const REPORT_HTML: &str = "report.html";
 pub enum Record {
     Run(Box<RunData>),
     Sweep(Box<SweepData>),
+    Stiff(Box<StiffData>),
 }
 
 /// One folder's record, where its images are, and the name the report gives it.
@@ -39,7 +40,7 @@ pub fn label_of(dir: &Path) -> String {
         .unwrap_or_else(|| dir.display().to_string())
 }
 
-/// Read `dir`'s run.json or sweep.json.
+/// Read `dir`'s run.json, sweep.json or stiff.json.
 pub fn load(dir: &Path) -> Result<Input> {
     let read = |name: &str| -> Result<Option<String>> {
         let path = dir.join(name);
@@ -67,12 +68,29 @@ pub fn load(dir: &Path) -> Result<Input> {
                 )
             },
         )?))
+    } else if let Some(text) = read(crate::stiff::STIFF_JSON)? {
+        let path = dir.join(crate::stiff::STIFF_JSON);
+        let data: StiffData = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "{}: not a stiff-case record of this portloss",
+                path.display()
+            )
+        })?;
+        if data.format != crate::stiff::STIFF_FORMAT {
+            bail!(
+                "{}: format `{}`, not `{}`",
+                path.display(),
+                data.format,
+                crate::stiff::STIFF_FORMAT
+            );
+        }
+        Record::Stiff(Box::new(data))
     } else if !dir.is_dir() {
         bail!("{}: no such folder", dir.display());
     } else {
         bail!(
-            "{}: neither run.json nor sweep.json in it (give folders written by `portloss run` \
-             or `portloss sweep`)",
+            "{}: none of run.json, sweep.json, stiff.json in it (give folders written by \
+             `portloss run`, `portloss sweep` or `portloss stiff --out`)",
             dir.display()
         );
     };

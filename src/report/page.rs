@@ -4,7 +4,9 @@
 //! images), error against time and per-pass time plots, and what the port changes; then the
 //! machine the figures come from.
 
-use super::data::{AoData, MetricData, PassRecordData, ProfileData, RunData, SweepData, TimeData};
+use super::data::{
+    AoData, MetricData, PassRecordData, ProfileData, RunData, StiffRowData, SweepData, TimeData,
+};
 use super::html::{esc, image_uri, list, num, para, Cell, Table};
 use super::svg::{self, Point, Series};
 use super::{Input, Record};
@@ -185,14 +187,24 @@ pub fn render(inputs: &[Input]) -> Result<String> {
         bail!("nothing to report: no folders given");
     }
     let scenes = scenes(inputs);
-    let title = format!(
-        "portloss report: {}",
-        scenes
-            .iter()
-            .map(|s| s.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    let stiff: Vec<&StiffRowData> = inputs
+        .iter()
+        .filter_map(|i| match &i.record {
+            Record::Stiff(s) => Some(s.rows.iter()),
+            _ => None,
+        })
+        .flatten()
+        .collect();
+    let unplaced: Vec<&StiffRowData> = stiff
+        .iter()
+        .copied()
+        .filter(|r| !scenes.iter().any(|s| s.name == r.scene))
+        .collect();
+    let mut titled: Vec<&str> = scenes.iter().map(|s| s.name.as_str()).collect();
+    if !unplaced.is_empty() {
+        titled.push("stiff cases");
+    }
+    let title = format!("portloss report: {}", titled.join(", "));
     let mut body = format!("<h1>{}</h1>\n", esc(&title));
     body += &intro();
     body += "<nav><b>Contents</b><ul>\n";
@@ -205,10 +217,32 @@ pub fn render(inputs: &[Input]) -> Result<String> {
             s.size[1]
         );
     }
+    if !unplaced.is_empty() {
+        body += "<li><a href=\"#stiff\">stiff cases</a></li>\n";
+    }
     body += "<li><a href=\"#machine\">the machine</a></li></ul></nav>\n";
     let mut ids = 0usize;
     for (i, s) in scenes.iter().enumerate() {
         body += &scene_section(i, s, &mut ids)?;
+        let own: Vec<&StiffRowData> = stiff
+            .iter()
+            .copied()
+            .filter(|r| r.scene == s.name)
+            .collect();
+        if !own.is_empty() {
+            body += &format!(
+                "<section class=\"stiff\">\n<h3>Stiff cases of {}</h3>\n",
+                esc(&s.name)
+            );
+            body += &stiff_table(&own);
+            body += "</section>\n";
+        }
+    }
+    if !unplaced.is_empty() {
+        body += "<section class=\"stiff\" id=\"stiff\">\n<h2>Stiff cases</h2>\n";
+        body += &para("Cases of scenes and stiff meshes no run or sweep of this report draws.");
+        body += &stiff_table(&unplaced);
+        body += "</section>\n";
     }
     body += &machine_section(inputs);
     Ok(format!(
@@ -217,6 +251,35 @@ pub fn render(inputs: &[Input]) -> Result<String> {
          <script>\n{SCRIPT}</script>\n</body>\n</html>\n",
         esc(&title)
     ))
+}
+
+/// `portloss stiff`'s rows as its table has them (the why on hovering the case).
+fn stiff_table(rows: &[&StiffRowData]) -> String {
+    let mut t = Table::new(
+        "stiff",
+        &["case", "profile", "tier", "expected", "observed", "verdict"],
+    );
+    for r in rows {
+        t.row(vec![
+            Cell {
+                text: r.case.clone(),
+                title: Some(r.why.clone()),
+            },
+            r.profile.name().into(),
+            r.tier.as_deref().unwrap_or("-").into(),
+            r.expected.as_str().into(),
+            r.observed.as_str().into(),
+            if r.pass { "pass" } else { "FAIL" }.into(),
+        ]);
+    }
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    let mut s = para(&format!(
+        "{} rows of the stiff-case catalogue (`portloss stiff`: extreme inputs, each against its \
+         stated expectation), {failed} failing. Hover a case for why it is expected.",
+        rows.len()
+    ));
+    s += &t.html();
+    s
 }
 
 fn intro() -> String {
@@ -248,6 +311,7 @@ fn scenes(inputs: &[Input]) -> Vec<Scene<'_>> {
         let (name, size) = match &input.record {
             Record::Run(r) => (r.scene.name.clone(), r.scene.size),
             Record::Sweep(s) => (s.scene.clone(), s.size),
+            Record::Stiff(_) => continue,
         };
         let i = match out.iter().position(|s| s.name == name && s.size == size) {
             Some(i) => i,
@@ -271,6 +335,7 @@ fn scenes(inputs: &[Input]) -> Vec<Scene<'_>> {
                 label: &input.label,
                 data: s,
             }),
+            Record::Stiff(_) => {}
         }
     }
     out
@@ -1104,7 +1169,7 @@ fn machine_section(inputs: &[Input]) -> String {
         .iter()
         .filter_map(|i| match &i.record {
             Record::Run(r) => Some((i.label.as_str(), &**r)),
-            Record::Sweep(_) => None,
+            Record::Sweep(_) | Record::Stiff(_) => None,
         })
         .collect();
     let mut t = Table::new(
@@ -1161,6 +1226,8 @@ fn machine_section(inputs: &[Input]) -> String {
         let (version, timing) = match &i.record {
             Record::Run(r) => (&r.portloss_version, &r.timing),
             Record::Sweep(sw) => (&sw.portloss_version, &sw.timing),
+            // Times nothing: one frame a row, judged, not timed.
+            Record::Stiff(_) => continue,
         };
         clocks.row(vec![
             i.label.as_str().into(),

@@ -23,6 +23,21 @@ use catalogue::{Case, CaseSize, CaseSource, CaseTest, Expect, Metric};
 
 use serde::Serialize;
 
+/// The record's file name in `portloss stiff --out`'s folder, and its format: what
+/// `portloss report` reads ([`crate::report::data::StiffData`]).
+pub const STIFF_JSON: &str = "stiff.json";
+pub const STIFF_FORMAT: &str = "portloss-stiff";
+
+/// `stiff.json`: the rows of one run of the catalogue.
+#[derive(Debug, Serialize)]
+pub struct StiffRecord<'a> {
+    pub format: &'static str,
+    pub portloss_version: &'static str,
+    /// The catalogue file, as messages name it.
+    pub catalogue: &'a str,
+    pub rows: &'a [StiffRow],
+}
+
 /// One case under one profile (and tier), judged.
 #[derive(Debug, Clone, Serialize)]
 pub struct StiffRow {

@@ -197,7 +197,7 @@ fn report_refuses_a_folder_without_a_record_naming_it() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("neither run.json nor sweep.json")
+        stderr.contains("none of run.json, sweep.json, stiff.json")
             && stderr.contains(&*dir.path().to_string_lossy()),
         "{stderr}"
     );

@@ -185,3 +185,90 @@ fn a_broken_catalogue_is_refused_naming_the_file_the_case_and_the_field() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains(&missing));
 }
+
+#[test]
+fn the_report_shows_a_scenes_stiff_rows_beside_its_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let (stiff_dir, run_dir) = (dir.path().join("stiff"), dir.path().join("run"));
+    let out = stiff(&[
+        "--scene",
+        "blob",
+        "--tier",
+        "min",
+        "--quiet",
+        "--json",
+        "--out",
+        stiff_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = rows_of(&out);
+    assert!(rows
+        .iter()
+        .all(|r| r["scene"] == "blob" && r["tier"] != "desktop"));
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(stiff_dir.join("stiff.json")).unwrap())
+            .unwrap();
+    assert_eq!(record["format"], "portloss-stiff");
+    assert_eq!(record["rows"].as_array().unwrap().len(), rows.len());
+
+    let portloss = || Command::new(env!("CARGO_BIN_EXE_portloss"));
+    let run = portloss()
+        .args([
+            "run",
+            "--scene",
+            "blob",
+            "--size",
+            "32x32",
+            "--no-truth",
+            "--quiet",
+        ])
+        .args(["--frames", "1", "--warmup", "0", "--out"])
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let page = dir.path().join("report.html");
+    let report = portloss()
+        .arg("report")
+        .args([&run_dir, &stiff_dir])
+        .arg("--out")
+        .arg(&page)
+        .output()
+        .unwrap();
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let html = std::fs::read_to_string(&page).unwrap();
+    let section = html
+        .split("<h3>Stiff cases of blob</h3>")
+        .nth(1)
+        .expect("the blob's stiff section")
+        .split("</section>")
+        .next()
+        .unwrap();
+    // One table row per stiff row, plus the header.
+    assert_eq!(section.matches("<tr").count(), rows.len() + 1, "{section}");
+    assert!(section.contains("offset-1e6") && section.contains("known loss"));
+
+    // A stiff.json of another format is refused, naming it.
+    std::fs::write(
+        stiff_dir.join("stiff.json"),
+        r#"{"format": "other", "portloss_version": "0", "catalogue": "x", "rows": []}"#,
+    )
+    .unwrap();
+    let refused = portloss().arg("report").arg(&stiff_dir).output().unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("stiff.json: format `other`"), "{stderr}");
+}
