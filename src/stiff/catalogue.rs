@@ -445,6 +445,13 @@ mod tests {
     }
 
     #[test]
+    fn a_nan_metric_meets_no_bound() {
+        assert!(Bound::AtMost(1.0).holds(1.0) && !Bound::AtMost(1.0).holds(1.5));
+        assert!(Bound::AtLeast(1.0).holds(14.0) && !Bound::AtLeast(1.0).holds(0.5));
+        assert!(!Bound::AtMost(1.0).holds(f64::NAN) && !Bound::AtLeast(0.0).holds(f64::NAN));
+    }
+
+    #[test]
     fn expectations_read_in_each_form() {
         let read = |s: &str| parse_expect(&toml::from_str::<toml::Table>(s).unwrap()["expect"]);
         assert_eq!(read("expect = \"finite\"").unwrap(), Expect::Finite);
