@@ -143,6 +143,11 @@ pub const PN_PROGRAM: [(u32, &str); 4] = [
 ];
 
 impl Gl4Gpu {
+    /// GL_MAX_TEXTURE_SIZE: the widest and highest target this context makes.
+    pub fn max_texture_size(&self) -> u32 {
+        super::aux_gl4::get_u32(self, glow::MAX_TEXTURE_SIZE)
+    }
+
     /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3).
     pub fn draw_indexed(&mut self, mesh: &GpuMesh, mode: u32) {
         for draw in &mesh.draws {
@@ -238,7 +243,7 @@ impl Gpu for Gl4Gpu {
         colors: &[ColorFormat],
         depth: bool,
     ) -> Result<Target> {
-        let max = unsafe { self.gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE) } as u32;
+        let max = self.max_texture_size();
         if width == 0 || height == 0 || width > max || height > max {
             bail!("gl4: a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
         }

@@ -98,7 +98,7 @@ impl CameraChanges {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CaseSize {
     Fixed(u32, u32),
-    /// One pixel wider than the webgl1 tier's MAX_TEXTURE_SIZE, one pixel high.
+    /// One pixel wider than MAX_TEXTURE_SIZE (the webgl1 tier's, gl4's context's), one high.
     OverMaxTextureSize,
 }
 
@@ -317,9 +317,6 @@ impl CaseToml {
             .collect::<Result<Vec<_>>>()?;
         if profiles.contains(&ProfileKind::Webgl1) && tiers.is_empty() {
             bail!("tiers is empty but the case runs under webgl1");
-        }
-        if size == CaseSize::OverMaxTextureSize && profiles != [ProfileKind::Webgl1] {
-            bail!("size_over_max_texture needs profiles = [\"webgl1\"] (the size is the tier's)");
         }
         let expect = parse_expect(&self.expect)?;
         if let Expect::Bounded { metric, .. } = expect {

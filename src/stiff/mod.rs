@@ -148,13 +148,18 @@ fn judge(case: &Case, under: &Under, outcome: Result<Observation>) -> StiffRow {
     row
 }
 
-/// The case's image size under `under`.
+/// The case's image size under `under`: one pixel over MAX_TEXTURE_SIZE is the tier's limit on
+/// webgl1 and the context's (asked of a gl4 context) on gl4.
 fn case_size(case: &Case, under: &Under) -> Result<(u32, u32)> {
     match (case.size, under.tier()) {
         (CaseSize::Fixed(w, h), _) => Ok((w, h)),
         (CaseSize::OverMaxTextureSize, Some(tier)) => Ok((tier.max_texture_size + 1, 1)),
         (CaseSize::OverMaxTextureSize, None) => {
-            bail!("size_over_max_texture is a webgl1 tier's size; gl4 has no tier")
+            let mut rig = Rig::open_one(Under::Gl4)?;
+            let Some(gl4) = rig.gl4() else {
+                bail!("a gl4 rig without its gl4 backend");
+            };
+            Ok((gl4.max_texture_size() + 1, 1))
         }
     }
 }

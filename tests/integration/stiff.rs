@@ -51,11 +51,16 @@ fn the_built_in_catalogue_passes_under_both_profiles_and_every_tier() {
         .iter()
         .all(|r| r["nonfinite"] == 0 && r["error"].is_null()));
     let error = case("size-over-max-texture");
-    assert_eq!(error.len(), 3, "webgl1 at each tier");
-    assert!(error.iter().all(|r| r["error"]
-        .as_str()
-        .unwrap()
-        .contains("is larger than MAX_TEXTURE_SIZE")));
+    assert_eq!(error.len(), 4, "gl4 and webgl1 at each tier");
+    for r in error {
+        let message = r["error"].as_str().unwrap();
+        let named = if r["profile"] == "gl4" {
+            "is outside 1..=GL_MAX_TEXTURE_SIZE"
+        } else {
+            "is larger than MAX_TEXTURE_SIZE"
+        };
+        assert!(message.contains(named), "{r}");
+    }
     for r in case("pn-offset-1e6-vs-f64") {
         let e = r["metric"].as_f64().unwrap();
         assert!(e > 0.0 && e <= 2e-2, "{r}");
