@@ -113,6 +113,8 @@ pub struct TessRow {
     pub draw_ms: f64,
     pub err_max_rel: f64,
     pub err_rms_rel: f64,
+    /// Triangles with a non-finite corner (left out of the errors).
+    pub triangles_nonfinite: usize,
     pub agree_pos_max_rel: Option<f64>,
     pub agree_pos_rms_rel: Option<f64>,
     pub agree_normal_max_deg: Option<f64>,
@@ -245,6 +247,7 @@ fn gl4_rows(
             upload_ms: None,
             draw_ms,
             err_max_rel: err.max_rel,
+            triangles_nonfinite: err.nonfinite,
             err_rms_rel: err.rms_rel,
             agree_pos_max_rel: Some(pos_max_rel),
             agree_pos_rms_rel: Some(pos_rms_rel),
@@ -254,16 +257,6 @@ fn gl4_rows(
     }
     gpu.delete_mesh(uploaded);
     Ok(rows)
-}
-
-fn whole_level(requested: f32) -> Result<u32> {
-    if requested < 0.0 || requested.fract() != 0.0 || requested > crate::tess::MAX_LEVEL as f32 {
-        bail!(
-            "webgl1 tessellation level {requested}: the lattice takes whole levels 0 to {}",
-            crate::tess::MAX_LEVEL
-        );
-    }
-    Ok(requested as u32)
 }
 
 fn webgl1_vs_rows(
@@ -278,7 +271,7 @@ fn webgl1_vs_rows(
     let patch_mesh = tessellate::patch_mesh(mesh);
     let mut rows = Vec::new();
     for &requested in levels {
-        let level = whole_level(requested)?;
+        let level = crate::tess::lattice_level(requested)?;
         // The one-time upload of what this level draws from: instanced, the corner buffer and
         // the level's lattice block; replicated, the level's replicated vertex buffers (built on
         // the CPU and uploaded).
@@ -321,6 +314,7 @@ fn webgl1_vs_rows(
             upload_ms: Some(upload_ms),
             draw_ms,
             err_max_rel: err.max_rel,
+            triangles_nonfinite: err.nonfinite,
             err_rms_rel: err.rms_rel,
             agree_pos_max_rel: agreement.map(|a| a.pos_max_rel),
             agree_pos_rms_rel: agreement.map(|a| a.pos_rms_rel),
@@ -364,7 +358,7 @@ fn webgl1_rows(
     let geometry = GeometryPass::new(gpu, frame.width, frame.height)?;
     let mut rows = Vec::new();
     for &requested in levels {
-        let level = whole_level(requested)?;
+        let level = crate::tess::lattice_level(requested)?;
         let tess_opts = TessOptions {
             level,
             mode,
@@ -408,6 +402,7 @@ fn webgl1_rows(
             upload_ms: Some(upload_ms),
             draw_ms,
             err_max_rel: err.max_rel,
+            triangles_nonfinite: err.nonfinite,
             err_rms_rel: err.rms_rel,
             agree_pos_max_rel: None,
             agree_pos_rms_rel: None,
