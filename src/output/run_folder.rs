@@ -513,7 +513,7 @@ fn scene_record(setup: &SceneSetup) -> SceneRecord<'_> {
         name: &scene.name,
         about: match &scene.mesh_source {
             MeshSource::Builtin(b) => Some(b.about()),
-            MeshSource::Obj(_) => None,
+            MeshSource::Obj(_) | MeshSource::Given(_) => None,
         },
         description_file: scene.file.as_ref().map(|p| p.display().to_string()),
         mesh: &prepared.source,
