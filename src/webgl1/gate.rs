@@ -788,6 +788,10 @@ impl Gate {
             "vertexAttribDivisorANGLE",
             "instancing",
         )?;
+        self.check_attrib_index(
+            format!("vertexAttribDivisorANGLE({index}, {divisor})"),
+            index,
+        )?;
         self.record(|_| Call::VertexAttribDivisorAngle { index, divisor });
         unsafe { self.gl.vertex_attrib_divisor(index, divisor) };
         Ok(())

@@ -2,5 +2,6 @@
 
 mod cts;
 mod gate;
+mod gate_sequences;
 mod precision;
 mod rules;
