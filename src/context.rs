@@ -43,6 +43,62 @@ impl GlContext {
     pub fn describe(&self) -> String {
         format!("{} | {} | {}", self.version, self.renderer, self.vendor)
     }
+
+    /// The GL objects alive on this context (which must be current), as the driver holds them:
+    /// `glIs*` asked of every name up to [`CENSUS_NAMES`]. Independent of which code made them
+    /// (the gate, a backend, a pass's own calls), so a leak test compares two censuses. A name
+    /// only generated and never bound is no object yet in GL and is not counted. A program
+    /// deleted while current lives on until the next `glUseProgram` (GL defers it): such
+    /// programs, with their attached shaders, are counted apart, in `deleted_in_use`.
+    pub fn live_objects(&self) -> LiveObjects {
+        use glow::HasContext;
+        let gl = &self.gl;
+        let mut live = LiveObjects::default();
+        let mut held_by_deleted = 0;
+        for n in (1..=CENSUS_NAMES).filter_map(std::num::NonZeroU32::new) {
+            // SAFETY: glIs* only looks the name up; the context is current (the caller's duty).
+            unsafe {
+                live.buffers += gl.is_buffer(glow::NativeBuffer(n)) as u32;
+                live.textures += gl.is_texture(glow::NativeTexture(n)) as u32;
+                live.framebuffers += gl.is_framebuffer(glow::NativeFramebuffer(n)) as u32;
+                live.renderbuffers += gl.is_renderbuffer(glow::NativeRenderbuffer(n)) as u32;
+                live.shaders += gl.is_shader(glow::NativeShader(n)) as u32;
+                let program = glow::NativeProgram(n);
+                if !gl.is_program(program) {
+                    continue;
+                }
+                if gl.get_program_parameter_i32(program, glow::DELETE_STATUS) == 0 {
+                    live.programs += 1;
+                } else {
+                    live.deleted_in_use += 1;
+                    // Its shaders were flagged too (every backend deletes them once attached):
+                    // they go with it.
+                    held_by_deleted +=
+                        gl.get_program_parameter_i32(program, glow::ATTACHED_SHADERS) as u32;
+                }
+            }
+        }
+        live.shaders -= held_by_deleted;
+        live
+    }
+}
+
+/// The names [`GlContext::live_objects`] asks about, per kind. Mesa hands out the lowest free
+/// name, so a leak's first names lie far below this even after thousands of frames.
+pub const CENSUS_NAMES: u32 = 1 << 14;
+
+/// Live GL objects by kind ([`GlContext::live_objects`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LiveObjects {
+    pub buffers: u32,
+    pub textures: u32,
+    pub framebuffers: u32,
+    pub renderbuffers: u32,
+    pub programs: u32,
+    pub shaders: u32,
+    /// Programs deleted while GL still holds them (current, above all), which GL frees once it
+    /// lets them go.
+    pub deleted_in_use: u32,
 }
 
 /// The EGL display all contexts of a run share.

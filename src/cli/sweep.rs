@@ -167,7 +167,7 @@ pub struct SweepSummary {
 }
 
 /// What one rig's sweep gives back: the G-buffer and, per configuration, AO and times.
-struct ProfileSweep {
+pub struct ProfileSweep {
     under: Under,
     gbuffer: GBufferData,
     results: Vec<(AoImages, Vec<PassTime>)>,
@@ -274,7 +274,7 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
 }
 
 /// Geometry once, then each configuration's AO pipeline for warm-up + measured frames.
-fn sweep_rig(
+pub fn sweep_rig(
     rig: &mut Rig,
     setup: &SceneSetup,
     configs: &[AoParams],

@@ -66,4 +66,9 @@ impl ShadePass {
         gpu.set_uniform(p, "uSize", Uniform::Vec4(size))?;
         gpu.draw_fullscreen()
     }
+
+    pub fn delete(self, gpu: &mut dyn Gpu) {
+        gpu.delete_target(self.output);
+        gpu.delete_program(self.program);
+    }
 }

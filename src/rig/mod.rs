@@ -11,7 +11,7 @@ pub mod render;
 pub mod scene;
 pub mod truth;
 
-use crate::context::{GlContext, Headless};
+use crate::context::{GlContext, Headless, LiveObjects};
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::render::gl4::Gl4Gpu;
 use crate::render::webgl1::Webgl1Gpu;
@@ -162,6 +162,13 @@ impl Rig {
 
     pub fn label(&self) -> String {
         self.under.label()
+    }
+
+    /// The GL objects alive on this rig's context (made current here): see
+    /// [`GlContext::live_objects`].
+    pub fn live_objects(&self) -> Result<LiveObjects> {
+        self.make_current()?;
+        Ok(self.context.live_objects())
     }
 
     pub fn make_current(&self) -> Result<()> {

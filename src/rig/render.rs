@@ -12,6 +12,7 @@ use crate::passes::geometry::{GBufferData, GeometryPass};
 use crate::passes::shade::ShadePass;
 use crate::passes::{PassId, PassRecord};
 use crate::profile::Extension;
+use crate::render::Gpu;
 use crate::scene::AoMethod;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
@@ -74,6 +75,18 @@ struct FramePasses {
     /// Built only when there is no AO: AO scenes end in the composite pass.
     shade: Option<ShadePass>,
     ao: Vec<AoPipeline>,
+}
+
+impl FramePasses {
+    fn delete(self, gpu: &mut dyn Gpu) {
+        for p in self.ao {
+            p.delete(gpu);
+        }
+        if let Some(shade) = self.shade {
+            shade.delete(gpu);
+        }
+        self.geometry.delete(gpu);
+    }
 }
 
 /// Render `setup`'s frames on `rig` (made current here) and read the results back.
@@ -212,6 +225,9 @@ fn read_back(
     records.extend(passes.shade.as_ref().map(|s| s.record()));
     let outside_frame = scene.outside_frame.clone();
     scene.delete(gpu);
+    // Everything is read: the rig goes on to references and comparisons without the frame's
+    // targets and programs.
+    passes.delete(gpu);
     Ok(ProfileRun {
         under,
         precision: rig.precision(),

@@ -252,6 +252,9 @@ impl SceneGeometry {
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_mesh(self.mesh);
+        if let Surface::Patches { program, .. } = self.surface {
+            gpu.delete_program(program);
+        }
     }
 }
 

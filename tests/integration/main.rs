@@ -12,6 +12,7 @@ mod cli;
 mod fuzz;
 mod properties;
 mod report;
+mod resources;
 mod run;
 mod scene;
 mod shaders;
