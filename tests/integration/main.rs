@@ -9,6 +9,7 @@
 mod ao;
 mod browser;
 mod cli;
+mod faults;
 mod fuzz;
 mod properties;
 mod report;
