@@ -10,7 +10,8 @@
 //! The normal test run tries [`SHORT_CASES`] inputs per loader. A long run sets
 //! `PORTLOSS_FUZZ_CASES` (`PORTLOSS_FUZZ_CASES=20000 cargo test --test integration fuzz::`).
 //! An input that breaks a property is written under the test's temporary folder (the failure
-//! names it).
+//! names it); kept in `tests/data/fuzz-regressions/LOADER/` (as `HASH-SEEDNAME`),
+//! [`kept_failures_pass`] replays it on every run.
 
 use portloss::profile::import::tier_from_caps;
 use portloss::profile::Tier;
@@ -394,7 +395,7 @@ fn fuzz(loader: &Loader) {
         failure_persistence: None,
         ..Config::default()
     });
-    let accepted = std::cell::Cell::new(0u32);
+    let (tried, accepted) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
     let start = std::time::Instant::now();
     let result = runner.run(&input, |input| {
         let (seed, bytes) = match input {
@@ -406,6 +407,7 @@ fn fuzz(loader: &Loader) {
             Input::Random { seed, bytes } => (seed, bytes),
         };
         let name = file_name(loader.seeds[seed]);
+        tried.set(tried.get() + 1);
         match probe_bytes(loader, dir.path(), name, &bytes) {
             Ok(ok) => {
                 accepted.set(accepted.get() + ok as u32);
@@ -421,8 +423,9 @@ fn fuzz(loader: &Loader) {
         }
     });
     println!(
-        "fuzz {}: {cases} inputs ({} accepted) in {:.1} s",
+        "fuzz {}: {} inputs tried, shrinking included ({} accepted) in {:.1} s",
         loader.name,
+        tried.get(),
         accepted.get(),
         start.elapsed().as_secs_f64()
     );
@@ -458,4 +461,33 @@ fn tier_import_answers_every_input_naming_the_file() {
 #[test]
 fn check_answers_every_input_naming_the_file() {
     fuzz(loader("check"));
+}
+
+/// Every input fuzzing once caught, replayed through its loader under its seed's file name.
+#[test]
+fn kept_failures_pass() {
+    let mut replayed = 0;
+    for loader in &LOADERS {
+        let kept = repo("tests/data/fuzz-regressions").join(loader.name);
+        let Ok(entries) = std::fs::read_dir(&kept) else {
+            continue;
+        };
+        let dir = work_folder(loader);
+        for entry in entries {
+            let path = entry.unwrap().path();
+            let file = path.file_name().unwrap().to_string_lossy().into_owned();
+            let (_hash, name) = file
+                .split_once('-')
+                .unwrap_or_else(|| panic!("{}: not named HASH-SEEDNAME", path.display()));
+            let bytes = std::fs::read(&path).unwrap();
+            if let Err(why) = probe_bytes(loader, dir.path(), name, &bytes) {
+                panic!("{}: {why}", path.display());
+            }
+            replayed += 1;
+        }
+    }
+    assert!(
+        replayed > 0,
+        "no kept input under tests/data/fuzz-regressions"
+    );
 }
