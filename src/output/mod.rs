@@ -31,6 +31,7 @@ impl StagedDir {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "portloss-out".into());
+        clear_abandoned_staging(&parent, &name, final_dir);
         let staging = parent.join(format!(".{name}.staging-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).ok();
@@ -93,6 +94,44 @@ impl StagedDir {
         }
         self.committed = true;
         Ok(self.final_dir.clone())
+    }
+}
+
+/// What runs killed before their commit (a SIGKILL skips [`Drop`]) left beside `final_dir`:
+/// their staging folders are removed, so they do not pile up; a previous output that a commit
+/// killed between its two renames had moved aside is put back when `final_dir` is gone (the
+/// new one never committed). Only folders of processes no longer running are touched, and only
+/// where `/proc` tells which run (Linux); elsewhere nothing is.
+fn clear_abandoned_staging(parent: &Path, name: &str, final_dir: &Path) {
+    let processes = Path::new("/proc");
+    if !processes.join("self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    let prefix = format!(".{name}.staging-");
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = file.strip_prefix(&prefix) else {
+            continue;
+        };
+        let (pid, moved_aside) = match rest.strip_suffix(".previous") {
+            Some(pid) => (pid, true),
+            None => (rest, false),
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if pid == std::process::id() || processes.join(pid.to_string()).exists() {
+            continue;
+        }
+        let path = entry.path();
+        if moved_aside && !final_dir.exists() {
+            std::fs::rename(&path, final_dir).ok();
+        } else {
+            std::fs::remove_dir_all(&path).ok();
+        }
     }
 }
 
@@ -188,6 +227,37 @@ mod tests {
         );
         assert!(out.join("gl4/final.png").exists());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    /// A run killed between the two renames of its commit left the previous output moved aside
+    /// and its own staging folder; another killed while writing left a staging folder. The next
+    /// run puts the previous output back and removes the rest, but not a running process's.
+    #[test]
+    fn a_new_run_clears_what_killed_runs_left_and_restores_the_previous_output() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        // No process has these ids (Linux's pid_max is at most 2^22); pid 1 always runs.
+        let (dead, also_dead, running) = (4_294_967_000u32, 4_294_967_001u32, 1);
+        let aside = dir.path().join(format!(".out.staging-{dead}.previous"));
+        std::fs::create_dir_all(&aside).unwrap();
+        std::fs::write(aside.join("run.json"), "previous").unwrap();
+        for pid in [dead, also_dead, running] {
+            let staging = dir.path().join(format!(".out.staging-{pid}"));
+            std::fs::create_dir_all(&staging).unwrap();
+            std::fs::write(staging.join("run.json"), "half").unwrap();
+        }
+        let staged = StagedDir::new(&out).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(out.join("run.json")).unwrap(),
+            "previous"
+        );
+        drop(staged);
+        let mut left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".out.staging-1", "out"]);
     }
 
     #[test]
