@@ -4,20 +4,33 @@
 //! message and a non-zero exit, with the previous output untouched.
 
 use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::Instant;
+use std::time::Duration;
 
-/// A small, quick `portloss run` into `out`.
+/// A small, quick `portloss run` into `out`, its progress lines on a piped stderr.
 fn portloss_run(out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_portloss"));
     c.args([
-        "run", "--size", "160x90", "--frames", "3", "--warmup", "1", "--quiet", "--out",
+        "run", "--size", "160x90", "--frames", "3", "--warmup", "1", "--out",
     ])
     .arg(out)
     .stdout(Stdio::null())
     .stderr(Stdio::piped());
     c
+}
+
+/// Start a run into `out`, read `lines` of its progress, wait `then` and SIGKILL it.
+fn kill_after(out: &Path, lines: usize, then: Duration) {
+    let mut child = portloss_run(out).spawn().unwrap();
+    let progress = BufReader::new(child.stderr.take().unwrap());
+    for line in progress.lines().take(lines) {
+        line.unwrap();
+    }
+    std::thread::sleep(then);
+    child.kill().ok();
+    child.wait().unwrap();
 }
 
 /// Every file under `dir` with its bytes, by path relative to `dir`.
@@ -52,28 +65,25 @@ fn beside(parent: &Path, out: &Path) -> Vec<String> {
 fn a_run_killed_at_any_point_leaves_the_previous_output_intact() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let start = Instant::now();
     let good = portloss_run(&out).output().unwrap();
-    let run_time = start.elapsed();
-    assert!(
-        good.status.success(),
-        "{}",
-        String::from_utf8_lossy(&good.stderr)
-    );
+    let progress = String::from_utf8_lossy(&good.stderr);
+    assert!(good.status.success(), "{progress}");
     let mut previous = files(&out);
     assert!(previous.contains_key(Path::new("run.json")));
-    // Kill points spread over the whole run (start-up, rendering, comparison), denser towards
-    // its end, where it writes and commits.
-    let fractions = (1..=8)
-        .map(|k| k as f64 / 10.0)
-        .chain((0..24).map(|k| 0.8 + k as f64 / 100.0));
+    // Kill points: after each progress line (start-up, each profile's frames), then after the
+    // last one, `writing …`, at growing delays, through the writing and the commit.
+    let lines = progress.lines().count();
+    assert!(
+        progress.lines().last().unwrap().contains("writing"),
+        "{progress}"
+    );
+    let points: Vec<(usize, Duration)> = (0..lines)
+        .map(|k| (k, Duration::ZERO))
+        .chain([0, 1, 2, 3, 5, 8, 13, 21, 34, 55, 89].map(|ms| (lines, Duration::from_millis(ms))))
+        .collect();
     let (mut intact, mut committed) = (0, 0);
-    for fraction in fractions {
-        let mut child = portloss_run(&out).spawn().unwrap();
-        std::thread::sleep(run_time.mul_f64(fraction));
-        let finished = child.try_wait().unwrap().is_some();
-        child.kill().ok();
-        child.wait().unwrap();
+    for &(line, then) in &points {
+        kill_after(&out, line, then);
         let now = files(&out);
         if now == previous {
             intact += 1;
@@ -81,8 +91,8 @@ fn a_run_killed_at_any_point_leaves_the_previous_output_intact() {
             // It committed before the kill: a complete run, file for file.
             assert!(
                 now.keys().eq(previous.keys()),
-                "killed at {fraction} of {run_time:?} (finished: {finished}): the output is \
-                 neither the previous one nor a complete new one: {:?}",
+                "killed {then:?} after progress line {line}: the output is neither the \
+                 previous one nor a complete new one: {:?}",
                 now.keys().collect::<Vec<_>>()
             );
             committed += 1;
@@ -90,11 +100,12 @@ fn a_run_killed_at_any_point_leaves_the_previous_output_intact() {
         }
     }
     println!(
-        "{} kills over a {run_time:?} run: {intact} left the previous output, {committed} a \
-         complete new one; left beside it: {:?}",
-        intact + committed,
+        "{} kills: {intact} left the previous output, {committed} a complete new one; left \
+         beside it: {:?}",
+        points.len(),
         beside(dir.path(), &out)
     );
+    assert!(intact > 0, "no kill landed before a commit");
     // The next run clears what the killed ones left beside the output (their staging folders).
     let last = portloss_run(&out).output().unwrap();
     assert!(last.status.success());
