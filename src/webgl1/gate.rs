@@ -900,12 +900,20 @@ impl Gate {
                 ),
             );
         }
+        // A level-`level` image is at most MAX_TEXTURE_SIZE >> level on a side (ES 2.0 §3.7.1:
+        // the levels of a full texture halve from MAX_TEXTURE_SIZE); the driver refuses more.
         let max = self.tier.max_texture_size;
-        if width > max || height > max {
+        let level_max = max.checked_shr(level.max(0) as u32).unwrap_or(0);
+        if width > level_max || height > level_max {
+            let limit = if level > 0 {
+                format!("MAX_TEXTURE_SIZE {max} >> level {level} = {level_max}")
+            } else {
+                format!("MAX_TEXTURE_SIZE {max}")
+            };
             return self.err(
                 call,
                 &rules::MAX_TEXTURE_SIZE,
-                format!("{width}x{height} is larger than MAX_TEXTURE_SIZE {max}"),
+                format!("{width}x{height} is larger than {limit}"),
             );
         }
         let is_depth = matches!(format, glow::DEPTH_COMPONENT | glow::DEPTH_STENCIL);

@@ -195,7 +195,8 @@ pub const UNSIZED_FORMATS: Rule = Rule {
 pub const MAX_TEXTURE_SIZE: Rule = Rule {
     id: "max-texture-size",
     section: "OpenGL ES 2.0.25 §3.7.1; tier MAX_TEXTURE_SIZE",
-    text: "texture width and height are at most MAX_TEXTURE_SIZE",
+    text: "texture width and height are at most MAX_TEXTURE_SIZE at level 0, and at most \
+           MAX_TEXTURE_SIZE >> level at a mipmap level",
 };
 pub const HALF_FLOAT_OES_ENUM: Rule = Rule {
     id: "half-float-oes-enum",

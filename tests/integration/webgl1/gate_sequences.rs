@@ -264,7 +264,8 @@ impl Model {
                 if internal != format {
                     return Err("unsized-formats");
                 }
-                let max = self.tier.max_texture_size;
+                // ES 2.0 §3.7.1: level L's image is at most MAX_TEXTURE_SIZE >> L on a side.
+                let max = self.tier.max_texture_size >> level;
                 if w > max || h > max {
                     return Err("max-texture-size");
                 }
@@ -728,9 +729,19 @@ fn run_sequence(ctx: &GlContext, tier: &Tier, ops: &[Op]) -> Result<(u32, u32), 
     Ok((allowed, refused))
 }
 
-/// Cases (each a random tier and 1 to 40 calls): 256 ran in 0.5 s on llvmpipe (a busy 2-core
-/// machine), 1592 calls allowed and 3373 refused.
-const CASES: u32 = 256;
+/// Cases (each a random tier and 1 to 40 calls) in the normal run: 2048 ran in 1.0 to 1.4 s on
+/// llvmpipe (a busy 2-core machine), about 12 700 calls allowed and 28 000 refused. A longer run
+/// sets `PORTLOSS_GATE_CASES`.
+const CASES: u32 = 2048;
+
+fn cases() -> u32 {
+    match std::env::var("PORTLOSS_GATE_CASES") {
+        Ok(v) => v
+            .parse()
+            .unwrap_or_else(|_| panic!("PORTLOSS_GATE_CASES={v}: not a whole number of cases")),
+        Err(_) => CASES,
+    }
+}
 
 #[test]
 fn the_gate_refuses_exactly_what_the_tier_forbids_on_random_call_sequences() {
@@ -741,8 +752,9 @@ fn the_gate_refuses_exactly_what_the_tier_forbids_on_random_call_sequences() {
         let ops = prop::collection::vec(op(&t), 1..40);
         (Just(t), ops)
     });
+    let cases = cases();
     let mut runner = TestRunner::new(Config {
-        cases: CASES,
+        cases,
         ..Config::default()
     });
     let totals = std::cell::Cell::new((0u32, 0u32));
@@ -757,7 +769,7 @@ fn the_gate_refuses_exactly_what_the_tier_forbids_on_random_call_sequences() {
         .unwrap();
     let (allowed, refused) = totals.get();
     println!(
-        "{CASES} sequences: {allowed} calls allowed, {refused} refused, {:.1} s",
+        "{cases} sequences: {allowed} calls allowed, {refused} refused, {:.1} s",
         start.elapsed().as_secs_f64()
     );
     // Both outcomes are exercised in earnest.
