@@ -1,7 +1,8 @@
 //! Faults from outside: `portloss run` killed (SIGKILL) at points through its run leaves the
 //! previous output folder as it was (or, killed after its commit, a complete new one), and a
-//! later run clears what the killed one left beside it; a missing EGL driver is a clear
-//! message and a non-zero exit, with the previous output untouched.
+//! later run clears what the killed one left beside it; a missing EGL driver and a shader the
+//! tier rejects are each a clear message and a non-zero exit, with the previous output
+//! untouched.
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
@@ -135,4 +136,47 @@ fn no_egl_driver_is_a_clear_error_and_leaves_the_output_alone() {
         "previous"
     );
     assert_eq!(beside(dir.path(), &out), Vec::<String>::new());
+}
+
+/// A tier whose limits the pipeline's shaders break (here MAX_VARYING_VECTORS 1, allowed only
+/// below the spec's minimums) stops the run before anything is written: the refusal names the
+/// shaders, the rule and the tier, the exit is non-zero and the previous output stays.
+#[test]
+fn a_shader_the_tier_rejects_stops_the_run_and_leaves_the_output_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let min = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tiers/min.toml"))
+        .unwrap();
+    let tiny = min
+        .replace(
+            "name = \"min\"",
+            "name = \"tiny\"\nbelow_spec_minimums = true",
+        )
+        .replace("max_varying_vectors = 8", "max_varying_vectors = 1");
+    assert_ne!(tiny, min);
+    let tier = dir.path().join("tiny.toml");
+    std::fs::write(&tier, tiny).unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("run.json"), "previous").unwrap();
+    let result = portloss_run(&out)
+        .arg("--tier")
+        .arg(&tier)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(!result.status.success(), "{stderr}");
+    for part in [
+        "geometry.vert",
+        "varying-packing",
+        "MAX_VARYING_VECTORS = 1",
+        "tier tiny",
+    ] {
+        assert!(stderr.contains(part), "{part}: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("run.json")).unwrap(),
+        "previous"
+    );
+    assert_eq!(beside(dir.path(), &out), vec![tier.display().to_string()]);
 }
