@@ -77,19 +77,17 @@ fn assert_back_to(label: &str, what: &str, before: LiveObjects, after: LiveObjec
     );
 }
 
-/// 1000 frames of the default scene (and of `blob-ao`, all three AO methods) leave the live
+/// 1000 frames of the default scene (and 100 of `blob-ao`, all three AO methods: a leak in a
+/// frame shows in any count of them, and these are the slow frames) leave the live
 /// objects where they were before the first.
 #[test]
 fn a_thousand_frames_free_every_gl_object() {
-    for scene in ["blob", "blob-ao"] {
+    for (scene, frames) in [("blob", 1000), ("blob-ao", 100)] {
         let setup = small(scene);
         let ao_methods = &setup.scene.needs.ao.clone();
         let ao_params = Default::default();
         let opts = RenderOptions {
-            frames: FrameArgs {
-                frames: 1000,
-                warmup: 0,
-            },
+            frames: FrameArgs { frames, warmup: 0 },
             ao_methods,
             ao_params: &ao_params,
             progress: QUIET,
@@ -101,7 +99,7 @@ fn a_thousand_frames_free_every_gl_object() {
             let after = rig.live_objects().unwrap();
             assert_back_to(
                 &rig.label(),
-                &format!("1000 frames of {scene}"),
+                &format!("{frames} frames of {scene}"),
                 before,
                 after,
             );
