@@ -9,8 +9,11 @@
 mod ao;
 mod browser;
 mod cli;
+mod faults;
+mod fuzz;
 mod properties;
 mod report;
+mod resources;
 mod run;
 mod scene;
 mod shaders;
