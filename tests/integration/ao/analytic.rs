@@ -147,7 +147,7 @@ fn scenes() -> Vec<(&'static str, Mesh, CameraDesc)> {
     add_sphere(&mut on_sphere, Vec3::new(0.0, 0.75, 0.0), 0.75);
     vec![
         ("corner", corner(), oblique),
-        ("box on a plane", on_box, above.clone()),
+        ("box on a plane", on_box, above),
         ("sphere on a plane", on_sphere, above),
     ]
 }
@@ -168,7 +168,7 @@ struct Figures {
 
 fn figures(method_ao: &[f32], truth: &portloss::truth::Truth, intensity: f32) -> Figures {
     let (mut n, mut st, mut sm, mut sa) = (0usize, 0.0f64, 0.0f64, 0.0f64);
-    for i in 0..method_ao.len() {
+    for (i, &ao) in method_ao.iter().enumerate() {
         let (full, on) = (truth.occlusion[i], truth.occlusion_onscreen[i]);
         if !(full.is_finite() && on.is_finite())
             || truth.rays[i] == 0
@@ -177,7 +177,7 @@ fn figures(method_ao: &[f32], truth: &portloss::truth::Truth, intensity: f32) ->
         {
             continue;
         }
-        let m = ((1.0 - method_ao[i]) / intensity) as f64;
+        let m = ((1.0 - ao) / intensity) as f64;
         n += 1;
         st += on as f64;
         sm += m;
