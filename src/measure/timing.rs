@@ -3,8 +3,9 @@
 
 use crate::passes::PassId;
 use crate::render::Gpu;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use serde::Serialize;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 /// The clock named in every run record.
@@ -68,8 +69,19 @@ impl PassTimer {
         gpu.finish();
         let start = Instant::now();
         let out = pass(gpu)?;
+        if fault_after(id) {
+            gpu.provoke_gl_error();
+        }
         gpu.finish();
         let ms = start.elapsed().as_secs_f64() * 1e3;
+        if let Some(code) = gpu.gl_error() {
+            bail!(
+                "the driver raised {} during the {} pass: it refused a call the pass made, so \
+                 the pass's output cannot be trusted; stopped before writing anything",
+                gl_error_name(code),
+                id.name()
+            );
+        }
         if self.recording {
             match self.samples.iter_mut().find(|(p, _)| *p == id) {
                 Some((_, s)) => s.push(ms),
@@ -87,6 +99,27 @@ impl PassTimer {
             .map(|(id, s)| PassTime::from_samples(*id, s.clone()))
             .collect()
     }
+}
+
+/// Whether `PORTLOSS_FAULT=gl-error:PASS` names this pass: the test hook that makes the driver
+/// raise a GL error after it (read once; unset in normal use).
+fn fault_after(id: PassId) -> bool {
+    static FAULT: OnceLock<Option<String>> = OnceLock::new();
+    let fault = FAULT.get_or_init(|| std::env::var("PORTLOSS_FAULT").ok());
+    fault.as_deref().and_then(|f| f.strip_prefix("gl-error:")) == Some(id.name())
+}
+
+/// A GL error code by its name.
+fn gl_error_name(code: u32) -> String {
+    let name = match code {
+        glow::INVALID_ENUM => "GL_INVALID_ENUM",
+        glow::INVALID_VALUE => "GL_INVALID_VALUE",
+        glow::INVALID_OPERATION => "GL_INVALID_OPERATION",
+        glow::INVALID_FRAMEBUFFER_OPERATION => "GL_INVALID_FRAMEBUFFER_OPERATION",
+        glow::OUT_OF_MEMORY => "GL_OUT_OF_MEMORY",
+        _ => "a GL error",
+    };
+    format!("{name} (0x{code:04X})")
 }
 
 /// Median of a sample (mean of the middle two for even counts); NaN for an empty one.

@@ -454,6 +454,15 @@ impl Gpu for Gl4Gpu {
         unsafe { self.gl.finish() };
     }
 
+    fn gl_error(&mut self) -> Option<u32> {
+        let code = unsafe { self.gl.get_error() };
+        (code != glow::NO_ERROR).then_some(code)
+    }
+
+    fn provoke_gl_error(&mut self) {
+        unsafe { self.gl.enable(u32::MAX) };
+    }
+
     fn delete_target(&mut self, target: Target) {
         unsafe {
             for (t, _) in target.colors {

@@ -209,6 +209,16 @@ pub trait Gpu {
     /// glFinish: the timing fence.
     fn finish(&mut self);
 
+    /// The driver's pending GL error (glGetError; None for NO_ERROR). The pass timer asks after
+    /// every pass, so that a call the driver refused stops the run instead of leaving an image
+    /// that is silently wrong.
+    fn gl_error(&mut self) -> Option<u32>;
+
+    /// Make the driver raise GL_INVALID_ENUM (glEnable of no capability): the fault
+    /// `PORTLOSS_FAULT=gl-error:PASS` injects after PASS, so that the check above can be tested
+    /// end to end (`tests/integration/faults.rs`).
+    fn provoke_gl_error(&mut self);
+
     fn delete_target(&mut self, target: Target);
 
     fn delete_mesh(&mut self, mesh: GpuMesh);

@@ -386,6 +386,14 @@ impl Gpu for Webgl1Gpu {
         self.gate.finish();
     }
 
+    fn gl_error(&mut self) -> Option<u32> {
+        self.gate.driver_error()
+    }
+
+    fn provoke_gl_error(&mut self) {
+        self.gate.provoke_driver_error();
+    }
+
     fn delete_target(&mut self, target: Target) {
         for (t, _) in target.colors {
             self.gate.delete_texture(t);

@@ -545,6 +545,19 @@ impl Gate {
         unsafe { self.gl.finish() };
     }
 
+    /// The driver's pending GL error, if any: the harness's own check after each pass (not a
+    /// call of the page's, so it is not recorded in the trace).
+    pub fn driver_error(&self) -> Option<u32> {
+        let code = unsafe { self.gl.get_error() };
+        (code != glow::NO_ERROR).then_some(code)
+    }
+
+    /// Make the driver raise GL_INVALID_ENUM behind the gate's back (a call the gate would
+    /// refuse): the injected fault that tests [`Gate::driver_error`]'s check end to end.
+    pub fn provoke_driver_error(&self) {
+        unsafe { self.gl.enable(u32::MAX) };
+    }
+
     // ---- buffers ---------------------------------------------------------------------------
 
     pub fn create_buffer(&mut self) -> GateResult<glow::NativeBuffer> {

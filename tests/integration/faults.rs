@@ -1,8 +1,8 @@
 //! Faults from outside: `portloss run` killed (SIGKILL) at points through its run leaves the
 //! previous output folder as it was (or, killed after its commit, a complete new one), and a
-//! later run clears what the killed one left beside it; a missing EGL driver and a shader the
-//! tier rejects are each a clear message and a non-zero exit, with the previous output
-//! untouched.
+//! later run clears what the killed one left beside it; a missing EGL driver, a shader the
+//! tier rejects and a GL error in the middle of a run are each a clear message and a non-zero
+//! exit, with the previous output untouched.
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
@@ -179,4 +179,45 @@ fn a_shader_the_tier_rejects_stops_the_run_and_leaves_the_output_alone() {
         "previous"
     );
     assert_eq!(beside(dir.path(), &out), vec![tier.display().to_string()]);
+}
+
+/// A GL error in the middle of a run (the driver refusing a call, injected after the HBAO pass
+/// by `PORTLOSS_FAULT=gl-error:hbao`, under each profile) stops the run with a message naming
+/// the profile, the error and the pass: a non-zero exit and the previous output untouched,
+/// instead of an image that is silently wrong.
+#[test]
+fn a_gl_error_in_the_middle_of_a_run_stops_it_and_leaves_the_output_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("run.json"), "previous").unwrap();
+    for profile in ["gl4", "webgl1"] {
+        let result = portloss_run(&out)
+            .args(["--scene", "blob-ao", "--no-truth", "--profile", profile])
+            .env("PORTLOSS_FAULT", "gl-error:hbao")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        println!("{profile}: exit {:?}: {stderr}", result.status.code());
+        assert!(!result.status.success(), "{profile}: {stderr}");
+        for part in [profile, "GL_INVALID_ENUM (0x0500)", "during the hbao pass"] {
+            assert!(stderr.contains(part), "{profile}: {part}: {stderr}");
+        }
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert_eq!(
+            std::fs::read_to_string(out.join("run.json")).unwrap(),
+            "previous"
+        );
+        assert_eq!(beside(dir.path(), &out), Vec::<String>::new());
+    }
+    // Without the fault the same run succeeds: the error came from the injection alone.
+    let clean = portloss_run(&out)
+        .args(["--scene", "blob-ao", "--no-truth"])
+        .output()
+        .unwrap();
+    assert!(
+        clean.status.success(),
+        "{}",
+        String::from_utf8_lossy(&clean.stderr)
+    );
 }
