@@ -113,29 +113,43 @@ fn a_run_killed_at_any_point_leaves_the_previous_output_intact() {
     assert_eq!(beside(dir.path(), &out), Vec::<String>::new());
 }
 
+/// glvnd finds no EGL vendor library (what a machine without Mesa's EGL sees), or a vendor
+/// file whose library is not an EGL driver (a broken install): each a clear message with the
+/// install hint, a non-zero exit and the previous output untouched.
 #[test]
 fn no_egl_driver_is_a_clear_error_and_leaves_the_output_alone() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("run.json"), "previous").unwrap();
-    // glvnd finds no EGL vendor library: what a machine without Mesa's EGL sees.
     let missing = dir.path().join("no-such-vendor.json");
-    let result = portloss_run(&out)
-        .env("__EGL_VENDOR_LIBRARY_FILENAMES", &missing)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&result.stderr);
-    println!("exit {:?}: {stderr}", result.status.code());
-    assert!(!result.status.success(), "{stderr}");
-    assert!(stderr.contains("EGL"), "{stderr}");
-    assert!(stderr.contains("apt-get install"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(
-        std::fs::read_to_string(out.join("run.json")).unwrap(),
-        "previous"
-    );
-    assert_eq!(beside(dir.path(), &out), Vec::<String>::new());
+    let broken = dir.path().join("broken-vendor.json");
+    std::fs::write(
+        &broken,
+        r#"{"file_format_version": "1.0.0", "ICD": {"library_path": "libm.so.6"}}"#,
+    )
+    .unwrap();
+    for vendor in [&missing, &broken] {
+        let result = portloss_run(&out)
+            .env("__EGL_VENDOR_LIBRARY_FILENAMES", vendor)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        println!(
+            "{}: exit {:?}: {stderr}",
+            vendor.display(),
+            result.status.code()
+        );
+        assert!(!result.status.success(), "{stderr}");
+        assert!(stderr.contains("EGL"), "{stderr}");
+        assert!(stderr.contains("apt-get install"), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert_eq!(
+            std::fs::read_to_string(out.join("run.json")).unwrap(),
+            "previous"
+        );
+        assert_eq!(beside(dir.path(), &out), vec![broken.display().to_string()]);
+    }
 }
 
 /// A tier whose limits the pipeline's shaders break (here MAX_VARYING_VECTORS 1, allowed only
