@@ -40,10 +40,10 @@ pub(super) fn create_texture_array(
     let max = get_u32(gpu, glow::MAX_TEXTURE_SIZE);
     let max_layers = get_u32(gpu, glow::MAX_ARRAY_TEXTURE_LAYERS);
     if width == 0 || height == 0 || width > max || height > max {
-        bail!("gl4: a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+        bail!("a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
     }
     if layers == 0 || layers > max_layers {
-        bail!("gl4: {layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
+        bail!("{layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
     }
     let gl = gpu.gl();
     unsafe {
@@ -112,7 +112,7 @@ pub(super) fn create_layer_target(
         gl.draw_buffers(&draw_buffers);
         let status = gl.check_framebuffer_status(glow::FRAMEBUFFER);
         if status != glow::FRAMEBUFFER_COMPLETE {
-            bail!("gl4: layer framebuffer incomplete (status 0x{status:04X})");
+            bail!("layer framebuffer incomplete (status 0x{status:04X})");
         }
         Ok(LayerTarget {
             framebuffer,

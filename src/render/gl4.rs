@@ -245,7 +245,7 @@ impl Gpu for Gl4Gpu {
     ) -> Result<Target> {
         let max = self.max_texture_size();
         if width == 0 || height == 0 || width > max || height > max {
-            bail!("gl4: a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+            bail!("a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
         }
         unsafe {
             let framebuffer = self
@@ -307,7 +307,7 @@ impl Gpu for Gl4Gpu {
             };
             let status = self.gl.check_framebuffer_status(glow::FRAMEBUFFER);
             if status != glow::FRAMEBUFFER_COMPLETE {
-                bail!("gl4: framebuffer incomplete (status 0x{status:04X})");
+                bail!("framebuffer incomplete (status 0x{status:04X})");
             }
             Ok(Target {
                 framebuffer,
@@ -363,7 +363,7 @@ impl Gpu for Gl4Gpu {
                     // Declared, and removed by the compiler (this dialect does not read it).
                     return Ok(());
                 }
-                bail!("gl4: uniform `{name}` is not declared in the program");
+                bail!("uniform `{name}` is not declared in the program");
             }
             let loc = loc.as_ref();
             match value {

@@ -516,9 +516,18 @@ fn quality(r: &Run, section: Section, pass: PassId) -> String {
     let text = match (section, pass) {
         (None, PassId::Geometry) => d.difference.as_ref().map(|diff| {
             let g = &diff.geometry;
+            // Where the profiles tessellate differently, the largest angles are at silhouettes
+            // one profile's surface covers and the other's just misses: say so beside them.
+            let why = if r.passes(None).contains(&PassId::Tessellate) {
+                " (gl4 tessellates in hardware, webgl1 on the CPU lattice: the surfaces differ \
+                 slightly, so at a silhouette a pixel can see the object under one profile and \
+                 the floor behind it under the other; the mean says what the surface loses)"
+            } else {
+                ""
+            };
             format!(
                 "G-buffer: normals up to {}° apart (mean {}°), depth up to {} relative, \
-                 coverage differs at {} px",
+                 coverage differs at {} px{why}",
                 num(g.normal_max_deg, 3),
                 num(g.normal_mean_deg, 4),
                 num(g.depth_max_rel, 6),
