@@ -30,8 +30,7 @@ use std::process::ExitCode;
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
     /// A built-in scene (showcase, blob, blob-ao, hall), a scene TOML file or an OBJ mesh
-    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase, taking
-    /// its AO ground truth from the cache only (`--scene showcase` traces it).
+    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase.
     #[arg(long, value_parser = Scene::resolve)]
     pub scene: Option<Scene>,
     /// The profiles to render under.
@@ -91,8 +90,6 @@ pub struct RunSummary {
     pub final_diff: Option<ImageDiff>,
     /// The AO ground truth, when one was computed.
     pub truth: Option<Truth>,
-    /// Why a run with AO has no truth, and the command that traces it.
-    pub truth_skipped: Option<String>,
     /// Per profile, per AO method: its comparisons.
     pub ao: Vec<Vec<AoComparison>>,
 }
@@ -103,8 +100,6 @@ pub struct RunPlan {
     pub unders: Vec<Under>,
     pub ao_methods: Vec<AoMethod>,
     pub pass_plan: PassPlan,
-    /// False for the default run: a truth not in the cache is skipped, not traced.
-    pub trace_truth: bool,
 }
 
 /// The comparisons of a run's renderings.
@@ -113,8 +108,6 @@ pub struct RunComparison {
     pub ao: Vec<Vec<AoComparison>>,
     pub difference: Option<ProfileDiff>,
     pub truth: Option<TruthRun>,
-    /// Why a run with AO has no truth, and the command that traces it.
-    pub truth_skipped: Option<String>,
     /// With a truth: the converged estimates, the blurred truth and its composite (gl4).
     pub references: Option<References>,
     /// The scene region each pixel shows, where the scene defines regions (with a truth).
@@ -182,7 +175,6 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
             ao_comparisons: &comparison.ao,
             difference: comparison.difference.as_ref(),
             truth: comparison.truth.as_ref(),
-            truth_skipped: comparison.truth_skipped.as_deref(),
             references: comparison.references.as_ref(),
         },
     )?;
@@ -190,13 +182,12 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
         out,
         final_diff: comparison.difference.map(|d| d.final_image),
         truth: comparison.truth.map(|t| t.truth),
-        truth_skipped: comparison.truth_skipped,
         ao: comparison.ao,
         profiles,
     })
 }
 
-/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`] with the truth from the cache only) with
+/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with
 /// `--size` and `--tess` applied and set up, the rigs to open, the AO methods (`--ao` or the
 /// scene's, duplicates dropped) and the pass list.
 pub fn plan(args: &RunArgs) -> Result<RunPlan> {
@@ -208,12 +199,9 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
             ProfileKind::Gl4
         );
     }
-    let (mut scene, trace_truth) = match &args.scene {
-        Some(scene) => (scene.clone(), true),
-        None => (
-            Scene::builtin(DEFAULT_RUN_SCENE).context("the default scene is built in")?,
-            false,
-        ),
+    let mut scene = match &args.scene {
+        Some(scene) => scene.clone(),
+        None => Scene::builtin(DEFAULT_RUN_SCENE).context("the default scene is built in")?,
     };
     if let Some(size) = args.size {
         scene.size = size.into();
@@ -249,7 +237,6 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
         unders: Under::each(&args.profile.profiles(), std::slice::from_ref(&args.tier)),
         ao_methods,
         pass_plan,
-        trace_truth,
     })
 }
 
@@ -272,26 +259,18 @@ pub fn compare(
         _ => None,
     };
     let base = find(truth::gbuffer_profile(&plan.setup)).or(profiles.first());
-    let mut truth_skipped = None;
     let truth = match base {
-        Some(base) if !args.truth.no_truth && !plan.ao_methods.is_empty() => {
-            let cache_dir = args.truth.cache_dir_for(&args.out);
-            let input = TruthInput {
+        Some(base) if !args.truth.no_truth && !plan.ao_methods.is_empty() => Some(truth::compute(
+            &TruthInput {
                 setup: &plan.setup,
                 gbuffer: &base.gbuffer,
                 gbuffer_from: base.under.profile(),
                 params: &args.ao_params,
-                cache_dir: &cache_dir,
-            };
-            if plan.trace_truth || truth::is_cached(&input, &args.truth)? {
-                Some(truth::compute(&input, &args.truth, progress)?)
-            } else {
-                let why = default_truth_skipped(&cache_dir);
-                progress.say(format!("AO ground truth skipped: {why}"));
-                truth_skipped = Some(why);
-                None
-            }
-        }
+                cache_dir: &args.truth.cache_dir_for(&args.out),
+            },
+            &args.truth,
+            progress,
+        )?),
         _ => None,
     };
     let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
@@ -349,23 +328,9 @@ pub fn compare(
         ao,
         difference,
         truth,
-        truth_skipped,
         references,
         regions,
     })
-}
-
-/// Why the default run has no truth, and the one command that traces it: the same run with
-/// the scene named, which keeps the size, the G-buffer and the cache folder, so the next
-/// default run finds it.
-fn default_truth_skipped(cache_dir: &std::path::Path) -> String {
-    format!(
-        "the AO ground truth is not in the cache ({}), and the default run does not trace it, \
-         to stay short: `portloss run --scene {DEFAULT_RUN_SCENE}` (with this run's other \
-         options) traces it once and caches it; the next `portloss run` then compares every AO \
-         image with it",
-        cache_dir.display()
-    )
 }
 
 fn frame_images(r: &ProfileRun) -> FrameImages<'_> {
@@ -425,9 +390,6 @@ fn print_summary(summary: &RunSummary) {
                 println!("         {line}");
             }
         }
-    }
-    if let Some(why) = &summary.truth_skipped {
-        println!("AO ground truth skipped: {why}");
     }
     if let Some(t) = &summary.truth {
         println!(

@@ -58,8 +58,6 @@ pub struct RunReport<'a> {
     /// webgl1 against gl4, when both ran.
     pub difference: Option<&'a ProfileDiff>,
     pub truth: Option<&'a TruthRun>,
-    /// Why the run has no truth although it ran AO, and the command that traces it.
-    pub truth_skipped: Option<&'a str>,
     /// The converged estimates and the blurred truth (with a truth).
     pub references: Option<&'a References>,
 }
@@ -179,8 +177,6 @@ struct RunRecord<'a> {
     difference: Option<DiffRecord>,
     ao_params: Option<AoParams>,
     ao_truth: Option<TruthRecord>,
-    /// Why a run with AO has no truth, and the command that traces it.
-    ao_truth_skipped: Option<&'a str>,
     /// What each AO reference answers and at which stage it is compared.
     ao_comparison: Option<serde_json::Value>,
 }
@@ -229,7 +225,6 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
         }),
         ao_params: report.ao_params.copied(),
         ao_truth: report.truth.map(truth_record),
-        ao_truth_skipped: report.truth_skipped,
         ao_comparison: report.truth.map(|_| comparison_record(report.references)),
     };
     let json = serde_json::to_string_pretty(&record).context("cannot serialize run.json")?;

@@ -18,9 +18,6 @@ pub struct RunData {
     pub profiles: Vec<ProfileData>,
     pub difference: Option<DiffData>,
     pub ao_truth: Option<TruthData>,
-    /// Why a run with AO has no truth, and the command that traces it (absent in older runs).
-    #[serde(default)]
-    pub ao_truth_skipped: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -365,9 +365,6 @@ fn scene_section(index: usize, scene: &Scene, ids: &mut usize) -> Result<String>
     }
     for r in &scene.runs {
         s += &summary(r);
-        if let Some(why) = &r.data.ao_truth_skipped {
-            s += &para(&format!("No AO ground truth in run `{}`: {why}.", r.label));
-        }
     }
     if !scene.runs.is_empty() {
         s += "<h3>Verdict, pass by pass</h3>\n";

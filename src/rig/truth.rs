@@ -81,32 +81,6 @@ pub struct TruthRun {
 
 /// The truth of `input` with `args`' target and cap through the cache, with progress.
 pub fn compute(input: &TruthInput<'_>, args: &TruthArgs, progress: Progress) -> Result<TruthRun> {
-    with_request(input, args, |req, mesh_note| {
-        let truth = traced_with_progress(req, input.cache_dir, progress)?;
-        Ok(TruthRun {
-            truth,
-            mesh_note,
-            gbuffer_from: input.gbuffer_from,
-            cache_dir: input.cache_dir.to_path_buf(),
-            params: *input.params,
-        })
-    })
-}
-
-/// Whether the cache folder holds a file for the truth [`compute`] would return (it is still
-/// checked when read; a damaged file is traced again).
-pub fn is_cached(input: &TruthInput<'_>, args: &TruthArgs) -> Result<bool> {
-    with_request(input, args, |req, _| {
-        Ok(crate::truth::cache_path(input.cache_dir, crate::truth::cache_key(req)).exists())
-    })
-}
-
-/// Calls `f` with the request for `input`'s truth and the note on the mesh it traces.
-fn with_request<R>(
-    input: &TruthInput<'_>,
-    args: &TruthArgs,
-    f: impl FnOnce(&TruthRequest<'_>, String) -> Result<R>,
-) -> Result<R> {
     let (mesh, mesh_note) = input.setup.truth_mesh()?;
     let (width, height) = input.setup.size();
     let req = TruthRequest {
@@ -119,7 +93,14 @@ fn with_request<R>(
         max_rays: args.truth_rays,
         target_error: args.truth_error,
     };
-    f(&req, mesh_note)
+    let truth = traced_with_progress(&req, input.cache_dir, progress)?;
+    Ok(TruthRun {
+        truth,
+        mesh_note,
+        gbuffer_from: input.gbuffer_from,
+        cache_dir: input.cache_dir.to_path_buf(),
+        params: *input.params,
+    })
 }
 
 /// A progress bar over the image's pixels with rays/s and an ETA, drawn on stderr.

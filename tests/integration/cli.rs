@@ -8,10 +8,10 @@ fn portloss() -> Command {
 
 /// `portloss run` with no arguments: the showcase (the PN-tessellated blob on a floor in a wall
 /// corner) at its own size, both profiles, the three AO methods, and report.html with a section
-/// for each; with an empty cache the truth is skipped and stdout, run.json and the report give
-/// the one command that traces it.
+/// for each, every AO image measured against the ray-traced truth (traced with an empty cache:
+/// cheap at the showcase's size).
 #[test]
-fn run_with_no_arguments_shows_the_whole_pipeline_and_says_how_to_get_the_truth() {
+fn run_with_no_arguments_shows_the_whole_pipeline_against_the_truth() {
     let dir = tempfile::tempdir().unwrap();
     let out = portloss()
         .arg("run")
@@ -46,13 +46,9 @@ fn run_with_no_arguments_shows_the_whole_pipeline_and_says_how_to_get_the_truth(
     );
     let sbs = image::open(base.join("side-by-side.png")).unwrap();
     assert_eq!(sbs.width(), 3 * 384 + 2 * 4);
-    let command = "`portloss run --scene showcase`";
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("final image webgl1 vs gl4"), "{stdout}");
-    assert!(
-        stdout.contains("AO ground truth skipped") && stdout.contains(command),
-        "{stdout}"
-    );
+    assert!(stdout.contains("AO ground truth: "), "{stdout}");
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(base.join("run.json")).unwrap()).unwrap();
     let passes: Vec<&str> = record["pass_plan"]["run"]
@@ -74,13 +70,10 @@ fn run_with_no_arguments_shows_the_whole_pipeline_and_says_how_to_get_the_truth(
     }
     // The planes keep their face normals: PN leaves them flat.
     assert_eq!(record["scene"]["normals"], "procedural_smooth_and_face");
-    assert!(record["ao_truth"].is_null());
     assert!(
-        record["ao_truth_skipped"]
-            .as_str()
-            .is_some_and(|s| s.contains(command)),
+        record["ao_truth"]["summary"].is_object(),
         "{}",
-        record["ao_truth_skipped"]
+        record["ao_truth"]
     );
     let html = std::fs::read_to_string(base.join("report.html")).unwrap();
     for section in [
@@ -90,11 +83,11 @@ fn run_with_no_arguments_shows_the_whole_pipeline_and_says_how_to_get_the_truth(
         "<h4>AO: hbao (blurred, the composite&#39;s input)</h4>",
         "<h4>AO: hbao+ (blurred, the composite&#39;s input)</h4>",
         "<td>tessellate</td>",
-        "No AO ground truth in run `portloss-out`: the AO ground truth is not in the cache",
-        command,
+        "reference: ray-traced truth",
     ] {
         assert!(html.contains(section), "report.html lacks {section}");
     }
+    assert!(!html.contains("no truth in this run"));
 }
 
 #[test]

@@ -10,11 +10,20 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-/// A small, quick `portloss run` into `out`, its progress lines on a piped stderr.
+/// A small, quick `portloss run` into `out` (no AO ground truth: its cache would be one more
+/// folder beside the output), its progress lines on a piped stderr.
 fn portloss_run(out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_portloss"));
     c.args([
-        "run", "--size", "160x90", "--frames", "3", "--warmup", "1", "--out",
+        "run",
+        "--size",
+        "160x90",
+        "--frames",
+        "3",
+        "--warmup",
+        "1",
+        "--no-truth",
+        "--out",
     ])
     .arg(out)
     .stdout(Stdio::null())
@@ -207,7 +216,7 @@ fn a_gl_error_in_the_middle_of_a_run_stops_it_and_leaves_the_output_alone() {
     std::fs::write(out.join("run.json"), "previous").unwrap();
     for profile in ["gl4", "webgl1"] {
         let result = portloss_run(&out)
-            .args(["--scene", "blob-ao", "--no-truth", "--profile", profile])
+            .args(["--scene", "blob-ao", "--profile", profile])
             .env("PORTLOSS_FAULT", "gl-error:hbao")
             .output()
             .unwrap();
@@ -226,7 +235,7 @@ fn a_gl_error_in_the_middle_of_a_run_stops_it_and_leaves_the_output_alone() {
     }
     // Without the fault the same run succeeds: the error came from the injection alone.
     let clean = portloss_run(&out)
-        .args(["--scene", "blob-ao", "--no-truth"])
+        .args(["--scene", "blob-ao"])
         .output()
         .unwrap();
     assert!(

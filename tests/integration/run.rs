@@ -203,15 +203,15 @@ fn a_failed_run_leaves_the_previous_output_intact() {
     );
 }
 
-/// The default run (no scene named) takes the AO ground truth from the cache only: skipped,
-/// with the command that traces it, while the cache lacks it; read from the cache once
-/// `--scene showcase` has traced it (at 160x90 here, to stay short).
+/// The default run (no scene named) traces the AO ground truth of showcase (cheap at its
+/// size) and caches it; the next default run reads it back, the same bits, and every AO image
+/// of both profiles is measured against it (at 160x90 here, to stay short).
 #[test]
-fn the_default_run_reads_the_truth_the_showcase_run_traced() {
+fn the_default_run_traces_the_truth_and_the_next_reads_it_from_the_cache() {
     let dir = tempfile::tempdir().unwrap();
-    let args = |out: &str, scene: Option<Scene>| {
+    let args = |out: &str| {
         let mut args = RunArgs {
-            scene,
+            scene: None,
             size: Some(Size::new(160, 90).unwrap()),
             out: dir.path().join(out),
             frames: FrameArgs {
@@ -224,21 +224,16 @@ fn the_default_run_reads_the_truth_the_showcase_run_traced() {
         args.truth.cache_dir = Some(dir.path().join("cache"));
         args
     };
-    let skipped = run(&args("default", None)).unwrap();
-    assert!(skipped.truth.is_none());
-    let why = skipped.truth_skipped.as_deref().unwrap_or_default();
-    assert!(why.contains("`portloss run --scene showcase`"), "{why}");
+    let traced = run(&args("default")).unwrap();
+    let traced_truth = traced.truth.expect("the default run traces the truth");
+    assert!(!traced_truth.from_cache);
 
-    let traced = run(&args("showcase", Scene::builtin("showcase"))).unwrap();
-    let traced_truth = traced.truth.expect("the showcase run traces the truth");
-    assert!(!traced_truth.from_cache && traced.truth_skipped.is_none());
-
-    let cached = run(&args("default-again", None)).unwrap();
+    let cached = run(&args("default-again")).unwrap();
     let truth = cached
         .truth
         .as_ref()
         .expect("the default run reads the cache");
-    assert!(truth.from_cache && cached.truth_skipped.is_none());
+    assert!(truth.from_cache);
     assert_eq!(truth.ao, traced_truth.ao);
     // Every AO image of both profiles is measured against it.
     assert_eq!(cached.ao.iter().flatten().count(), 6);
