@@ -187,9 +187,9 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
     })
 }
 
-/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with
-/// `--size` and `--tess` applied and set up, the rigs to open, the AO methods (`--ao` or the
-/// scene's, duplicates dropped) and the pass list.
+/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with `--size` and `--tess` applied and
+/// set up, the rigs to open, the AO methods (`--ao` or the scene's, duplicates dropped) and the
+/// pass list.
 pub fn plan(args: &RunArgs) -> Result<RunPlan> {
     args.frames.validate()?;
     if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {

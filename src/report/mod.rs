@@ -1,7 +1,8 @@
 //! The port-loss report: one self-contained HTML page (images inline as data URIs, plots as
-//! inline SVG, no network) built from run records (`run.json`), sweep records
-//! (`sweep.json`) and stiff-case records (`stiff.json`: a scene's rows are shown with it). `portloss run` writes one beside its outputs (`report.html`); `portloss
-//! report DIR...` merges several folders, e.g. one run per tier, scene by scene.
+//! inline SVG, no network) built from run records (`run.json`), sweep records (`sweep.json`)
+//! and stiff-case records (`stiff.json`: a scene's rows are shown with it). `portloss run`
+//! writes one beside its outputs (`report.html`); `portloss report DIR...` merges several
+//! folders, e.g. one run per tier, scene by scene.
 //!
 //! [`data`] reads the records, [`page`] lays out the sections, [`html`] escapes and embeds,
 //! [`svg`] draws the plots.

@@ -13,7 +13,7 @@ use crate::render::gl4::Gl4Gpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
 use crate::tess::{TessMode, TessOptions};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use std::time::Instant;
 
 /// A scene ready to render: its description (size and needs final) and its prepared mesh.
@@ -54,14 +54,10 @@ impl SceneSetup {
             None => None,
             Some(t) => {
                 let level = t.levels.iter().copied().max().unwrap_or(0);
-                if level < 0 || level as u32 > crate::tess::MAX_LEVEL {
-                    bail!(
-                        "scene `{}`: tessellation level {level}: the webgl1 CPU lattice takes levels 0 to {}",
-                        scene.name,
-                        crate::tess::MAX_LEVEL
-                    );
-                }
-                Some(level as u32)
+                Some(
+                    crate::tess::lattice_level(level as f32)
+                        .with_context(|| format!("scene `{}`", scene.name))?,
+                )
             }
         };
         Ok(tess_level)
