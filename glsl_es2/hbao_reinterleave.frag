@@ -44,6 +44,11 @@ void main() {
     if (k < -0.5 || k > 8.0 - 0.5) discard;
 #endif
     vec2 uv = (sliceTexel(pix) + 0.5) * uQuarterSize.zw;
+#ifdef THESIS_REINTERLEAVE_OFF_BY_TWO
+    // The thesis' fault (src/thesis/faults.rs): slice 4 oy + ox + 2 read; past the last
+    // slice the if-else chain below takes its last branch.
+    k += 2.0;
+#endif
     vec4 c;
     if (k < 0.5) c = texture2D(uSlice0, uv);
     else if (k < 1.5) c = texture2D(uSlice1, uv);

@@ -20,5 +20,10 @@ void main() {
         return;
     }
     float ao = texelFetch(uAo, p, 0).x;
+#ifdef THESIS_AO_SQUARED
+    // The thesis' fault (src/thesis/faults.rs): its composite multiply-blended the AO and was
+    // drawn twice, so the frame shows AO squared.
+    ao *= ao;
+#endif
     oColor = vec4(lit(gbufferNormal(g)) * ao, 1.0);
 }

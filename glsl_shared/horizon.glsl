@@ -92,12 +92,23 @@ float horizonAo(vec2 pix, vec2 cell, float d, vec3 jit, Grid grid, vec4 size, ve
             // onto the same cells (t R spacing found 72 % of hall's occlusion at 16x8, t^2 R 80 %).
             float t = (float(j) + jit.z) / float(STEPS);
             float ray = max(t * t * radiusCells, float(j) + 1.0);
+#ifdef THESIS_FLOOR_FOR_ROUND
+            // The thesis' fault (src/thesis/faults.rs): floor where round was meant.
+            vec2 sc = cell + floor(ray * dir);
+#else
             // floor(x + 0.5): GLSL ES 1.00 has no round.
             vec2 sc = cell + floor(ray * dir + 0.5);
+#endif
             if (!inside(sc, grid.size)) continue;
             vec2 sp = cellPixel(sc, grid);
             if (!inside(sp, size)) continue;
+#ifdef THESIS_LINEAR_PACKED_DEPTH
+            // The thesis' fault: the packed depth read at the sample's own position through a
+            // LINEAR sampler, which blends neighbouring texels' bytes.
+            float sd = cellDepthAt(cell + ray * dir);
+#else
             float sd = cellDepthAt(sc);
+#endif
             if (sd <= 0.0) continue;
             vec3 V = viewPos(sp, sd, size, proj) - P;
             float vv = dot(V, V);

@@ -34,5 +34,6 @@ pub mod rig;
 pub mod scene;
 pub mod stiff;
 pub mod tess;
+pub mod thesis;
 pub mod truth;
 pub mod webgl1;

@@ -10,6 +10,7 @@ pub mod run;
 pub mod stiff;
 pub mod sweep;
 pub mod tess;
+pub mod thesis;
 pub mod tier;
 
 use anyhow::Result;
@@ -50,6 +51,10 @@ pub enum Command {
     /// Run the stiff-case catalogue (assets/stiff.toml) under both profiles and every tier, each
     /// case against its expectation (exit 1 if any breaks it).
     Stiff(stiff::StiffArgs),
+    /// Reproduce the 2017 thesis' Chapter 5 (Suzanne with and without tessellation, Sibenik;
+    /// SSAO, HBAO, HBAO+; gl4 and webgl1 desktop and min) into one report, thesis.html, with
+    /// the thesis' figures and claims beside portloss's and the share of each of its faults.
+    Thesis(thesis::ThesisArgs),
     /// Tier files: `tier import CAPS.json --out TIER.toml` makes one from a browser's WebGL 1
     /// capabilities (browser/replay.html?caps).
     Tier(tier::TierArgs),
@@ -67,6 +72,7 @@ impl Command {
             Command::Check(args) => check::execute(&args),
             Command::BrowserCheck(args) => browser_check::execute(&args),
             Command::Stiff(args) => stiff::execute(&args),
+            Command::Thesis(args) => thesis::execute(&args),
             Command::Tier(args) => tier::execute(&args),
         }
     }

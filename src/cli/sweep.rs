@@ -218,15 +218,16 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
     let truth = if args.truth.no_truth {
         None
     } else {
-        let base = sweeps
+        let drawn: Vec<(ProfileKind, &GBufferData)> = sweeps
             .iter()
-            .find(|s| s.under.profile() == truth::gbuffer_profile(&setup))
-            .unwrap_or(&sweeps[0]);
+            .map(|s| (s.under.profile(), &s.gbuffer))
+            .collect();
+        let (gbuffer, from) = truth::start_gbuffer(&setup, &mut rigs, &drawn)?;
         Some(truth::compute(
             &TruthInput {
                 setup: &setup,
-                gbuffer: &base.gbuffer,
-                gbuffer_from: base.under.profile(),
+                gbuffer: gbuffer.as_ref(),
+                gbuffer_from: from,
                 params: &args.ao_params,
                 cache_dir: &args.truth.cache_dir_for(&args.out),
             },

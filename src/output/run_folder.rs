@@ -21,6 +21,7 @@ use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
 use crate::rig::truth::TruthRun;
 use crate::scene::{AoMethod, CameraDesc, MeshSource, NormalSource};
+use crate::thesis::faults::ThesisFaults;
 use crate::truth::TruthSummary;
 use crate::webgl1::precision::PrecisionSwitch;
 use anyhow::{Context, Result};
@@ -60,6 +61,8 @@ pub struct RunReport<'a> {
     pub truth: Option<&'a TruthRun>,
     /// The converged estimates and the blurred truth (with a truth).
     pub references: Option<&'a References>,
+    /// The thesis faults the run reproduced (none by default).
+    pub faults: ThesisFaults,
 }
 
 #[derive(Serialize)]
@@ -179,6 +182,9 @@ struct RunRecord<'a> {
     ao_truth: Option<TruthRecord>,
     /// What each AO reference answers and at which stage it is compared.
     ao_comparison: Option<serde_json::Value>,
+    /// The thesis faults reproduced, each with what it changes (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    thesis_faults: Vec<serde_json::Value>,
 }
 
 /// Write the run's folder at `out` (replacing what was there only when all is written).
@@ -223,6 +229,13 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
             normals_heat_map: NORMALS_HEAT,
             depth_heat_map: DEPTH_HEAT,
         }),
+        thesis_faults: report
+            .faults
+            .iter()
+            .map(
+                |f| serde_json::json!({"name": f.name(), "profile": f.profile(), "what": f.what()}),
+            )
+            .collect(),
         ao_params: report.ao_params.copied(),
         ao_truth: report.truth.map(truth_record),
         ao_comparison: report.truth.map(|_| comparison_record(report.references)),
@@ -529,7 +542,7 @@ fn truth_record(t: &TruthRun) -> TruthRecord {
         onscreen_image: "truth/ao-onscreen.png",
         onscreen_std_error_image: "truth/std-error-onscreen.png",
         gbuffer: format!(
-            "the {} geometry pass's G-buffer (positions from its depth, its normals)",
+            "{}'s G-buffer (positions from its depth, its normals)",
             t.gbuffer_from
         ),
         mesh: t.mesh_note.clone(),

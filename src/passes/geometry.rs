@@ -7,6 +7,7 @@
 use super::{FrameParams, PassId, PassRecord};
 use crate::measure::image_diff::Image;
 use crate::render::{ColorFormat, Gpu, GpuMesh, Program, Target, Uniform, MESH_ATTRIBUTES};
+use crate::thesis::faults::ThesisFault;
 use anyhow::Result;
 use glam::Vec3;
 use serde_json::json;
@@ -37,6 +38,7 @@ pub struct GeometryPass {
 }
 
 /// The G-buffer read back to the CPU, rows top-down: what later passes and comparisons use.
+#[derive(Debug, Clone)]
 pub struct GBufferData {
     pub width: u32,
     pub height: u32,
@@ -88,18 +90,29 @@ impl GeometryPass {
                     .to_string(),
             ),
         };
+        let mut params = json!({
+            "gbuffer": match self.layout {
+                GBufferLayout::Float => "rgba-float: normal.xyz, linear depth",
+                GBufferLayout::Rgba8Packed => "rgba8 normal + rgba8 packed depth",
+            },
+            "depth_buffer": "24-bit",
+            "index_plan": mesh.index_plan(),
+            "profile": gpu.profile().name(),
+        });
+        // The thesis faults that change what this pass draws.
+        let faults: Vec<&str> = gpu
+            .thesis_faults()
+            .iter()
+            .filter(|f| matches!(f, ThesisFault::IndexWrap | ThesisFault::VvtvnSplit))
+            .map(ThesisFault::name)
+            .collect();
+        if !faults.is_empty() {
+            params["thesis_faults"] = json!(faults);
+        }
         PassRecord {
             pass: PassId::Geometry,
             fallback,
-            params: json!({
-                "gbuffer": match self.layout {
-                    GBufferLayout::Float => "rgba-float: normal.xyz, linear depth",
-                    GBufferLayout::Rgba8Packed => "rgba8 normal + rgba8 packed depth",
-                },
-                "depth_buffer": "24-bit",
-                "index_plan": mesh.index_plan(),
-                "profile": gpu.profile().name(),
-            }),
+            params,
         }
     }
 
@@ -185,6 +198,41 @@ impl GeometryPass {
                 gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
                 gpu.draw_patches(mesh)
             }
+        })
+    }
+
+    /// Draw `offsets.len()` copies of the mesh into the G-buffer, copy i moved by `offsets[i]`
+    /// in model space (one draw each, the thesis' budget of copies in a fixed space: Tables 4
+    /// and 6). The normal matrix is unchanged by a translation.
+    pub fn draw_surface_copies(
+        &self,
+        gpu: &mut dyn Gpu,
+        mesh: &GpuMesh,
+        frame: &FrameParams,
+        surface: &Surface,
+        offsets: &[glam::Vec3],
+    ) -> Result<()> {
+        let program = match surface {
+            Surface::Triangles => &self.program,
+            Surface::Patches { program, .. } => program,
+        };
+        self.draw_with(gpu, program, frame, |gpu| {
+            if let Surface::Patches { program, level } = surface {
+                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
+            }
+            for &offset in offsets {
+                let model_view = frame.model_view * glam::Mat4::from_translation(offset);
+                gpu.set_uniform(
+                    program,
+                    "uModelView",
+                    Uniform::Mat4(model_view.to_cols_array()),
+                )?;
+                match surface {
+                    Surface::Triangles => gpu.draw_mesh(mesh)?,
+                    Surface::Patches { .. } => gpu.draw_patches(mesh)?,
+                }
+            }
+            Ok(())
         })
     }
 

@@ -6,6 +6,7 @@ use super::{
 };
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
+use crate::thesis::faults::{ThesisFault, ThesisFaults};
 use anyhow::{anyhow, bail, Result};
 use glow::HasContext;
 use std::collections::HashMap;
@@ -17,6 +18,8 @@ pub struct Gl4Gpu {
     _vao: glow::NativeVertexArray,
     /// The uniforms each program's sources declare (see [`Gpu::link_program`]).
     declared: HashMap<glow::NativeProgram, Vec<String>>,
+    /// The thesis faults of gl4 being reproduced (doubled full-screen passes).
+    faults: ThesisFaults,
 }
 
 impl Gl4Gpu {
@@ -28,6 +31,7 @@ impl Gl4Gpu {
             gl,
             _vao: vao,
             declared: HashMap::new(),
+            faults: ThesisFaults::NONE,
         })
     }
 
@@ -173,6 +177,14 @@ impl Gl4Gpu {
 }
 
 impl Gpu for Gl4Gpu {
+    fn thesis_faults(&self) -> ThesisFaults {
+        self.faults
+    }
+
+    fn set_thesis_faults(&mut self, faults: ThesisFaults) {
+        self.faults = faults.on(ProfileKind::Gl4);
+    }
+
     fn profile(&self) -> ProfileKind {
         ProfileKind::Gl4
     }
@@ -399,10 +411,18 @@ impl Gpu for Gl4Gpu {
     }
 
     fn draw_fullscreen(&mut self) -> Result<()> {
-        // glsl_gl4/fullscreen.vert builds the triangle from gl_VertexID: no attributes.
-        unsafe {
-            self.gl.disable_vertex_attrib_array(0);
-            self.gl.draw_arrays(glow::TRIANGLES, 0, 3);
+        // glsl_gl4/fullscreen.vert builds the triangle from gl_VertexID: no attributes. The
+        // thesis drew a 4-vertex strip through it, which draws the triangle twice.
+        let draws = if self.faults.contains(ThesisFault::DoubledPasses) {
+            2
+        } else {
+            1
+        };
+        for _ in 0..draws {
+            unsafe {
+                self.gl.disable_vertex_attrib_array(0);
+                self.gl.draw_arrays(glow::TRIANGLES, 0, 3);
+            }
         }
         Ok(())
     }
@@ -545,6 +565,18 @@ impl Gpu for Gl4Gpu {
     fn delete_program(&mut self, program: Program) {
         self.declared.remove(&program.raw);
         unsafe { self.gl.delete_program(program.raw) };
+    }
+
+    fn set_linear_filter(&mut self, texture: glow::NativeTexture) -> Result<()> {
+        unsafe {
+            self.gl.active_texture(glow::TEXTURE0);
+            self.gl.bind_texture(glow::TEXTURE_2D, Some(texture));
+            for pname in [glow::TEXTURE_MIN_FILTER, glow::TEXTURE_MAG_FILTER] {
+                self.gl
+                    .tex_parameter_i32(glow::TEXTURE_2D, pname, glow::LINEAR as i32);
+            }
+        }
+        Ok(())
     }
 
     fn delete_texture(&mut self, texture: glow::NativeTexture) {

@@ -12,6 +12,7 @@ pub mod include;
 pub mod shaders;
 pub mod webgl1;
 
+use crate::thesis::faults::ThesisFaults;
 pub use include::ShaderSource;
 
 use crate::passes::PassId;
@@ -128,6 +129,14 @@ pub enum Uniform {
 
 pub trait Gpu {
     fn profile(&self) -> ProfileKind;
+
+    /// The thesis faults this backend reproduces: those of `--thesis-fault` that its profile
+    /// had (docs/DESIGN.md §5; none unless asked for).
+    fn thesis_faults(&self) -> ThesisFaults;
+
+    /// Reproduce `faults` from now on (only those of this profile are kept): passes built after
+    /// this call follow them. References are built with none.
+    fn set_thesis_faults(&mut self, faults: ThesisFaults);
 
     /// Compile and link a vertex and a fragment source (expanded, with their line maps: every
     /// compiler message names the original file and line), attribute `i` bound to
@@ -288,6 +297,10 @@ pub trait Gpu {
     /// Whether fragment shaders get `highp` (gl4: always; webgl1: the tier's
     /// GL_FRAGMENT_PRECISION_HIGH).
     fn fragment_highp(&self) -> bool;
+
+    /// LINEAR minification and magnification on a target's colour texture (they are NEAREST):
+    /// only the thesis' packed-depth fault asks for it.
+    fn set_linear_filter(&mut self, texture: glow::NativeTexture) -> Result<()>;
 
     /// Free a texture made by [`Gpu::create_data_texture`].
     fn delete_texture(&mut self, texture: glow::NativeTexture);

@@ -12,6 +12,7 @@ use crate::passes::PassId;
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::scene::Mesh;
 use crate::tess::{index_plan, split_draws, IndexPlan};
+use crate::thesis::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::{ShaderError, Stage};
 use crate::webgl1::gate::{Gate, ShaderFile};
 use crate::webgl1::link::LinkError;
@@ -28,6 +29,8 @@ pub struct Webgl1Gpu {
     float_color: bool,
     /// The uniforms each program's sources declare (see [`Gpu::link_program`]).
     declared: HashMap<glow::NativeProgram, Vec<String>>,
+    /// The thesis faults of webgl1 being reproduced.
+    faults: ThesisFaults,
 }
 
 impl Webgl1Gpu {
@@ -85,6 +88,7 @@ impl Webgl1Gpu {
             fullscreen,
             float_color,
             declared: HashMap::new(),
+            faults: ThesisFaults::NONE,
         })
     }
 
@@ -136,6 +140,14 @@ impl Webgl1Gpu {
 }
 
 impl Gpu for Webgl1Gpu {
+    fn thesis_faults(&self) -> ThesisFaults {
+        self.faults
+    }
+
+    fn set_thesis_faults(&mut self, faults: ThesisFaults) {
+        self.faults = faults.on(ProfileKind::Webgl1);
+    }
+
     fn profile(&self) -> ProfileKind {
         ProfileKind::Webgl1
     }
@@ -182,7 +194,13 @@ impl Gpu for Webgl1Gpu {
             .gate
             .enabled_extensions()
             .contains(&Extension::OES_element_index_uint);
-        let draws = match index_plan(mesh.positions.len(), has_uint, &mesh.indices) {
+        // The thesis uploaded 16-bit indices whatever the vertex count: past 65535 they wrap.
+        let plan = if self.faults.contains(ThesisFault::IndexWrap) {
+            IndexPlan::U16
+        } else {
+            index_plan(mesh.positions.len(), has_uint, &mesh.indices)
+        };
+        let draws = match plan {
             IndexPlan::U16 => vec![self.upload_draw(mesh, IndexType::U16)?],
             IndexPlan::U32 => vec![self.upload_draw(mesh, IndexType::U32)?],
             IndexPlan::SplitDraws(ranges) => {
@@ -488,6 +506,16 @@ impl Gpu for Webgl1Gpu {
 
     fn pass_end(&mut self, pass: PassId) -> Result<()> {
         Ok(trace::mark_pass_end(&mut self.gate, pass)?)
+    }
+
+    fn set_linear_filter(&mut self, texture: glow::NativeTexture) -> Result<()> {
+        let gate = &mut self.gate;
+        gate.active_texture(0)?;
+        gate.bind_texture(glow::TEXTURE_2D, Some(texture))?;
+        for pname in [glow::TEXTURE_MIN_FILTER, glow::TEXTURE_MAG_FILTER] {
+            gate.tex_parameter_i(glow::TEXTURE_2D, pname, glow::LINEAR)?;
+        }
+        Ok(())
     }
 
     fn delete_texture(&mut self, texture: glow::NativeTexture) {

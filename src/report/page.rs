@@ -245,12 +245,18 @@ pub fn render(inputs: &[Input]) -> Result<String> {
         body += "</section>\n";
     }
     body += &machine_section(inputs);
-    Ok(format!(
+    Ok(document(&title, &body))
+}
+
+/// A whole page: `body` under `title`, with the report's style and its image toggle script (the
+/// thesis page uses it too).
+pub fn document(title: &str, body: &str) -> String {
+    format!(
         "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n{body}\
          <script>\n{SCRIPT}</script>\n</body>\n</html>\n",
-        esc(&title)
-    ))
+        esc(title)
+    )
 }
 
 /// `portloss stiff`'s rows as its table has them (the why on hovering the case).

@@ -8,6 +8,7 @@
 pub mod frames;
 pub mod references;
 pub mod render;
+pub mod run;
 pub mod scene;
 pub mod truth;
 
@@ -16,6 +17,7 @@ use crate::profile::{Extension, ProfileKind, Tier};
 use crate::render::gl4::Gl4Gpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
+use crate::thesis::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
 use anyhow::{Context, Result};
@@ -115,12 +117,14 @@ impl Rig {
                 ))
             }
         };
-        Ok(Rig {
+        let mut rig = Rig {
             backend,
             under,
             precision: options.precision,
             context,
-        })
+        };
+        rig.gpu().set_thesis_faults(options.faults);
+        Ok(rig)
     }
 
     /// One rig for each of `unders`, all on one headless EGL display, in that order. The last
@@ -232,6 +236,9 @@ pub struct OpenOptions {
     pub recording: Recording,
     /// The webgl1 gate's float model: the tier's, or fp32 everywhere.
     pub precision: PrecisionSwitch,
+    /// The thesis faults to reproduce (none: portloss's correct pipeline); each rig keeps
+    /// those of its profile.
+    pub faults: ThesisFaults,
 }
 
 /// Whether a rig's webgl1 gate records a trace of what it is sent.

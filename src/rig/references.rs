@@ -11,6 +11,7 @@ use crate::measure::timing::PassTimer;
 use crate::passes::ao::{AoParams, AoPipeline};
 use crate::profile::ProfileKind;
 use crate::scene::{AoMethod, Region};
+use crate::thesis::faults::ThesisFaults;
 use anyhow::{bail, Context, Result};
 
 /// SSAO's converged estimate: this many kernel samples (the most the pass takes), the bias as
@@ -69,6 +70,23 @@ pub fn render(
             rig.profile()
         );
     }
+    // The references are of the correct algorithms: the thesis' faults are off while they
+    // render, and back on after.
+    let faults = rig.gpu().thesis_faults();
+    rig.gpu().set_thesis_faults(ThesisFaults::NONE);
+    let rendered = render_correct(rig, setup, methods, params, truth, progress);
+    rig.gpu().set_thesis_faults(faults);
+    rendered
+}
+
+fn render_correct(
+    rig: &mut Rig,
+    setup: &SceneSetup,
+    methods: &[AoMethod],
+    params: &AoParams,
+    truth: Option<&[f32]>,
+    progress: Progress,
+) -> Result<References> {
     let (w, h) = setup.size();
     let frame = setup.frame();
     let drawn = DrawnScene::new(rig, setup)?;

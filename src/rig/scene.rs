@@ -12,7 +12,8 @@ use crate::passes::{FrameParams, PassId, PassRecord};
 use crate::render::gl4::Gl4Gpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
-use crate::tess::{TessMode, TessOptions};
+use crate::tess::{EdgeSearch, TessMode, TessOptions};
+use crate::thesis::faults::ThesisFault;
 use anyhow::{bail, Context, Result};
 use std::time::Instant;
 
@@ -165,14 +166,19 @@ fn gl4_tessellation(gpu: &mut Gl4Gpu, mesh: &Mesh, lattice_level: u32) -> Result
     })
 }
 
-/// webgl1: the CPU lattice, one-shot, timed (median of `runs`) as the cost of a level change.
-fn webgl1_tessellation(mesh: &Mesh, level: u32, runs: usize) -> Result<Tessellation> {
-    let options = one_shot(level);
+/// webgl1: the CPU lattice, one-shot, timed (median of `runs`) as the cost of a level change;
+/// its edges found by `edge_search` (the thesis' linear scan under its fault).
+fn webgl1_tessellation(
+    mesh: &Mesh,
+    level: u32,
+    runs: usize,
+    edge_search: EdgeSearch,
+) -> Result<Tessellation> {
     let mut samples = Vec::new();
-    let mut out = crate::tess::tessellate(mesh, &options)?;
+    let mut out = crate::tess::tessellate_one_shot(mesh, level, edge_search)?;
     for _ in 0..runs.max(1) {
         let start = Instant::now();
-        out = crate::tess::tessellate(mesh, &options)?;
+        out = crate::tess::tessellate_one_shot(mesh, level, edge_search)?;
         samples.push(start.elapsed().as_secs_f64() * 1e3);
     }
     Ok(Tessellation {
@@ -192,12 +198,27 @@ fn webgl1_tessellation(mesh: &Mesh, level: u32, runs: usize) -> Result<Tessellat
                 "triangles": out.triangle_count(),
                 "vertices": out.vertex_count(),
                 "threads": 1,
+                "edge_search": match edge_search {
+                    EdgeSearch::Sorted => "half-edges counting-sorted by vertex (linear time)",
+                    EdgeSearch::LinearScan => "thesis fault quadratic-edge-search: each edge looked up by a linear scan (quadratic time)",
+                },
             }),
         },
         level_change: vec![OutsideFrameTime::from_samples(
             OutsideFrame::CpuTessellation,
             samples,
         )],
+    })
+}
+
+/// The thesis' webgl1 mesh (its fault `vvtvn-split`): the OBJ's vertices as the loader splits
+/// them by reference, with the file's normals (face normals where it has none), not welded.
+fn file_split_mesh(path: &std::path::Path) -> Result<Mesh> {
+    let loaded = crate::scene::load_obj(path)?;
+    Ok(if loaded.had_normals {
+        loaded.mesh
+    } else {
+        loaded.mesh.face_normals_flat()
     })
 }
 
@@ -217,15 +238,28 @@ impl SceneGeometry {
     /// the upload timed between two finishes. Makes the rig current.
     pub fn upload(rig: &mut Rig, setup: &SceneSetup, cpu_runs: usize) -> Result<SceneGeometry> {
         rig.make_current()?;
+        let faults = rig.gpu().thesis_faults();
+        let split = match &setup.scene.mesh_source {
+            MeshSource::Obj(path) if faults.contains(ThesisFault::VvtvnSplit) => {
+                Some(file_split_mesh(path)?)
+            }
+            _ => None,
+        };
+        let mesh = split.as_ref().unwrap_or(setup.mesh());
+        let edge_search = if faults.contains(ThesisFault::QuadraticEdgeSearch) {
+            EdgeSearch::LinearScan
+        } else {
+            EdgeSearch::Sorted
+        };
         let tess = match (setup.tess_level, rig.gl4()) {
             (None, _) => None,
-            (Some(level), Some(gl4)) => Some(gl4_tessellation(gl4, setup.mesh(), level)?),
-            (Some(level), None) => Some(webgl1_tessellation(setup.mesh(), level, cpu_runs)?),
+            (Some(level), Some(gl4)) => Some(gl4_tessellation(gl4, mesh, level)?),
+            (Some(level), None) => Some(webgl1_tessellation(mesh, level, cpu_runs, edge_search)?),
         };
         let gpu = rig.gpu();
         gpu.finish();
         let start = Instant::now();
-        let mesh = gpu.upload_mesh(tess.as_ref().map_or(setup.mesh(), |t| &t.mesh))?;
+        let mesh = gpu.upload_mesh(tess.as_ref().map_or(mesh, |t| &t.mesh))?;
         gpu.finish();
         let upload_ms = start.elapsed().as_secs_f64() * 1e3;
         let (surface, tess_record, mut outside_frame) = match tess {
@@ -252,6 +286,18 @@ impl SceneGeometry {
         frame: &FrameParams,
     ) -> Result<()> {
         geometry.draw_surface(gpu, &self.mesh, frame, &self.surface)
+    }
+
+    /// Draw copies of it, each moved by one of `offsets` (see
+    /// [`GeometryPass::draw_surface_copies`]).
+    pub fn draw_copies(
+        &self,
+        gpu: &mut dyn Gpu,
+        geometry: &GeometryPass,
+        frame: &FrameParams,
+        offsets: &[glam::Vec3],
+    ) -> Result<()> {
+        geometry.draw_surface_copies(gpu, &self.mesh, frame, &self.surface, offsets)
     }
 
     /// The uploaded mesh (for the geometry pass's record).

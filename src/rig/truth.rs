@@ -4,13 +4,14 @@
 //! (on a terminal; plain progress lines otherwise).
 
 use super::scene::SceneSetup;
-use super::Progress;
+use super::{Progress, Rig};
 use crate::passes::ao::AoParams;
-use crate::passes::geometry::GBufferData;
+use crate::passes::geometry::{GBufferData, GeometryPass};
 use crate::profile::ProfileKind;
 use crate::truth::{Truth, TruthProgress, TruthRequest};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::borrow::Cow;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -61,9 +62,9 @@ impl TruthArgs {
 /// What a truth is computed from.
 pub struct TruthInput<'a> {
     pub setup: &'a SceneSetup,
-    /// The G-buffer it starts from, and the profile that rendered it.
+    /// The G-buffer it starts from, and what drew it ([`start_gbuffer`]).
     pub gbuffer: &'a GBufferData,
-    pub gbuffer_from: ProfileKind,
+    pub gbuffer_from: String,
     pub params: &'a AoParams,
     pub cache_dir: &'a Path,
 }
@@ -73,7 +74,7 @@ pub struct TruthRun {
     pub truth: Truth,
     /// The mesh it traced ([`SceneSetup::truth_mesh`]).
     pub mesh_note: String,
-    pub gbuffer_from: ProfileKind,
+    pub gbuffer_from: String,
     pub cache_dir: PathBuf,
     /// The AO parameters it was traced with (radius, falloff, intensity).
     pub params: AoParams,
@@ -97,7 +98,7 @@ pub fn compute(input: &TruthInput<'_>, args: &TruthArgs, progress: Progress) -> 
     Ok(TruthRun {
         truth,
         mesh_note,
-        gbuffer_from: input.gbuffer_from,
+        gbuffer_from: input.gbuffer_from.clone(),
         cache_dir: input.cache_dir.to_path_buf(),
         params: *input.params,
     })
@@ -203,15 +204,53 @@ fn traced_with_progress(
     Ok(truth)
 }
 
-/// The profile whose G-buffer the truth starts from: the one whose surface it traces. Without
-/// tessellation both profiles draw the scene's mesh and gl4's is taken; with it the truth traces
-/// the CPU PN lattice ([`SceneSetup::truth_mesh`]), which is webgl1's mesh, while gl4's hardware
-/// tessellation puts its surface slightly elsewhere: rays started from gl4's G-buffer would
-/// begin below the traced surface and hit it at once (a moiré of false occlusion).
-pub fn gbuffer_profile(setup: &SceneSetup) -> ProfileKind {
-    if setup.tess_level.is_some() {
-        ProfileKind::Webgl1
-    } else {
-        ProfileKind::Gl4
+/// The G-buffer a truth starts from, and what drew it (for the record). A scene that is not
+/// tessellated: gl4's, from `drawn` (else the first profile's). A tessellated one: the truth's
+/// own mesh, the CPU PN lattice ([`SceneSetup::truth_mesh`]), drawn as triangles on the gl4 rig
+/// of `rigs`. gl4's hardware tessellation puts its surface slightly elsewhere (rays started from
+/// it would begin below the traced surface and hit it at once: a moiré of false occlusion), and
+/// webgl1's G-buffer, though of the same mesh, is the tier's (at tiers without float targets the
+/// surface packed into RGBA8, its depth decoded in mediump), and the thesis faults can change it.
+/// Without a gl4 rig: the first profile's.
+pub fn start_gbuffer<'a>(
+    setup: &SceneSetup,
+    rigs: &mut [Rig],
+    drawn: &[(ProfileKind, &'a GBufferData)],
+) -> Result<(Cow<'a, GBufferData>, String)> {
+    let Some(&(first_profile, first)) = drawn.first() else {
+        anyhow::bail!("no profile rendered a G-buffer to start the AO truth from");
+    };
+    let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
+    match (setup.tess_level, gl4_rig) {
+        (Some(_), Some(rig)) => Ok((
+            Cow::Owned(lattice_gbuffer(rig, setup)?),
+            "the CPU PN lattice (the traced mesh) drawn as triangles by gl4's geometry pass".into(),
+        )),
+        _ => {
+            let (p, g) = drawn
+                .iter()
+                .find(|(p, _)| *p == ProfileKind::Gl4)
+                .copied()
+                .unwrap_or((first_profile, first));
+            Ok((Cow::Borrowed(g), format!("the {p} geometry pass")))
+        }
     }
+}
+
+/// The truth mesh of a tessellated `setup` drawn as triangles by `rig`'s geometry pass, read back.
+fn lattice_gbuffer(rig: &mut Rig, setup: &SceneSetup) -> Result<GBufferData> {
+    rig.make_current()?;
+    let (mesh, _) = setup.truth_mesh()?;
+    let mesh = mesh.as_ref().unwrap_or(setup.mesh());
+    let (w, h) = setup.size();
+    let frame = setup.frame();
+    let gpu = rig.gpu();
+    let uploaded = gpu.upload_mesh(mesh)?;
+    let geometry = GeometryPass::new(gpu, w, h)?;
+    let drawn = geometry
+        .draw(gpu, &uploaded, &frame)
+        .and_then(|_| geometry.read(gpu, frame.far));
+    geometry.delete(gpu);
+    gpu.delete_mesh(uploaded);
+    drawn
 }

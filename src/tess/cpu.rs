@@ -185,6 +185,16 @@ impl<'a> Tessellator<'a> {
         Self::from_parts(&mesh.positions, &mesh.normals, &mesh.indices)
     }
 
+    /// As [`new`](Self::new), the edges found by `search` (the same edges, in the same order,
+    /// either way).
+    pub fn with_edge_search(mesh: &'a Mesh, search: EdgeSearch) -> Result<Self, TessError> {
+        let mut t = Self::new(mesh)?;
+        if search == EdgeSearch::LinearScan {
+            (t.edges, t.edge_of_halfedge) = build_edges_by_scan(&mesh.indices);
+        }
+        Ok(t)
+    }
+
     /// As [`new`](Self::new), from the three arrays (`normals` may be shorter than
     /// `positions`: missing normals count as zero and get the face-based fallback).
     pub fn from_parts(
@@ -709,6 +719,63 @@ fn build_edges(nv: usize, indices: &[u32]) -> (Vec<[u32; 2]>, Vec<u32>) {
     (edges, eoh)
 }
 
+/// How the tessellator finds a mesh's edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EdgeSearch {
+    /// Half-edges counting-sorted by their lower vertex: linear time.
+    #[default]
+    Sorted,
+    /// Each half-edge looked up by a linear scan of the edges found so far: quadratic time,
+    /// the thesis' pnTess (its fault `quadratic-edge-search`, src/thesis/faults.rs).
+    LinearScan,
+}
+
+/// [`build_edges`]'s result by the thesis' linear scan: edges in order of first occurrence,
+/// then stably sorted by their lower vertex, which is [`build_edges`]'s order (by `lo`, then
+/// first occurrence), so that the tessellation is the same.
+fn build_edges_by_scan(indices: &[u32]) -> (Vec<[u32; 2]>, Vec<u32>) {
+    let mut found: Vec<[u32; 2]> = Vec::new();
+    let mut eoh = Vec::with_capacity(indices.len());
+    for t in indices.chunks_exact(3) {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let key = [a.min(b), a.max(b)];
+            let id = match found.iter().position(|e| *e == key) {
+                Some(i) => i,
+                None => {
+                    found.push(key);
+                    found.len() - 1
+                }
+            };
+            eoh.push(id as u32);
+        }
+    }
+    let mut order: Vec<u32> = (0..found.len() as u32).collect();
+    order.sort_by_key(|&i| found[i as usize][0]);
+    let mut renumber = vec![0u32; found.len()];
+    for (new, &old) in order.iter().enumerate() {
+        renumber[old as usize] = new as u32;
+    }
+    let edges = order.iter().map(|&i| found[i as usize]).collect();
+    (
+        edges,
+        eoh.into_iter().map(|e| renumber[e as usize]).collect(),
+    )
+}
+
+/// One-shot tessellation of `mesh` at `level` on one thread, the edges found by `search`.
+pub fn tessellate_one_shot(
+    mesh: &Mesh,
+    level: u32,
+    search: EdgeSearch,
+) -> Result<TessMesh, TessError> {
+    if level > MAX_LEVEL {
+        return Err(TessError::LevelTooHigh(level));
+    }
+    let mut out = TessMesh::default();
+    Tessellator::with_edge_search(mesh, search)?.run_into(level, 1, &mut out)?;
+    Ok(out)
+}
+
 /// Tessellates `mesh` as `opts` says into a new mesh.
 pub fn tessellate(mesh: &Mesh, opts: &TessOptions) -> Result<TessMesh, TessError> {
     let mut out = TessMesh::default();
@@ -755,6 +822,17 @@ pub fn tessellate_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_linear_scan_finds_the_same_edges_in_the_same_order() {
+        let mesh = crate::scene::BuiltinMesh::Blob.mesh();
+        let sorted = build_edges(mesh.positions.len(), &mesh.indices);
+        assert_eq!(build_edges_by_scan(&mesh.indices), sorted);
+        let a = tessellate_one_shot(&mesh, 2, EdgeSearch::Sorted).unwrap();
+        let b = tessellate_one_shot(&mesh, 2, EdgeSearch::LinearScan).unwrap();
+        assert_eq!(a.positions, b.positions);
+        assert_eq!(a.indices, b.indices);
+    }
 
     #[test]
     fn lattice_counts_and_orientation() {

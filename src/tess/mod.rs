@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 use crate::pn::{safe_normalize, FALLBACK_NORMAL};
 use crate::scene::Mesh;
 
-pub use cpu::{tessellate, tessellate_into, Tessellator};
+pub use cpu::{tessellate, tessellate_into, tessellate_one_shot, EdgeSearch, Tessellator};
 
 /// Highest level accepted: 2^8 = 256 segments per edge, 65 536 triangles per patch. (GL's own
 /// limit is a tessellation level of 64 = 2^6; level 8 only exists for density sweeps on small

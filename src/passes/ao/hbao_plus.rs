@@ -24,6 +24,7 @@ use super::{
 };
 use crate::passes::{PassId, PassRecord};
 use crate::render::{ColorFormat, Gpu, LayerTarget, Program, Target, TextureArray, Uniform};
+use crate::thesis::faults::ThesisFault;
 use anyhow::{bail, Result};
 use serde_json::json;
 
@@ -138,6 +139,11 @@ impl HbaoPlusPass {
             let depth_groups = (0..SLICES / mrt)
                 .map(|_| gpu.create_target(qw, qh, &vec![depth_format; mrt as usize], false))
                 .collect::<Result<Vec<_>>>()?;
+            if storage.reproduces(ThesisFault::LinearPackedDepth) {
+                for t in depth_groups.iter().flat_map(|g| &g.colors) {
+                    gpu.set_linear_filter(t.0)?;
+                }
+            }
             let results = (0..SLICES)
                 .map(|_| gpu.create_target(qw, qh, &[storage.ao], false))
                 .collect::<Result<Vec<_>>>()?;

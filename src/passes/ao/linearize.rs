@@ -10,6 +10,7 @@ use super::{
 use crate::passes::geometry::{unpack_depth, GeometryPass};
 use crate::passes::{PassId, PassRecord};
 use crate::render::{Gpu, Program, Target};
+use crate::thesis::faults::ThesisFault;
 use anyhow::{anyhow, Result};
 use serde_json::json;
 
@@ -23,6 +24,9 @@ impl LinearizePass {
     pub fn new(gpu: &mut dyn Gpu, storage: Storage, width: u32, height: u32) -> Result<Self> {
         let program = fullscreen_program(gpu, &storage, "linearize.frag", &[])?;
         let output = gpu.create_target(width, height, &[storage.depth_format()], false)?;
+        if storage.reproduces(ThesisFault::LinearPackedDepth) {
+            gpu.set_linear_filter(output.colors[0].0)?;
+        }
         Ok(LinearizePass {
             program,
             storage,

@@ -29,6 +29,7 @@ use crate::render::{
     ColorFormat, DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES,
 };
 use crate::scene::AoMethod;
+use crate::thesis::faults::{ThesisFault, ThesisFaults};
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -174,6 +175,8 @@ pub struct Storage {
     pub highp: bool,
     /// HBAO+'s slices in one texture array (gl4); else 16 separate textures.
     pub texture_arrays: bool,
+    /// The thesis faults the passes reproduce (none by default; [`crate::thesis::faults`]).
+    pub faults: ThesisFaults,
 }
 
 impl Storage {
@@ -196,7 +199,15 @@ impl Storage {
             data_float: gpu.float_textures(),
             highp: gpu.fragment_highp(),
             texture_arrays: gpu.texture_arrays(),
+            faults: gpu.thesis_faults(),
         }
+    }
+
+    /// Whether the passes reproduce `fault` here (LINEAR filtering applies to packed depth
+    /// only: float depth has no bytes to blend).
+    pub fn reproduces(&self, fault: ThesisFault) -> bool {
+        self.faults.contains(fault)
+            && (fault != ThesisFault::LinearPackedDepth || self.depth == DepthStorage::Rgba8Packed)
     }
 
     pub fn depth_format(&self) -> ColorFormat {
@@ -211,14 +222,43 @@ impl Storage {
     /// float: 0, 0, 0).
     pub fn defines(&self) -> Vec<(&'static str, String)> {
         let flag = |b: bool| if b { "1" } else { "0" }.to_string();
-        vec![
+        let mut defines = vec![
             (
                 "PACKED_DEPTH",
                 flag(self.depth == DepthStorage::Rgba8Packed),
             ),
             ("PACKED_NORMALS", flag(self.normals_packed)),
             ("DATA_RGBA8", flag(!self.data_float)),
-        ]
+        ];
+        // The thesis faults' variants, present only when reproduced: the correct passes' sources
+        // carry no trace of them.
+        for (fault, define) in [
+            (ThesisFault::DoubledPasses, "THESIS_AO_SQUARED"),
+            (ThesisFault::FloorForRound, "THESIS_FLOOR_FOR_ROUND"),
+            (
+                ThesisFault::ReinterleaveOffByTwo,
+                "THESIS_REINTERLEAVE_OFF_BY_TWO",
+            ),
+            (ThesisFault::LinearPackedDepth, "THESIS_LINEAR_PACKED_DEPTH"),
+        ] {
+            if self.reproduces(fault) {
+                defines.push((define, "1".to_string()));
+            }
+        }
+        defines
+    }
+
+    /// The AO parameters the passes use: `params`, with the thesis' radius faults applied
+    /// (4× the radius, and negative after the flipped view ray).
+    pub fn pass_params(&self, params: &AoParams) -> AoParams {
+        let mut p = *params;
+        if self.reproduces(ThesisFault::RadiusX4) {
+            p.radius *= 4.0;
+        }
+        if self.reproduces(ThesisFault::FlippedViewRay) {
+            p.radius = -p.radius;
+        }
+        p
     }
 
     pub fn depth_description(&self) -> String {
@@ -268,7 +308,7 @@ impl Storage {
 
     /// The parts of a record every AO pass shares.
     pub fn json(&self) -> serde_json::Value {
-        serde_json::json!({
+        let mut record = serde_json::json!({
             "profile": self.profile.name(),
             "depth": self.depth_description(),
             "ao_format": self.ao_description(),
@@ -288,7 +328,17 @@ impl Storage {
                      precision; fp16 only where the tier's formats say so, rounded deliberately"
                 }
             },
-        })
+        });
+        let reproduced: Vec<&str> = self
+            .faults
+            .iter()
+            .filter(|&f| self.reproduces(f))
+            .map(ThesisFault::name)
+            .collect();
+        if !reproduced.is_empty() {
+            record["thesis_faults"] = serde_json::json!(reproduced);
+        }
+        record
     }
 }
 
@@ -470,6 +520,8 @@ impl AoPipeline {
             bail!("AO pipeline {width}x{height} over a {gw}x{gh} G-buffer: the sizes must match");
         }
         let storage = Storage::for_gpu(gpu);
+        // The parameters as the passes use them: the thesis' radius faults, when reproduced.
+        let params = &storage.pass_params(params);
         let gbuffer_packed = geometry.layout == GBufferLayout::Rgba8Packed;
         if gbuffer_packed != storage.normals_packed {
             bail!(

@@ -1,0 +1,349 @@
+//! A run, the work of `portloss run` (and of `portloss thesis`, which runs it per scene and
+//! tier): [`plan`] (scene, size, tier, tessellation level, AO methods, pass list), render (each
+//! rig's frames, [`super::render`]), [`compare`] (the profiles' difference, each AO image
+//! against gl4 and the truths), write ([`crate::output::run_folder`]). With `--trace` the webgl1
+//! rig records what it sends through the gate, written as `<out>/trace/`.
+
+use super::frames::FrameArgs;
+use super::references::{self, References};
+use super::render::{self, ProfileRun, RenderOptions};
+use super::scene::SceneSetup;
+use super::truth::{self, TruthArgs, TruthInput, TruthRun};
+use super::{OpenOptions, Progress, Recording, Rig, Under};
+use crate::measure::image_diff::ImageDiff;
+use crate::measure::profile_diff::FrameImages;
+use crate::measure::{AoComparison, AoOutputs, AoReferences, ProfileDiff, TruthReferences};
+use crate::output::run_folder::{self, RunReport};
+use crate::passes::ao::AoParams;
+use crate::passes::geometry::GBufferData;
+use crate::passes::{self, PassNeeds, PassPlan};
+use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
+use crate::scene::description::DEFAULT_RUN_SCENE;
+use crate::scene::{AoMethod, Region, Scene, Size, TessNeeds};
+use crate::thesis::faults::ThesisFaults;
+use crate::truth::Truth;
+use crate::webgl1::precision::PrecisionSwitch;
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// A built-in scene (showcase, blob, blob-ao, hall), a scene TOML file or an OBJ mesh
+    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase.
+    #[arg(long, value_parser = Scene::resolve)]
+    pub scene: Option<Scene>,
+    /// The profiles to render under.
+    #[arg(long, value_enum, default_value_t = ProfileChoice::Both)]
+    pub profile: ProfileChoice,
+    /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
+    #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
+    pub tier: Tier,
+    /// Output size WxH (default: the scene's, 1920x1080 for built-ins).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<Size>,
+    /// Output folder; replaced whole only when the run succeeds.
+    #[arg(long, default_value = "portloss-out")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub frames: FrameArgs,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Tessellation level L (webgl1 CPU lattice, 0-8); gl4 renders the hardware level of
+    /// nearest triangle count. Default: the scene's highest level.
+    #[arg(long)]
+    pub tess: Option<u32>,
+    /// AO methods, comma-separated. Default: the scene's [needs] ao.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub ao: Option<Vec<AoMethod>>,
+    #[command(flatten)]
+    pub truth: TruthArgs,
+    /// Print run.json to stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Record what the webgl1 profile sends through the WebGL 1 gate (set-up and the first
+    /// frame, with the emulator's read-back at each pass's end) as <out>/trace/, for
+    /// `portloss browser-check`.
+    #[arg(long)]
+    pub trace: bool,
+    /// How the webgl1 profile computes floats: `tier` (the tier's precision formats, fp16 where
+    /// they say so) or `fp32` (every qualifier fp32, to compare the tier's API path alone).
+    #[arg(long, value_enum, default_value_t = PrecisionSwitch::Tier)]
+    pub precision: PrecisionSwitch,
+    /// Reproduce one of the thesis' faults (repeatable; `all` for every one): doubled-passes,
+    /// radius-x4, flipped-view-ray, floor-for-round, reinterleave-off-by-two,
+    /// linear-packed-depth, index-wrap, vvtvn-split, quadratic-edge-search (docs/DESIGN.md §5;
+    /// each changes only what it names, on the profile the thesis had it on).
+    #[arg(long = "thesis-fault", value_name = "NAME", value_parser = ThesisFaults::parse_arg)]
+    pub thesis_faults: Vec<ThesisFaults>,
+    /// Parameters of every AO pass and of the ground truth (not on the command line).
+    #[arg(skip)]
+    pub ao_params: AoParams,
+}
+
+impl RunArgs {
+    /// The thesis faults asked for, as one set.
+    pub fn faults(&self) -> ThesisFaults {
+        ThesisFaults::from_args(&self.thesis_faults)
+    }
+}
+
+impl Default for RunArgs {
+    /// The command line's defaults (`portloss run` with no flags).
+    fn default() -> Self {
+        super::args_from(&[]).expect("run's defaults parse")
+    }
+}
+
+/// What a finished run hands back.
+pub struct RunSummary {
+    pub out: PathBuf,
+    pub profiles: Vec<ProfileRun>,
+    pub final_diff: Option<ImageDiff>,
+    /// The AO ground truth, when one was computed.
+    pub truth: Option<Truth>,
+    /// Per profile, per AO method: its comparisons.
+    pub ao: Vec<Vec<AoComparison>>,
+}
+
+/// What the run will do, decided before any context opens.
+pub struct RunPlan {
+    pub setup: SceneSetup,
+    pub unders: Vec<Under>,
+    pub ao_methods: Vec<AoMethod>,
+    pub pass_plan: PassPlan,
+}
+
+/// The comparisons of a run's renderings.
+pub struct RunComparison {
+    /// Per profile, per AO method.
+    pub ao: Vec<Vec<AoComparison>>,
+    pub difference: Option<ProfileDiff>,
+    pub truth: Option<TruthRun>,
+    /// With a truth: the converged estimates, the blurred truth and its composite (gl4).
+    pub references: Option<References>,
+    /// The scene region each pixel shows, where the scene defines regions (with a truth).
+    pub regions: Option<Vec<Option<Region>>>,
+}
+
+/// Plan, render, compare, write.
+pub fn run(args: &RunArgs) -> Result<RunSummary> {
+    let progress = Progress { on: !args.quiet };
+    let plan = plan(args)?;
+    let (width, height) = plan.setup.size();
+    progress.say(format!(
+        "scene `{}`: {} triangles, {width}x{height}, profiles {}",
+        plan.setup.scene.name,
+        plan.setup.mesh().triangle_count(),
+        plan.unders
+            .iter()
+            .map(|u| u.profile().name())
+            .collect::<Vec<_>>()
+            .join(" + ")
+    ));
+    let options = OpenOptions {
+        recording: if args.trace {
+            Recording::Webgl1Trace
+        } else {
+            Recording::Off
+        },
+        precision: args.precision,
+        faults: args.faults(),
+    };
+    let mut rigs = Rig::open_all_with(plan.unders.clone(), options)?;
+    let opts = RenderOptions {
+        frames: args.frames,
+        ao_methods: &plan.ao_methods,
+        ao_params: &args.ao_params,
+        progress,
+    };
+    let profiles = rigs
+        .iter_mut()
+        .map(|rig| render::render_profile(rig, &plan.setup, &opts))
+        .collect::<Result<Vec<_>>>()?;
+    let comparison = compare(&plan, args, &profiles, &mut rigs, progress)?;
+    progress.say(format!("writing {}", args.out.display()));
+    let out = run_folder::write(
+        &args.out,
+        &RunReport {
+            setup: &plan.setup,
+            pass_plan: &plan.pass_plan,
+            frames: args.frames,
+            ao_params: (!plan.ao_methods.is_empty()).then_some(&args.ao_params),
+            profiles: &profiles,
+            ao_comparisons: &comparison.ao,
+            difference: comparison.difference.as_ref(),
+            truth: comparison.truth.as_ref(),
+            references: comparison.references.as_ref(),
+            faults: args.faults(),
+        },
+    )?;
+    Ok(RunSummary {
+        out,
+        final_diff: comparison.difference.map(|d| d.final_image),
+        truth: comparison.truth.map(|t| t.truth),
+        ao: comparison.ao,
+        profiles,
+    })
+}
+
+/// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with `--size` and `--tess` applied and
+/// set up, the rigs to open, the AO methods (`--ao` or the scene's, duplicates dropped) and the
+/// pass list.
+pub fn plan(args: &RunArgs) -> Result<RunPlan> {
+    args.frames.validate()?;
+    if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {
+        anyhow::bail!(
+            "--trace records what the webgl1 profile sends through the WebGL 1 gate: it needs \
+             --profile webgl1 or both, not {}",
+            ProfileKind::Gl4
+        );
+    }
+    let mut scene = match &args.scene {
+        Some(scene) => scene.clone(),
+        None => Scene::builtin(DEFAULT_RUN_SCENE).context("the default scene is built in")?,
+    };
+    if let Some(size) = args.size {
+        scene.size = size.into();
+    }
+    if let Some(level) = args.tess {
+        // --tess on any scene: it then tessellates (and gets PN's welded normals) at that level.
+        scene.needs.tessellation = Some(TessNeeds {
+            levels: vec![level as i32],
+        });
+    }
+    let mut ao_methods: Vec<AoMethod> = Vec::new();
+    for &m in args.ao.as_deref().unwrap_or(&scene.needs.ao) {
+        if !ao_methods.contains(&m) {
+            ao_methods.push(m);
+        }
+    }
+    if !ao_methods.is_empty() {
+        args.ao_params.validate()?;
+    }
+    let setup = SceneSetup::new(scene)?;
+    let pass_plan = passes::plan(&PassNeeds {
+        tessellation_levels: setup
+            .scene
+            .needs
+            .tessellation
+            .as_ref()
+            .map(|t| t.levels.clone())
+            .unwrap_or_default(),
+        ao: ao_methods.clone(),
+    });
+    Ok(RunPlan {
+        setup,
+        unders: Under::each(&args.profile.profiles(), std::slice::from_ref(&args.tier)),
+        ao_methods,
+        pass_plan,
+    })
+}
+
+/// webgl1 against gl4 (final image, G-buffer); the AO ground truth from gl4's G-buffer (else the
+/// first profile's) and, with it, the references rendered on gl4 (each method's converged
+/// estimate, the truth blurred and composited: [`references::render`]); every AO image against
+/// gl4's of the same method, the truths and its method's converged estimate
+/// ([`AoComparison`]).
+pub fn compare(
+    plan: &RunPlan,
+    args: &RunArgs,
+    profiles: &[ProfileRun],
+    rigs: &mut [Rig],
+    progress: Progress,
+) -> Result<RunComparison> {
+    let find = |p: ProfileKind| profiles.iter().find(|r| r.under.profile() == p);
+    let (gl4, webgl1) = (find(ProfileKind::Gl4), find(ProfileKind::Webgl1));
+    let difference = match (gl4, webgl1) {
+        (Some(a), Some(b)) => Some(ProfileDiff::new(frame_images(a), frame_images(b))?),
+        _ => None,
+    };
+    let start = if !args.truth.no_truth && !plan.ao_methods.is_empty() {
+        let drawn: Vec<(ProfileKind, &GBufferData)> = profiles
+            .iter()
+            .map(|r| (r.under.profile(), &r.gbuffer))
+            .collect();
+        Some(truth::start_gbuffer(&plan.setup, rigs, &drawn)?)
+    } else {
+        None
+    };
+    let truth = match &start {
+        Some((gbuffer, from)) => Some(truth::compute(
+            &TruthInput {
+                setup: &plan.setup,
+                gbuffer,
+                gbuffer_from: from.clone(),
+                params: &args.ao_params,
+                cache_dir: &args.truth.cache_dir_for(&args.out),
+            },
+            &args.truth,
+            progress,
+        )?),
+        None => None,
+    };
+    let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
+    let (references, regions) = match (&truth, gl4_rig) {
+        (Some(t), Some(rig)) => (
+            Some(references::render(
+                rig,
+                &plan.setup,
+                &plan.ao_methods,
+                &args.ao_params,
+                Some(&t.truth.ao),
+                progress,
+            )?),
+            references::pixel_regions(&plan.setup)?,
+        ),
+        _ => (None, None),
+    };
+    let truth_refs = match (&truth, &start) {
+        (Some(t), Some((base, _))) => Some(TruthReferences {
+            full: &t.truth.ao,
+            onscreen: &t.truth.ao_onscreen,
+            full_blurred: references.as_ref().and_then(|r| r.truth_blurred.as_deref()),
+            final_image: references.as_ref().and_then(|r| r.truth_final.as_ref()),
+            depth: &base.depth,
+            regions: regions.as_deref(),
+        }),
+        _ => None,
+    };
+    let (width, height) = plan.setup.size();
+    let mut ao = Vec::new();
+    for r in profiles {
+        let mut per_method = Vec::new();
+        for m in &r.ao {
+            let gl4_ao = gl4
+                .filter(|_| r.under.profile() != ProfileKind::Gl4)
+                .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
+            let refs = AoReferences {
+                width,
+                height,
+                intensity: args.ao_params.intensity,
+                gl4: gl4_ao.map(|g| g.ao.as_slice()),
+                truth: truth_refs,
+                converged: references.as_ref().and_then(|r| r.converged_of(m.method)),
+            };
+            let outputs = AoOutputs {
+                raw: &m.raw_ao,
+                blurred: &m.ao,
+                final_image: Some(&m.final_image),
+            };
+            per_method.push(AoComparison::new(&outputs, &refs)?);
+        }
+        ao.push(per_method);
+    }
+    Ok(RunComparison {
+        ao,
+        difference,
+        truth,
+        references,
+        regions,
+    })
+}
+
+fn frame_images(r: &ProfileRun) -> FrameImages<'_> {
+    FrameImages {
+        final_image: &r.final_image,
+        gbuffer: &r.gbuffer,
+    }
+}

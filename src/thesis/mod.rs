@@ -1,0 +1,256 @@
+//! The thesis reproduced (`portloss thesis`): its Chapter 5 grid — Suzanne with and without
+//! tessellation and the Sibenik cathedral, through SSAO, HBAO and HBAO+, under gl4 and webgl1
+//! (`desktop` and `min`) at its settings (1920×1080, FOV 45°, near 1, far 2000: the scene files
+//! in `assets/`) — into one report: the image grid (Table 1), each cell's error against the
+//! ray-traced truth (in place of Table 2's survey scores), frame and AO times (Tables 3/5), the
+//! copies a frame budget holds (Tables 4/6), the thesis' figures beside portloss's, its claims
+//! with portloss's verdicts, and how much of its GL-vs-WebGL difference each of its faults
+//! accounts for.
+//!
+//! [`grid`] runs the scenes, [`budget`] counts copies, [`attribution`] runs the faults,
+//! [`claims`] judges the claims, [`figures`] holds the thesis' own numbers, [`page`] writes
+//! thesis.html; [`faults`] is the switches themselves (used by `run --thesis-fault` too).
+
+pub mod attribution;
+pub mod budget;
+pub mod claims;
+pub mod faults;
+pub mod figures;
+pub mod grid;
+pub mod page;
+
+use crate::measure::timing::{self, median};
+use crate::output::StagedDir;
+use crate::passes::ao::AoParams;
+use crate::rig::frames::{time_ao, AoTiming, FrameArgs};
+use crate::rig::scene::{DrawnScene, SceneSetup};
+use crate::rig::truth::TruthArgs;
+use crate::rig::{Progress, Rig, Under};
+use crate::scene::{AoMethod, Size};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The thesis record's file name, and the page's.
+pub const THESIS_JSON: &str = "thesis.json";
+pub const THESIS_HTML: &str = "thesis.html";
+
+/// What `portloss thesis` was asked for.
+pub struct ThesisOptions {
+    pub out: PathBuf,
+    /// The folder of the thesis' scene files (`suzanne.toml`, …; `sibenik.obj` if present).
+    pub assets: PathBuf,
+    /// The grid's size (the thesis': 1920×1080).
+    pub size: Size,
+    /// The size of the copies search and of the fault runs.
+    pub budget_size: Size,
+    pub fault_size: Size,
+    pub frames: FrameArgs,
+    /// Frames of each copies measurement.
+    pub budget_frames: FrameArgs,
+    pub truth: TruthArgs,
+    pub progress: Progress,
+}
+
+/// SSAO's pass at 16 and at 64 samples on gl4 (the thesis found 64 faster).
+#[derive(Debug, Clone, Serialize)]
+pub struct SsaoSamples {
+    pub scene: String,
+    pub ms_16: f64,
+    pub ms_64: f64,
+}
+
+/// The webgl1 CPU lattice of Suzanne at one level.
+#[derive(Debug, Clone, Serialize)]
+pub struct TessLevel {
+    pub level: u32,
+    pub triangles: usize,
+    pub vertices: usize,
+    /// One-shot, one thread, median of 3.
+    pub cpu_ms: f64,
+}
+
+/// Everything the reproduction measured (thesis.json), and what the page shows.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThesisRecord {
+    pub portloss_version: &'static str,
+    pub clock: &'static str,
+    pub size: [u32; 2],
+    pub budget_size: [u32; 2],
+    pub measured_frames: usize,
+    pub warmup_frames: usize,
+    pub scenes: Vec<grid::GridScene>,
+    pub cells: Vec<grid::GridCell>,
+    pub budgets: Vec<budget::Budget>,
+    pub ssao_samples: Option<SsaoSamples>,
+    /// Suzanne's triangles before tessellation.
+    pub input_triangles: usize,
+    pub tess_levels: Vec<TessLevel>,
+    pub attribution: attribution::Attribution,
+    pub claims: Vec<claims::Claim>,
+    /// Each context's version, renderer and vendor.
+    pub contexts: Vec<(String, String)>,
+    /// Wall time of the whole reproduction, seconds.
+    pub wall_s: f64,
+}
+
+/// Highest lattice level the tessellation table measures (level 6: 4 M triangles of Suzanne).
+pub const TESS_TABLE_MAX_LEVEL: u32 = 6;
+
+/// Run the reproduction into `opts.out` (replaced whole only when everything is written).
+pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
+    let start = Instant::now();
+    let scenes = grid::scenes(&opts.assets)?;
+    let staged = StagedDir::new(&opts.out)?;
+    // The runs write inside the staging folder; the truth cache belongs beside the final one.
+    let mut truth = opts.truth.clone();
+    truth.cache_dir = Some(opts.truth.cache_dir_for(&opts.out));
+    let cells = grid::run_grid(
+        &scenes,
+        &grid::GridOptions {
+            size: opts.size,
+            frames: opts.frames,
+            truth: &truth,
+            progress: opts.progress,
+        },
+        &staged,
+    )?;
+    let unders = std::iter::once(Under::Gl4)
+        .chain(grid::tiers()?.into_iter().map(Under::Webgl1))
+        .collect::<Vec<_>>();
+    let mut rigs = Rig::open_all(unders)?;
+    let contexts = rigs.iter().map(|r| (r.label(), r.describe())).collect();
+    let params = AoParams::default();
+    let mut budgets = Vec::new();
+    for s in scenes.iter().filter(|s| s.name.starts_with("suzanne")) {
+        let mut scene = s.scene.clone();
+        scene.size = opts.budget_size.into();
+        let setup = SceneSetup::new(scene)?;
+        for rig in rigs.iter_mut() {
+            budgets.push(budget::search(
+                rig,
+                &setup,
+                &AoMethod::ALL,
+                &params,
+                opts.budget_frames,
+                opts.progress,
+            )?);
+        }
+    }
+    let church = &scenes[0];
+    let ssao_samples = Some(ssao_samples(&mut rigs[0], church, opts)?);
+    drop(rigs);
+    let suzanne = scenes
+        .iter()
+        .find(|s| s.name == "suzanne-tess")
+        .context("the grid has suzanne-tess")?;
+    let (input_triangles, tess_levels) = tess_levels(suzanne, opts.progress)?;
+    let attribution = attribution::attribute(
+        &scenes,
+        opts.fault_size,
+        opts.frames,
+        opts.progress,
+        &staged,
+    )?;
+    let mut record = ThesisRecord {
+        portloss_version: env!("CARGO_PKG_VERSION"),
+        clock: timing::CLOCK,
+        size: [opts.size.width, opts.size.height],
+        budget_size: [opts.budget_size.width, opts.budget_size.height],
+        measured_frames: opts.frames.frames,
+        warmup_frames: opts.frames.warmup,
+        scenes,
+        cells,
+        budgets,
+        ssao_samples,
+        input_triangles,
+        tess_levels,
+        attribution,
+        claims: Vec::new(),
+        contexts,
+        wall_s: 0.0,
+    };
+    record.claims = claims::claims(&record);
+    record.wall_s = start.elapsed().as_secs_f64();
+    staged.write(THESIS_JSON, &serde_json::to_vec_pretty(&record)?)?;
+    staged.write(THESIS_HTML, page::render(&record, staged.dir())?.as_bytes())?;
+    Ok((staged.commit()?, record))
+}
+
+/// gl4's SSAO pass at 16 and 64 samples over the church's G-buffer, at the grid's size.
+fn ssao_samples(
+    rig: &mut Rig,
+    church: &grid::GridScene,
+    opts: &ThesisOptions,
+) -> Result<SsaoSamples> {
+    opts.progress.say(format!(
+        "thesis: gl4 SSAO at 16 and 64 samples on `{}`",
+        church.name
+    ));
+    let mut scene = church.scene.clone();
+    scene.size = opts.size.into();
+    let setup = SceneSetup::new(scene)?;
+    let drawn = DrawnScene::new(rig, &setup)?;
+    let frame = setup.frame();
+    let mut ms = Vec::new();
+    for samples in [16, 64] {
+        let params = AoParams {
+            ssao_samples: samples,
+            ..AoParams::default()
+        };
+        let (_, times) = time_ao(
+            rig.gpu(),
+            &drawn.geometry,
+            &frame,
+            &AoTiming {
+                method: AoMethod::Ssao,
+                params: &params,
+                frames: opts.frames,
+                read: false,
+            },
+        )?;
+        let pass = times
+            .iter()
+            .find(|t| t.pass == crate::passes::PassId::Ssao)
+            .context("the SSAO pipeline times its pass")?;
+        ms.push(pass.median_ms);
+    }
+    drawn.delete(rig.gpu());
+    Ok(SsaoSamples {
+        scene: church.name.clone(),
+        ms_16: ms[0],
+        ms_64: ms[1],
+    })
+}
+
+/// Suzanne's CPU lattice at levels 0 to [`TESS_TABLE_MAX_LEVEL`], timed.
+fn tess_levels(suzanne: &grid::GridScene, progress: Progress) -> Result<(usize, Vec<TessLevel>)> {
+    let setup = SceneSetup::new(suzanne.scene.clone())?;
+    let mesh = setup.mesh();
+    let mut out = Vec::new();
+    for level in 0..=TESS_TABLE_MAX_LEVEL {
+        progress.say(format!("thesis: CPU lattice of Suzanne at level {level}"));
+        let mut samples = Vec::new();
+        let mut made = None;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let m = crate::tess::tessellate_one_shot(mesh, level, Default::default())?;
+            samples.push(t.elapsed().as_secs_f64() * 1e3);
+            made = Some(m);
+        }
+        let m = made.context("tessellated")?;
+        out.push(TessLevel {
+            level,
+            triangles: m.triangle_count(),
+            vertices: m.vertex_count(),
+            cpu_ms: median(&samples),
+        });
+    }
+    Ok((mesh.triangle_count(), out))
+}
+
+/// The thesis folder's page, for tests and `--json` readers: `<dir>/thesis.html`.
+pub fn page_path(dir: &Path) -> PathBuf {
+    dir.join(THESIS_HTML)
+}
