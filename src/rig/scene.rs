@@ -109,8 +109,9 @@ impl SceneSetup {
                 let m = crate::tess::tessellate(mesh, &one_shot(level))?.to_mesh();
                 let note = format!(
                     "the CPU PN lattice at level {level} ({} triangles), one-shot: the webgl1 mesh, \
-                     traced from webgl1's G-buffer (gl4's hardware tessellation at the paired level \
-                     puts its surface slightly elsewhere, so gl4's surface is not traced exactly)",
+                     traced from its own G-buffer, drawn on gl4 (gl4's hardware tessellation at the \
+                     paired level puts its surface slightly elsewhere, so gl4's surface is not \
+                     traced exactly)",
                     m.triangle_count()
                 );
                 Ok((Some(m), note))

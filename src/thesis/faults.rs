@@ -103,9 +103,10 @@ impl ThesisFault {
             }
             ThesisFault::LinearPackedDepth => {
                 "webgl1, tiers without float textures (depth packed into RGBA8): the packed \
-                 depth is LINEAR-filtered and read at the samples' unsnapped positions, so \
-                 neighbouring texels' bytes blend into a wrong depth; the AO images change \
-                 (on tiers with float depth it changes nothing)"
+                 depth textures are LINEAR-filtered and the horizon march reads them at its \
+                 samples' unsnapped positions, so neighbouring texels' bytes blend into a wrong \
+                 depth (SSAO's reads, at texel centres up to rounding, change too): every \
+                 webgl1 AO image changes; on tiers with float depth nothing does"
             }
             ThesisFault::IndexWrap => {
                 "webgl1: indices uploaded as 16 bits whatever the vertex count, so past 65535 \

@@ -20,5 +20,7 @@ mod shaders;
 mod stiff;
 mod support;
 mod tess;
+mod thesis;
+mod thesis_faults;
 mod truth;
 mod webgl1;

@@ -440,8 +440,9 @@ fn bench_ao_times_every_method_per_pass_with_the_ratios() {
     assert!(format_bench_ao(&report).contains("hbao+/hbao"));
 }
 
-/// A tessellated scene's truth traces the CPU PN lattice, webgl1's mesh, so it starts from
-/// webgl1's G-buffer: from gl4's (hardware tessellation, a slightly different surface) half the
+/// A tessellated scene's truth traces the CPU PN lattice, webgl1's mesh, so it starts from that
+/// mesh's own G-buffer (drawn on gl4): from gl4's hardware tessellation (a slightly different
+/// surface) half the
 /// rays began below the traced surface and the smooth blob read as a moiré of black (measured
 /// at 960×540: HBAO then "found" 17 % of the truth's occlusion, 95 % after).
 #[test]

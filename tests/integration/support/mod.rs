@@ -3,5 +3,6 @@
 #![allow(dead_code)]
 
 pub mod ao;
+pub mod browser_page;
 pub mod tolerance;
 pub mod truth;

@@ -1,0 +1,87 @@
+//! Loading a report page in headless Chromium and reading back what a script in the page found:
+//! how many images decoded, which failed, how many plots were drawn (report.rs, thesis.rs).
+
+use portloss::browser::chromium::{self, COMMON_FLAGS};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Run in the page at its load event (every image fetched): draw each image (which decodes
+/// it) and read a pixel back, measure every plot, and write the findings into the DOM for
+/// `--dump-dom`.
+const CHECK_SCRIPT: &str = r#"<script>
+window.addEventListener('load', () => {
+  const ctx = document.createElement('canvas').getContext('2d', {willReadFrequently: true});
+  const failed = [...document.images].filter(img => {
+    if (!img.complete || img.naturalWidth === 0) return true;
+    try { ctx.drawImage(img, 0, 0, 1, 1); return ctx.getImageData(0, 0, 1, 1).data[3] === 0; }
+    catch (e) { return true; }
+  }).map(img => img.alt);
+  const plots = [...document.querySelectorAll('svg.plot')];
+  const drawn = plots.filter(p => { const b = p.getBBox(); return b.width > 0 && b.height > 0
+    && p.querySelectorAll('circle, rect').length > 1; }).length;
+  const out = document.createElement('pre');
+  out.id = 'portloss-check';
+  out.textContent = JSON.stringify({images: document.images.length, failed, plots: plots.length,
+    drawn});
+  document.body.append(out);
+});
+</script>"#;
+
+/// The check's findings on `html` as Chromium loaded it, and Chromium's stderr.
+pub fn check_in_chromium(html: &str, dir: &Path, name: &str) -> (serde_json::Value, Vec<String>) {
+    let page = dir.join(format!("{name}.html"));
+    std::fs::write(
+        &page,
+        html.replace("</body>", &format!("{CHECK_SCRIPT}\n</body>")),
+    )
+    .unwrap();
+    let (dom, stderr) = dump_dom(&page, &dir.join(format!("{name}-profile")));
+    const MARK: &str = "<pre id=\"portloss-check\">";
+    let start = dom
+        .find(MARK)
+        .unwrap_or_else(|| panic!("the check did not run: {}", stderr.join("\n")))
+        + MARK.len();
+    let json = &dom[start..start + dom[start..].find("</pre>").unwrap()];
+    (
+        serde_json::from_str(&json.replace("&quot;", "\"")).unwrap(),
+        stderr,
+    )
+}
+
+/// Chromium's DOM of `page` once loaded (`--dump-dom`; virtual time lets the check's promises
+/// settle first), and its stderr (where `--enable-logging=stderr` puts the console).
+fn dump_dom(page: &Path, profile: &Path) -> (String, Vec<String>) {
+    const TIMEOUT: Duration = Duration::from_secs(120);
+    let exe = chromium::locate(None).unwrap();
+    let out = dir_of(page).join("dom.html");
+    let err = dir_of(page).join("chromium.log");
+    let mut child = Command::new(exe)
+        .args(COMMON_FLAGS)
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(["--virtual-time-budget=20000", "--dump-dom"])
+        .arg(format!("file://{}", page.display()))
+        .stdin(Stdio::null())
+        .stdout(std::fs::File::create(&out).unwrap())
+        .stderr(std::fs::File::create(&err).unwrap())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > TIMEOUT {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("Chromium did not finish within {TIMEOUT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let stderr = std::fs::read_to_string(&err).unwrap();
+    (
+        std::fs::read_to_string(&out).unwrap(),
+        stderr.lines().map(str::to_string).collect(),
+    )
+}
+
+fn dir_of(p: &Path) -> &Path {
+    p.parent().unwrap()
+}
