@@ -32,7 +32,7 @@ pub struct ThesisArgs {
     #[command(flatten)]
     pub frames: FrameArgs,
     /// Measured frames of each copies measurement (after one warm-up frame).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 2)]
     pub budget_frames: usize,
     #[command(flatten)]
     pub truth: TruthArgs,
