@@ -2,7 +2,7 @@
 // HBAO (glsl_shared/horizon.glsl) under WebGL 1: texture2D at texel centres (NEAREST) instead
 // of texelFetch; depth float or RGBA8-packed (PACKED_DEPTH); the jitter in a 4x4 texture,
 // float or RGBA8 8x4 with two bytes a value (DATA_RGBA8).
-// Defines: DIRECTIONS, STEPS, PACKED_DEPTH, DATA_RGBA8.
+// Defines: DIRECTIONS, STEPS, FULL_RES_FIRST_STEP, FIRST_GRID_STEP, PACKED_DEPTH, DATA_RGBA8.
 // Defaults when compiled without the pass's #defines (e.g. `portloss check`): the
 // tier-min variant and the AoParams defaults.
 #ifndef DIRECTIONS
@@ -10,6 +10,12 @@
 #endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#ifndef FULL_RES_FIRST_STEP
+#define FULL_RES_FIRST_STEP 0
+#endif
+#ifndef FIRST_GRID_STEP
+#define FIRST_GRID_STEP 0
 #endif
 #ifndef PACKED_DEPTH
 #define PACKED_DEPTH 1

@@ -2,7 +2,7 @@
 // HBAO+ per-slice AO (glsl_shared/horizon.glsl) under WebGL 1: one of 16 separate
 // quarter-resolution depth textures instead of an array layer (uLayer: which, for the
 // record), texture2D at texel centres (NEAREST); the slice's jitter and offset as per-draw
-// uniforms. Defines: DIRECTIONS, STEPS, PACKED_DEPTH.
+// uniforms. Defines: DIRECTIONS, STEPS, FULL_RES_FIRST_STEP, FIRST_GRID_STEP, PACKED_DEPTH.
 // Defaults when compiled without the pass's #defines (e.g. `portloss check`): the
 // tier-min variant and the AoParams defaults.
 #ifndef DIRECTIONS
@@ -10,6 +10,12 @@
 #endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#ifndef FULL_RES_FIRST_STEP
+#define FULL_RES_FIRST_STEP 1
+#endif
+#ifndef FIRST_GRID_STEP
+#define FIRST_GRID_STEP 1
 #endif
 #ifndef PACKED_DEPTH
 #define PACKED_DEPTH 1

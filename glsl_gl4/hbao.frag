@@ -1,12 +1,18 @@
 #version 450 core
 // HBAO (glsl_shared/horizon.glsl) at full resolution, texelFetch: depth from R32F, the 4x4
-// jitter from a float texture. Defines: DIRECTIONS, STEPS.
+// jitter from a float texture. Defines: DIRECTIONS, STEPS, FULL_RES_FIRST_STEP, FIRST_GRID_STEP.
 // Defaults when compiled without the pass's #defines: the AoParams defaults.
 #ifndef DIRECTIONS
 #define DIRECTIONS 8
 #endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#ifndef FULL_RES_FIRST_STEP
+#define FULL_RES_FIRST_STEP 0
+#endif
+#ifndef FIRST_GRID_STEP
+#define FIRST_GRID_STEP 0
 #endif
 uniform sampler2D uDepth;    // R32F linear depth, 0 = background
 uniform sampler2D uJitter;   // 4 x 4 RGBA32F (cos, sin, r, 0)

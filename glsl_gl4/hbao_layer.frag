@@ -2,13 +2,19 @@
 // HBAO+ ("cache-aware HBAO", nvpro-samples gl_ssao): HBAO (glsl_shared/horizon.glsl) on layer
 // uLayer of the deinterleaved depth array, marching its quarter-resolution texels, with the
 // layer's jitter as a per-draw constant; normals reconstructed from the full-resolution depth.
-// texelFetch. Defines: DIRECTIONS, STEPS.
+// texelFetch. Defines: DIRECTIONS, STEPS, FULL_RES_FIRST_STEP, FIRST_GRID_STEP.
 // Defaults when compiled without the pass's #defines: the AoParams defaults.
 #ifndef DIRECTIONS
 #define DIRECTIONS 8
 #endif
 #ifndef STEPS
 #define STEPS 4
+#endif
+#ifndef FULL_RES_FIRST_STEP
+#define FULL_RES_FIRST_STEP 1
+#endif
+#ifndef FIRST_GRID_STEP
+#define FIRST_GRID_STEP 1
 #endif
 uniform sampler2DArray uSliceDepth; // the 16 quarter-resolution R32F slices, one a layer
 uniform sampler2D uDepth;           // full-resolution R32F linear depth

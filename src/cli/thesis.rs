@@ -23,8 +23,8 @@ pub struct ThesisArgs {
     /// The grid's size (the thesis': 1920x1080).
     #[arg(long, value_name = "WxH", default_value = "1920x1080")]
     pub size: Size,
-    /// Size of the copies search (Tables 4/6).
-    #[arg(long, value_name = "WxH", default_value = "1920x1080")]
+    /// Size of the copies search (Tables 4/6; each count needs a dozen timed frames).
+    #[arg(long, value_name = "WxH", default_value = "960x540")]
     pub budget_size: Size,
     /// Size of the fault runs (11 runs a scene).
     #[arg(long, value_name = "WxH", default_value = "960x540")]

@@ -116,10 +116,10 @@ pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
         },
         &staged,
     )?;
-    let unders = std::iter::once(Under::Gl4)
-        .chain(grid::tiers()?.into_iter().map(Under::Webgl1))
-        .collect::<Vec<_>>();
-    let mut rigs = Rig::open_all(unders)?;
+    // The copies are counted under gl4 and webgl1 at the desktop tier (the thesis counted them
+    // on desktop browsers); the min tier's emulated fp16 makes its frames measure the emulation.
+    let desktop = crate::profile::parse_tier_arg("desktop").map_err(|e| anyhow::anyhow!(e))?;
+    let mut rigs = Rig::open_all([Under::Gl4, Under::Webgl1(desktop)])?;
     let contexts = rigs.iter().map(|r| (r.label(), r.describe())).collect();
     let params = AoParams::default();
     let mut budgets = Vec::new();

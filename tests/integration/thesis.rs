@@ -119,9 +119,9 @@ fn the_thesis_record_has_every_cell_budget_fault_run_and_claim() {
         let webgl1 = c["profile"].as_str().unwrap().starts_with("webgl1");
         assert_eq!(c["flip_vs_gl4"].as_f64().is_some(), webgl1, "{c}");
     }
-    // Copies: Suzanne with and without tessellation under three profiles, from one copy up.
+    // Copies: Suzanne with and without tessellation under gl4 and webgl1, from one copy up.
     let budgets = r["budgets"].as_array().unwrap();
-    assert_eq!(budgets.len(), 6);
+    assert_eq!(budgets.len(), 4);
     for b in budgets {
         assert_eq!(b["points"][0]["copies"], 1, "{b}");
         assert_eq!(b["copies"].as_array().unwrap().len(), 3, "{b}");

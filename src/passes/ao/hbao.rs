@@ -52,8 +52,10 @@ pub fn horizon_json(a: &AoParams) -> Value {
         "intensity": a.intensity,
         "seed": a.seed,
         "radius_pixels": "R * height * P[1][1] / (2 * depth)",
-        "step": "sample j at max(t² radius_pixels, j + 1) pixels, t = (j + jitter.r) / steps \
-                 (HBAO+: slice texels, radius / 4), snapped with floor(x + 0.5)",
+        "step": "sample j at max(t² radius_pixels, j + 1) pixels, t = (j + jitter.r) / steps, \
+                 snapped with floor(x + 0.5); HBAO+: sample 0 from the full-resolution depth at \
+                 max(t² radius_pixels, 1) pixels, samples j >= 1 on the slice at max(t² \
+                 radius_pixels / 4, j) slice texels",
         "normals": "reconstructed from depth (nearer of the two one-pixel differences per axis)",
         "occlusion": "GTAO slice integral (Jimenez et al. 2016) with falloff: per direction (one side \
                       of the slice through the view vector), each new lowest horizon angle theta from \
@@ -68,10 +70,15 @@ pub fn horizon_json(a: &AoParams) -> Value {
 }
 
 /// The loop-bound defines of both horizon shaders (`hbao.frag`, HBAO+'s `hbao_layer.frag`).
-pub fn horizon_defines(a: &AoParams) -> [(&'static str, String); 2] {
+/// `full_res_first_step`: HBAO+ reads its first step from the full-resolution depth, the rest
+/// on its slice; HBAO reads every step from its one grid, the full-resolution depth.
+pub fn horizon_defines(a: &AoParams, full_res_first_step: bool) -> [(&'static str, String); 4] {
+    let first = if full_res_first_step { "1" } else { "0" };
     [
         ("DIRECTIONS", a.hbao_directions.to_string()),
         ("STEPS", a.hbao_steps.to_string()),
+        ("FULL_RES_FIRST_STEP", first.to_string()),
+        ("FIRST_GRID_STEP", first.to_string()),
     ]
 }
 
@@ -104,7 +111,8 @@ impl HbaoPass {
             AoTables::jitter_f32,
             AoTables::jitter_rgba8,
         )?;
-        let program = fullscreen_program(gpu, &storage, "hbao.frag", &horizon_defines(params))?;
+        let program =
+            fullscreen_program(gpu, &storage, "hbao.frag", &horizon_defines(params, false))?;
         let output = gpu.create_target(width, height, &[storage.ao], false)?;
         Ok(HbaoPass {
             program,

@@ -6,7 +6,10 @@
 //!    coordinates, y = 0 at the bottom); texels past the image edge hold 0 (background).
 //! 2. AO per slice: the horizon math of [`super::hbao`] at quarter resolution (steps in slice
 //!    texels, radius / 4), with the slice's jitter as a per-draw constant — the jitter HBAO
-//!    reads for the same pixels — normals reconstructed from the full-resolution depth.
+//!    reads for the same pixels — normals reconstructed from the full-resolution depth. The
+//!    first step of each direction reads the full-resolution depth, at least one pixel out: a
+//!    first step of one slice texel lands 4 pixels out and steps over the crease beside the
+//!    pixel (issue 10: the share of hall's occlusion found at 16×8, README).
 //! 3. Reinterleave: full-resolution pixel p takes slice 4·(p.y mod 4) + (p.x mod 4) at p / 4.
 //!
 //! gl4: a 16-layer R32F texture array, deinterleaved by 2 draws into 8 layers each (MRT via
@@ -88,8 +91,12 @@ impl HbaoPlusPass {
         let quarter = (width.div_ceil(4), height.div_ceil(4));
         let (qw, qh) = quarter;
         let tables = AoTables::new(params);
-        let layer_program =
-            fullscreen_program(gpu, &storage, "hbao_layer.frag", &horizon_defines(params))?;
+        let layer_program = fullscreen_program(
+            gpu,
+            &storage,
+            "hbao_layer.frag",
+            &horizon_defines(params, true),
+        )?;
         let (backend, deinterleave_program, reinterleave_program) = if storage.texture_arrays {
             if gpu.max_draw_buffers() < 8 {
                 bail!(

@@ -451,11 +451,13 @@ const RECORDED_REL: f64 = 1e-6;
 ///            4.39e-3 / 4.54e-3 / 8.26e-3, hbao 9.64e-3 / 4.75e-3 / 1.11e-2, hbao+ 7.18e-3 /
 ///            3.09e-3 / 9.15e-3)
 ///   min and mobile (RGBA8-packed depth, binary16 fragment mediump; the same): 0.333°, 1.04e-3;
-///            ssao 1.42e-2 / 8.17e-3 / 1.59e-2, hbao 1.75e-2 / 1.01e-2 / 1.66e-2, hbao+ 1.91e-2
-///            / 8.76e-3 / 1.60e-2 (was: 9.45e-3; ssao 1.53e-2 / 1.18e-2 / 1.95e-2, hbao 3.13e-2 /
+///            ssao 1.67e-2 / 9.46e-3 / 1.71e-2, hbao 1.75e-2 / 1.01e-2 / 1.66e-2, hbao+ 1.81e-2
+///            / 1.02e-2 / 1.60e-2 (was: 9.45e-3; ssao 1.53e-2 / 1.18e-2 / 1.95e-2, hbao 3.13e-2 /
 ///            1.77e-2 / 3.43e-2, hbao+ 2.50e-2 / 1.29e-2 / 2.55e-2)
 /// HBAO and HBAO+ re-recorded when the horizon march took t² spacing and the falloff's mean over
-/// the gap (before: hbao 1.64e-2 / 8.14e-3 / 1.54e-2, hbao+ 1.39e-2 / 6.22e-3 / 1.38e-2).
+/// the gap (before: hbao 1.64e-2 / 8.14e-3 / 1.54e-2, hbao+ 1.39e-2 / 6.22e-3 / 1.38e-2); SSAO
+/// when its depth bias and range check changed (before: 1.42e-2 / 8.17e-3 / 1.59e-2); HBAO+ when
+/// its first step came from the full-resolution depth (before: 1.91e-2 / 8.76e-3 / 1.60e-2).
 const RECORDED: [Recorded; 9] = [
     Recorded {
         tier: "desktop",
@@ -655,16 +657,16 @@ const RECORDED: [Recorded; 9] = [
         gl4: PassChecksums {
             geometry: 0xf804c9e776f53ed4,
             linearize_depth: 0x2da49a9e6a4ef80,
-            method: 0x75fa5c6cd03e9571,
-            blur: 0x83c628c576996ce9,
-            composite: 0xa8333b223c26731e,
+            method: 0xdade056a726048fb,
+            blur: 0xa5a9817ce89b2c7e,
+            composite: 0x2f25a7c89089136b,
         },
         webgl1: PassChecksums {
             geometry: 0xf804c9e776f53ed4,
             linearize_depth: 0x2da49a9e6a4ef80,
-            method: 0x75fa5c6cd03e9571,
-            blur: 0x83c628c576996ce9,
-            composite: 0xa8333b223c26731e,
+            method: 0xdade056a726048fb,
+            blur: 0xa5a9817ce89b2c7e,
+            composite: 0x2f25a7c89089136b,
         },
     },
     Recorded {
@@ -674,27 +676,27 @@ const RECORDED: [Recorded; 9] = [
             normal_max_deg: 3.333784e-1,
             depth_max_rel: 1.042828e-3,
             linear_depth_max_rel: 1.042828e-3,
-            method_rmse: 1.908446e-2,
-            method_max: 4.966628e-1,
-            blur_rmse: 8.759891e-3,
-            blur_max: 1.987605e-1,
-            composite_rmse: 5.506447e-3,
-            composite_max: 1.411765e-1,
-            composite_flip_mean: 1.599505e-2,
+            method_rmse: 1.808953e-2,
+            method_max: 5.843168e-1,
+            blur_rmse: 1.017645e-2,
+            blur_max: 5.809914e-1,
+            composite_rmse: 5.567493e-3,
+            composite_max: 2.549020e-1,
+            composite_flip_mean: 1.602442e-2,
         },
         gl4: PassChecksums {
             geometry: 0xf804c9e776f53ed4,
             linearize_depth: 0x2da49a9e6a4ef80,
-            method: 0x75fa5c6cd03e9571,
-            blur: 0x83c628c576996ce9,
-            composite: 0xa8333b223c26731e,
+            method: 0xdade056a726048fb,
+            blur: 0xa5a9817ce89b2c7e,
+            composite: 0x2f25a7c89089136b,
         },
         webgl1: PassChecksums {
             geometry: 0x6ae73cde123b170f,
             linearize_depth: 0xaa58321c6d0c6167,
-            method: 0xc62bc343238f7d48,
-            blur: 0xd433d8885eb8fe19,
-            composite: 0x17c3e063850f6dea,
+            method: 0x5284342e73681c6e,
+            blur: 0xe28000efffa8e1a6,
+            composite: 0xc49a201b3b01509b,
         },
     },
     Recorded {
@@ -704,27 +706,27 @@ const RECORDED: [Recorded; 9] = [
             normal_max_deg: 3.333784e-1,
             depth_max_rel: 1.042828e-3,
             linear_depth_max_rel: 1.042828e-3,
-            method_rmse: 1.908446e-2,
-            method_max: 4.966628e-1,
-            blur_rmse: 8.759891e-3,
-            blur_max: 1.987605e-1,
-            composite_rmse: 5.506447e-3,
-            composite_max: 1.411765e-1,
-            composite_flip_mean: 1.599505e-2,
+            method_rmse: 1.808953e-2,
+            method_max: 5.843168e-1,
+            blur_rmse: 1.017645e-2,
+            blur_max: 5.809914e-1,
+            composite_rmse: 5.567493e-3,
+            composite_max: 2.549020e-1,
+            composite_flip_mean: 1.602442e-2,
         },
         gl4: PassChecksums {
             geometry: 0xf804c9e776f53ed4,
             linearize_depth: 0x2da49a9e6a4ef80,
-            method: 0x75fa5c6cd03e9571,
-            blur: 0x83c628c576996ce9,
-            composite: 0xa8333b223c26731e,
+            method: 0xdade056a726048fb,
+            blur: 0xa5a9817ce89b2c7e,
+            composite: 0x2f25a7c89089136b,
         },
         webgl1: PassChecksums {
             geometry: 0x6ae73cde123b170f,
             linearize_depth: 0xaa58321c6d0c6167,
-            method: 0xc62bc343238f7d48,
-            blur: 0xd433d8885eb8fe19,
-            composite: 0x17c3e063850f6dea,
+            method: 0x5284342e73681c6e,
+            blur: 0xe28000efffa8e1a6,
+            composite: 0xc49a201b3b01509b,
         },
     },
 ];
