@@ -210,7 +210,15 @@ mod tests {
             .find(|(n, _, _)| *n == "horizon.glsl")
             .unwrap();
         let (defines, functions) = library_needs(text);
-        assert_eq!(defines, ["DIRECTIONS", "STEPS"]);
+        assert_eq!(
+            defines,
+            [
+                "DIRECTIONS",
+                "STEPS",
+                "FULL_RES_FIRST_STEP",
+                "FIRST_GRID_STEP"
+            ]
+        );
         assert_eq!(
             functions,
             ["float depthAt(vec2 pix);", "float cellDepthAt(vec2 cell);"]

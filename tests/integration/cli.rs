@@ -138,7 +138,7 @@ fn check_expands_includes_and_names_the_included_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
     // A library beside the shader with an error in its function at line 3; the shader also
     // includes a file of the embedded library (glsl_shared/horizon.glsl, which needs
-    // DIRECTIONS, STEPS, depthAt and cellDepthAt).
+    // DIRECTIONS, STEPS, FULL_RES_FIRST_STEP, FIRST_GRID_STEP, depthAt and cellDepthAt).
     std::fs::write(
         dir.path().join("mine.glsl"),
         "// my helper\nfloat twice(float x) {\n    return x * undeclaredScale;\n}\n",
@@ -147,6 +147,7 @@ fn check_expands_includes_and_names_the_included_file_and_line() {
     let shader = |include: &str| {
         format!(
             "precision mediump float;\n#define DIRECTIONS 4\n#define STEPS 2\n\
+             #define FULL_RES_FIRST_STEP 0\n#define FIRST_GRID_STEP 0\n\
              float depthAt(vec2 p) {{ return 1.0; }}\nfloat cellDepthAt(vec2 c) {{ return 1.0; }}\n\
              #include \"horizon.glsl\"\n#include \"{include}\"\n\
              void main() {{ gl_FragColor = vec4(0.0); }}\n"
@@ -179,7 +180,7 @@ fn check_expands_includes_and_names_the_included_file_and_line() {
     assert_eq!(
         lines[1],
         format!(
-            "{}: rejected: {}:7: #include \"absent.glsl\": no such file",
+            "{}: rejected: {}:9: #include \"absent.glsl\": no such file",
             missing.display(),
             missing.display()
         )
