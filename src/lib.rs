@@ -37,3 +37,4 @@ pub mod tess;
 pub mod thesis;
 pub mod truth;
 pub mod webgl1;
+pub mod webgpu;

@@ -1,5 +1,6 @@
-//! `portloss check`: validate GLSL ES 1.00 files as a WebGL 1 page would, one line per file
-//! ([`crate::webgl1::check`] holds the validation).
+//! `portloss check`: validate GLSL ES 1.00 files as a WebGL 1 page would
+//! ([`crate::webgl1::check`]) and `.wgsl` files as a WebGPU page would
+//! ([`crate::webgpu::wgsl`]), one line per file.
 
 use crate::profile::{parse_tier_arg, Extension, Tier};
 use crate::webgl1::angle::Stage;
@@ -10,7 +11,8 @@ use std::process::ExitCode;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckArgs {
-    /// Shader files; the stage comes from .vert / .frag unless --stage is given.
+    /// Shader files: GLSL ES 1.00 (the stage from .vert / .frag unless --stage is given) or
+    /// WGSL (.wgsl: naga's validation with WebGPU's baseline, the uniformity analysis included).
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// The stage of every file, whatever its extension.
@@ -48,16 +50,60 @@ impl clap::ValueEnum for Extension {
 
 /// Exit 0 when every file is valid, 1 when any is not.
 pub fn execute(args: &CheckArgs) -> Result<ExitCode> {
-    let all_ok = crate::webgl1::check::check_files(
-        &args.files,
-        args.stage,
-        &args.tier,
-        &args.ext,
-        &mut std::io::stdout(),
-    )?;
+    let mut all_ok = true;
+    let mut out = std::io::stdout();
+    // In the order given, each file by its kind.
+    for file in &args.files {
+        let is_wgsl = file.extension().is_some_and(|e| e == "wgsl");
+        if is_wgsl {
+            all_ok &= check_wgsl(file, &mut out)?;
+        } else {
+            all_ok &= crate::webgl1::check::check_files(
+                std::slice::from_ref(file),
+                args.stage,
+                &args.tier,
+                &args.ext,
+                &mut out,
+            )?;
+        }
+    }
     Ok(if all_ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
     })
+}
+
+/// One `.wgsl` file's line: `PATH: ok (wgsl, WebGPU baseline: vertex vs, fragment fs)` or
+/// `PATH: rejected: line L, column C: why [rule: ...]`. Whether it was accepted.
+fn check_wgsl(path: &std::path::Path, out: &mut impl std::io::Write) -> Result<bool> {
+    match crate::webgpu::wgsl::check_file(path) {
+        Ok(m) => {
+            writeln!(
+                out,
+                "{}: ok (wgsl, WebGPU baseline: {})",
+                path.display(),
+                if m.entry_points.is_empty() {
+                    "no entry points".to_string()
+                } else {
+                    m.entry_points.join(", ")
+                }
+            )?;
+            Ok(true)
+        }
+        Err(e) => {
+            let at = match (e.line, e.column) {
+                (Some(l), Some(c)) => format!("line {l}, column {c}: "),
+                _ => String::new(),
+            };
+            writeln!(
+                out,
+                "{}: rejected: {at}{} [rule: {}]",
+                path.display(),
+                e.message,
+                e.rule
+            )?;
+            Ok(false)
+        }
+    }
 }

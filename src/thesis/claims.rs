@@ -50,7 +50,11 @@ fn profiles(cells: &[GridCell]) -> Vec<String> {
     p
 }
 
-/// "A is faster than B" per profile, from the AO times averaged over the scenes.
+/// Times closer than this ratio count as equal: llvmpipe's frame-to-frame spread.
+const SAME_TIME: f64 = 1.05;
+
+/// "A is faster than B" per profile, from the AO times averaged over the scenes; it holds
+/// where B takes more than [`SAME_TIME`] times A's time.
 fn faster(cells: &[GridCell], a: AoMethod, b: AoMethod) -> (String, &'static str) {
     let mut parts = Vec::new();
     let mut holds = 0;
@@ -59,12 +63,17 @@ fn faster(cells: &[GridCell], a: AoMethod, b: AoMethod) -> (String, &'static str
         let ta = mean_of(cells, p, a, |c| Some(c.ao_ms));
         let tb = mean_of(cells, p, b, |c| Some(c.ao_ms));
         if let (Some(ta), Some(tb)) = (ta, tb) {
-            if ta < tb {
+            let ratio = tb / ta;
+            if ratio > SAME_TIME {
                 holds += 1;
             }
+            let note = if (1.0 / SAME_TIME..=SAME_TIME).contains(&ratio) {
+                ", equal within 5 %"
+            } else {
+                ""
+            };
             parts.push(format!(
-                "{p}: {a} {ta:.1} ms, {b} {tb:.1} ms ({:.2}x)",
-                tb / ta
+                "{p}: {a} {ta:.1} ms, {b} {tb:.1} ms ({ratio:.2}x{note})"
             ));
         }
     }

@@ -584,3 +584,38 @@ fn commands_that_print_tables_print_json_with_json() {
     // gl4, webgl1 desktop and min, three methods each.
     assert_eq!(bench["rows"].as_array().unwrap().len(), 9, "{bench}");
 }
+
+/// `check` takes WGSL beside GLSL: naga's validation with WebGPU's baseline, one line a file,
+/// an error with its line, column and rule, exit 1 when any file is refused.
+#[test]
+fn check_validates_wgsl_files_naming_line_column_and_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = dir.path().join("ok.wgsl");
+    std::fs::write(
+        &ok,
+        "@fragment fn fs() -> @location(0) vec4f {\n    return vec4f(1.0);\n}\n",
+    )
+    .unwrap();
+    let bad = dir.path().join("bad.wgsl");
+    std::fs::write(
+        &bad,
+        "@fragment fn fs() -> @location(0) vec4f {\n    return vec4f(x, 0.0, 0.0, 1.0);\n}\n",
+    )
+    .unwrap();
+    let out = portloss().arg("check").arg(&ok).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        format!("{}: ok (wgsl, WebGPU baseline: fragment fs)", ok.display())
+    );
+    let out = portloss().arg("check").arg(&ok).arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout.lines().nth(1).unwrap();
+    assert!(
+        line.starts_with(&format!("{}: rejected: line 2, column 18: ", bad.display()))
+            && line.contains("`x`")
+            && line.contains("[rule: WGSL"),
+        "{stdout}"
+    );
+}

@@ -1,0 +1,158 @@
+//! WGSL as a WebGPU page's `createShaderModule` would take it: parsed and validated by naga (the
+//! WGSL front end and validator of wgpu and Firefox) with WebGPU's baseline — no capability
+//! beyond the core language — and every validation stage on, the uniformity analysis included
+//! as far as naga runs it (naga 31 leaves the fragment stage's derivative uniformity
+//! unchecked: a test below pins that).
+//! An error names the file, the line and column, naga's message, and the rule of the WGSL
+//! specification it breaks.
+
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+use std::path::Path;
+
+/// Why a WGSL file was refused.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WgslError {
+    pub file: String,
+    /// 1-based line and column, where naga places the error.
+    pub line: Option<u32>,
+    pub column: Option<u32>,
+    pub message: String,
+    /// The WGSL specification's rule (its section's title).
+    pub rule: &'static str,
+}
+
+impl std::fmt::Display for WgslError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "{}:{l}:{c}: {}", self.file, self.message)?,
+            _ => write!(f, "{}: {}", self.file, self.message)?,
+        }
+        write!(f, " [rule: {}]", self.rule)
+    }
+}
+
+/// What a valid module holds, for the check's line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WgslModule {
+    /// Entry points as `stage name`, e.g. `fragment main`.
+    pub entry_points: Vec<String>,
+}
+
+/// The WebGPU baseline validator: every check, no capability past WGSL's core.
+fn validator() -> Validator {
+    Validator::new(ValidationFlags::all(), Capabilities::empty())
+}
+
+/// Parse and validate `source` (named `file` in errors).
+pub fn check_source(file: &str, source: &str) -> Result<WgslModule, WgslError> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| {
+        let at = e.location(source);
+        WgslError {
+            file: file.to_string(),
+            line: at.map(|l| l.line_number),
+            column: at.map(|l| l.line_position),
+            message: e.message().to_string(),
+            rule: "WGSL grammar and type checking (§ Grammar, § Type Checking)",
+        }
+    })?;
+    validator().validate(&module).map_err(|e| {
+        let at = e.location(source);
+        WgslError {
+            file: file.to_string(),
+            line: at.map(|l| l.line_number),
+            column: at.map(|l| l.line_position),
+            message: error_chain(e.as_inner()),
+            rule: rule_of(e.as_inner()),
+        }
+    })?;
+    Ok(WgslModule {
+        entry_points: module
+            .entry_points
+            .iter()
+            .map(|ep| format!("{} {}", stage_name(ep.stage), ep.name))
+            .collect(),
+    })
+}
+
+/// Read and check one file.
+pub fn check_file(path: &Path) -> Result<WgslModule, WgslError> {
+    let file = path.display().to_string();
+    let source = std::fs::read_to_string(path).map_err(|e| WgslError {
+        file: file.clone(),
+        line: None,
+        column: None,
+        message: format!("cannot read: {e}"),
+        rule: "none (the file could not be read)",
+    })?;
+    check_source(&file, &source)
+}
+
+fn stage_name(stage: naga::ShaderStage) -> &'static str {
+    match stage {
+        naga::ShaderStage::Vertex => "vertex",
+        naga::ShaderStage::Fragment => "fragment",
+        naga::ShaderStage::Compute => "compute",
+        _ => "other",
+    }
+}
+
+/// The error and its causes, outermost first, as one line.
+fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut parts = vec![e.to_string()];
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        parts.push(c.to_string());
+        cause = c.source();
+    }
+    parts.join(": ")
+}
+
+/// The specification rule a validation error breaks: the uniformity analysis where naga reports
+/// a requirement of uniform control flow broken; otherwise the validation rules.
+fn rule_of(e: &naga::valid::ValidationError) -> &'static str {
+    if error_chain(e).to_lowercase().contains("uniformity") {
+        "WGSL uniformity analysis (§ Uniformity Analysis): derivatives, implicit-LOD texture \
+         samples and barriers need uniform control flow"
+    } else {
+        "WGSL validation (§ Type Checking and the rules of each declaration)"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FULLSCREEN: &str = "@vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {\n    let x = f32(i32(i & 1u) * 4 - 1);\n    let y = f32(i32(i >> 1u) * 4 - 1);\n    return vec4f(x, y, 0.0, 1.0);\n}\n";
+
+    #[test]
+    fn a_valid_module_lists_its_entry_points() {
+        let m = check_source("ok.wgsl", FULLSCREEN).unwrap();
+        assert_eq!(m.entry_points, ["vertex vs"]);
+    }
+
+    #[test]
+    fn a_syntax_error_names_file_line_and_column() {
+        let e = check_source("bad.wgsl", "fn f() -> f32 {\n    return 1.0\n}\n").unwrap_err();
+        assert_eq!(e.file, "bad.wgsl");
+        assert!(e.line.is_some() && e.column.is_some(), "{e}");
+        assert!(e.rule.contains("Grammar"), "{e}");
+    }
+
+    /// naga 31 leaves the fragment stage's derivative uniformity unchecked (its analyzer's
+    /// DISABLE_UNIFORMITY_REQ_FOR_FRAGMENT_STAGE), and passed a workgroupBarrier() under an `if`
+    /// on local_invocation_index too: a sample in non-uniform control flow, which WGSL's
+    /// derivative_uniformity diagnostic makes an error in a browser, passes here. Asserted so
+    /// that the day naga checks it, this test fails and the README's note is corrected.
+    #[test]
+    fn naga_does_not_check_the_fragment_stages_derivative_uniformity() {
+        let src = "@group(0) @binding(0) var t: texture_2d<f32>;\n\
+                   @group(0) @binding(1) var s: sampler;\n\
+                   @fragment fn fs(@location(0) uv: vec2f) -> @location(0) vec4f {\n\
+                   \x20   if (uv.x > 0.5) {\n\
+                   \x20       return textureSample(t, s, uv);\n\
+                   \x20   }\n\
+                   \x20   return vec4f(0.0);\n\
+                   }\n";
+        assert!(check_source("nonuniform.wgsl", src).is_ok());
+    }
+}
