@@ -188,17 +188,7 @@ impl GeometryPass {
         frame: &FrameParams,
         surface: &Surface,
     ) -> Result<()> {
-        let program = match surface {
-            Surface::Triangles => &self.program,
-            Surface::Patches { program, .. } => program,
-        };
-        self.draw_with(gpu, program, frame, |gpu| match surface {
-            Surface::Triangles => gpu.draw_mesh(mesh),
-            Surface::Patches { program, level } => {
-                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
-                gpu.draw_patches(mesh)
-            }
-        })
+        self.draw_surface_copies(gpu, mesh, frame, surface, &[glam::Vec3::ZERO])
     }
 
     /// Draw `offsets.len()` copies of the mesh into the G-buffer, copy i moved by `offsets[i]`

@@ -6,7 +6,7 @@
 //! The browser test is compiled as ignored, with the reason, where build.rs found no Chromium
 //! (`cfg(portloss_no_chromium)`, as in browser.rs).
 
-use crate::support::browser_page::check_in_chromium;
+use crate::support::browser_page::{assert_loads_cleanly, check_in_chromium};
 use portloss::browser::chromium;
 use portloss::cli::run::{run, RunArgs};
 use portloss::profile::Tier;
@@ -219,20 +219,7 @@ fn the_report_loads_in_chromium_with_every_image_and_plot_and_no_console_message
         "min",
         &dir.path().join("cache"),
     );
-    let (found, stderr) = check_in_chromium(&html, dir.path(), "report");
-    let images = html.matches("<img ").count() as u64;
-    assert_eq!(found["images"], images, "{found}");
-    assert_eq!(found["failed"], serde_json::json!([]), "{found}");
-    let plots = html.matches("<svg class=\"plot\"").count() as u64;
-    assert!(plots >= 2);
-    assert_eq!(found["plots"], plots, "{found}");
-    assert_eq!(found["drawn"], plots, "{found}");
-    let messages = chromium::page_messages(&stderr);
-    assert!(
-        messages.warnings.is_empty(),
-        "console: {:?}",
-        messages.warnings
-    );
+    assert_loads_cleanly(&html, dir.path(), "report", 2);
     // The check sees a broken image and a console error when there is one.
     let broken = html.replace(
         "</body>",

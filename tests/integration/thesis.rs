@@ -4,8 +4,7 @@
 //! the fault section; thesis.json holds what it shows; and in headless Chromium every image
 //! decodes, every plot is drawn and the console stays empty.
 
-use crate::support::browser_page::check_in_chromium;
-use portloss::browser::chromium;
+use crate::support::browser_page::assert_loads_cleanly;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
@@ -148,21 +147,5 @@ fn the_thesis_record_has_every_cell_budget_fault_run_and_claim() {
 fn the_thesis_page_loads_in_chromium_with_every_image_and_plot_and_no_console_message() {
     let html = html();
     let dir = tempfile::tempdir().unwrap();
-    let (found, stderr) = check_in_chromium(&html, dir.path(), "thesis");
-    assert_eq!(
-        found["images"],
-        html.matches("<img ").count() as u64,
-        "{found}"
-    );
-    assert_eq!(found["failed"], serde_json::json!([]), "{found}");
-    let plots = html.matches("<svg class=\"plot\"").count() as u64;
-    assert!(plots >= 6);
-    assert_eq!(found["plots"], plots, "{found}");
-    assert_eq!(found["drawn"], plots, "{found}");
-    let messages = chromium::page_messages(&stderr);
-    assert!(
-        messages.warnings.is_empty(),
-        "console: {:?}",
-        messages.warnings
-    );
+    assert_loads_cleanly(&html, dir.path(), "thesis", 6);
 }

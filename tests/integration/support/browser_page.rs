@@ -85,3 +85,25 @@ fn dump_dom(page: &Path, profile: &Path) -> (String, Vec<String>) {
 fn dir_of(p: &Path) -> &Path {
     p.parent().unwrap()
 }
+
+/// Load `html` in Chromium and assert what a user relies on: every image decodes, every plot
+/// (at least `min_plots`) is drawn, and the console stays empty.
+pub fn assert_loads_cleanly(html: &str, dir: &Path, name: &str, min_plots: u64) {
+    let (found, stderr) = check_in_chromium(html, dir, name);
+    assert_eq!(
+        found["images"],
+        html.matches("<img ").count() as u64,
+        "{found}"
+    );
+    assert_eq!(found["failed"], serde_json::json!([]), "{found}");
+    let plots = html.matches("<svg class=\"plot\"").count() as u64;
+    assert!(plots >= min_plots, "{plots} plots");
+    assert_eq!(found["plots"], plots, "{found}");
+    assert_eq!(found["drawn"], plots, "{found}");
+    let messages = chromium::page_messages(&stderr);
+    assert!(
+        messages.warnings.is_empty(),
+        "console: {:?}",
+        messages.warnings
+    );
+}
