@@ -140,7 +140,8 @@ impl Headless {
         ))
     }
 
-    /// Create the context a profile needs: OpenGL 4.5 core for `gl4`, OpenGL ES 2.0 for `webgl1`.
+    /// Create the context a profile needs: OpenGL 4.5 core for `gl4`, OpenGL ES 2.0 for `webgl1`, OpenGL
+    /// ES 3.0 (or later) for `webgl2`.
     pub fn create(&self, profile: ProfileKind) -> Result<GlContext> {
         let (api_bit, context_api, gl_profile) = match profile {
             ProfileKind::Gl4 => (
@@ -149,6 +150,8 @@ impl Headless {
                 Some(GlProfile::Core),
             ),
             ProfileKind::Webgl1 => (Api::GLES2, ContextApi::Gles(Some(Version::new(2, 0))), None),
+            // WebGL 2.0 is OpenGL ES 3.0 (Mesa gives 3.2, which runs 3.00 shaders as 3.0 does).
+            ProfileKind::Webgl2 => (Api::GLES3, ContextApi::Gles(Some(Version::new(3, 0))), None),
         };
         let template = ConfigTemplateBuilder::new()
             .with_api(api_bit)
@@ -178,6 +181,7 @@ impl Headless {
                     match profile {
                         ProfileKind::Gl4 => "OpenGL 4.5 core",
                         ProfileKind::Webgl1 => "OpenGL ES 2.0",
+                        ProfileKind::Webgl2 => "OpenGL ES 3.0",
                     },
                     self.device_name
                 )
@@ -201,13 +205,16 @@ impl Headless {
                 gl.get_parameter_string(glow::VENDOR),
             )
         };
-        if profile == ProfileKind::Gl4 {
-            let v = gl.version();
-            if (v.major, v.minor) < (4, 5) {
-                anyhow::bail!(
-                    "the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core"
-                );
-            }
+        let v = gl.version();
+        if profile == ProfileKind::Gl4 && (v.major, v.minor) < (4, 5) {
+            anyhow::bail!(
+                "the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core"
+            );
+        }
+        if profile == ProfileKind::Webgl2 && (!v.is_embedded || v.major < 3) {
+            anyhow::bail!(
+                "the driver gave {version}, portloss's webgl2 profile needs OpenGL ES 3.0"
+            );
         }
         Ok(GlContext {
             profile,

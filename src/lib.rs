@@ -37,4 +37,5 @@ pub mod tess;
 pub mod thesis;
 pub mod truth;
 pub mod webgl1;
+pub mod webgl2;
 pub mod webgpu;

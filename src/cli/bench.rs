@@ -281,6 +281,7 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
     for mut rig in Rig::open_all(Under::each(
         &[ProfileKind::Gl4, ProfileKind::Webgl1],
         &args.tier,
+        &crate::webgl2::Webgl2Tier::desktop(),
     ))? {
         let drawn = DrawnScene::new(&mut rig, &setup).with_context(|| rig.label())?;
         subjects.push(Subject {

@@ -83,13 +83,13 @@ fn print_summary(summary: &RunSummary) {
             if t.from_cache { ", from the cache" } else { "" }
         );
     }
-    if let Some(d) = &summary.final_diff {
+    for (profile, d) in &summary.final_diffs {
         let psnr = d
             .psnr_db
             .map(|p| format!("{p:.2} dB"))
             .unwrap_or_else(|| "identical".into());
         println!(
-            "final image webgl1 vs gl4: RMSE {:.5}, PSNR {psnr}, max abs {:.4} ({} of {} pixels differ), NaN/Inf {} / {}",
+            "final image {profile} vs gl4: RMSE {:.5}, PSNR {psnr}, max abs {:.4} ({} of {} pixels differ), NaN/Inf {} / {}",
             d.rmse, d.max_abs, d.pixels_differing, d.pixels, d.nonfinite_a, d.nonfinite_b
         );
     }

@@ -207,7 +207,11 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
             .collect::<Vec<_>>()
             .join(", ")
     ));
-    let unders = Under::each(&[ProfileKind::Gl4, ProfileKind::Webgl1], &args.tier);
+    let unders = Under::each(
+        &[ProfileKind::Gl4, ProfileKind::Webgl1],
+        &args.tier,
+        &crate::webgl2::Webgl2Tier::desktop(),
+    );
     let mut sweeps = Vec::new();
     let mut rigs = Rig::open_all(unders)?;
     for rig in &mut rigs {

@@ -17,7 +17,7 @@ use crate::passes::tess_vs::{self, VertexShaderTess, VsFeed};
 use crate::passes::tessellate::{self, Agreement, Gl4TessCounts};
 use crate::passes::FrameParams;
 use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
-use crate::render::gl4::Gl4Gpu;
+use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::{Gpu, Spacing};
 use crate::rig::{Rig, Under};
@@ -152,7 +152,18 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
-    let unders = Under::each(&args.profile.profiles(), std::slice::from_ref(&args.tier));
+    if args.profile.profiles().contains(&ProfileKind::Webgl2) {
+        bail!(
+            "tess: the webgl2 profile has no tessellation table yet (its scenes draw the CPU PN \
+             lattice, as webgl1's do; the vertex-shader lattice under WebGL 2 is issue 13's): use \
+             --profile gl4, webgl1 or both"
+        );
+    }
+    let unders = Under::each(
+        &args.profile.profiles(),
+        std::slice::from_ref(&args.tier),
+        &crate::webgl2::Webgl2Tier::desktop(),
+    );
     let mut rows = Vec::new();
     for mut rig in Rig::open_all(unders)? {
         rig.make_current()?;
@@ -205,7 +216,7 @@ fn time_median_inner(frames: usize, mut f: impl FnMut() -> Result<f64>) -> Resul
 }
 
 fn gl4_rows(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     mesh: &Mesh,
     frame: &FrameParams,
     levels: &[f32],

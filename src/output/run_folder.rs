@@ -20,10 +20,12 @@ use crate::rig::references::References;
 use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
 use crate::rig::truth::TruthRun;
+use crate::rig::Under;
 use crate::scene::{AoMethod, CameraDesc, MeshSource, NormalSource};
 use crate::thesis::faults::ThesisFaults;
 use crate::truth::TruthSummary;
 use crate::webgl1::precision::PrecisionSwitch;
+use crate::webgl2::Webgl2Tier;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -42,10 +44,6 @@ const STD_ERROR_IMAGE_SCALE: f32 = 20.0;
 /// white.
 pub const HEAT_FULL_SCALE: f32 = 0.125;
 
-/// The G-buffer's heat maps, on the final image's scale (depth on the shared depth scale).
-const NORMALS_HEAT: &str = "diff/normals-heat.png";
-const DEPTH_HEAT: &str = "diff/depth-heat.png";
-
 /// Everything a run produced, as the folder records it.
 pub struct RunReport<'a> {
     pub setup: &'a SceneSetup,
@@ -56,8 +54,8 @@ pub struct RunReport<'a> {
     pub profiles: &'a [ProfileRun],
     /// Per profile, per AO method (the order of `profiles` and of their `ao`).
     pub ao_comparisons: &'a [Vec<AoComparison>],
-    /// webgl1 against gl4, when both ran.
-    pub difference: Option<&'a ProfileDiff>,
+    /// Each other profile against gl4, when gl4 ran.
+    pub differences: &'a [(ProfileKind, ProfileDiff)],
     pub truth: Option<&'a TruthRun>,
     /// The converged estimates and the blurred truth (with a truth).
     pub references: Option<&'a References>,
@@ -70,6 +68,8 @@ struct ProfileRecord<'a> {
     profile: ProfileKind,
     context: &'a str,
     tier: Option<&'a Tier>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    webgl2_tier: Option<&'a Webgl2Tier>,
     /// webgl1: `tier` (the tier's float model) or `fp32` (`run --precision fp32`).
     #[serde(skip_serializing_if = "Option::is_none")]
     precision: Option<PrecisionSwitch>,
@@ -157,17 +157,17 @@ struct SceneRecord<'a> {
 #[derive(Serialize)]
 struct DiffRecord {
     reference: &'static str,
-    compared: &'static str,
+    compared: ProfileKind,
     /// Final image, RGB.
     #[serde(rename = "final")]
     final_image: image_diff::ImageDiff,
     /// The geometry pass's G-buffer.
     geometry: GBufferDiff,
-    heat_map: &'static str,
+    heat_map: String,
     heat_map_full_scale: f32,
     /// The G-buffer's normals and depth images compared the same way.
-    normals_heat_map: &'static str,
-    depth_heat_map: &'static str,
+    normals_heat_map: String,
+    depth_heat_map: String,
 }
 
 #[derive(Serialize)]
@@ -177,7 +177,10 @@ struct RunRecord<'a> {
     timing: serde_json::Value,
     pass_plan: &'a PassPlan,
     profiles: Vec<ProfileRecord<'a>>,
+    /// webgl1 against gl4 (the thesis' pair; also in `differences`).
     difference: Option<DiffRecord>,
+    /// Every other profile against gl4.
+    differences: Vec<DiffRecord>,
     ao_params: Option<AoParams>,
     ao_truth: Option<TruthRecord>,
     /// What each AO reference answers and at which stage it is compared.
@@ -185,6 +188,45 @@ struct RunRecord<'a> {
     /// The thesis faults reproduced, each with what it changes (absent when none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     thesis_faults: Vec<serde_json::Value>,
+}
+
+/// Where a profile's heat maps against gl4 are: `diff/` for the first profile after gl4 (webgl1
+/// in the default run), `diff/PROFILE/` for the others.
+struct HeatMaps {
+    final_image: String,
+    normals: String,
+    depth: String,
+}
+
+impl HeatMaps {
+    fn of(report: &RunReport<'_>, profile: ProfileKind) -> HeatMaps {
+        let first = report.profiles.get(1).map(|r| r.under.profile()) == Some(profile);
+        let dir = if first {
+            "diff".to_string()
+        } else {
+            format!("diff/{profile}")
+        };
+        HeatMaps {
+            final_image: format!("{dir}/final-heat.png"),
+            normals: format!("{dir}/normals-heat.png"),
+            depth: format!("{dir}/depth-heat.png"),
+        }
+    }
+}
+
+/// One profile's difference from gl4.
+fn diff_record(report: &RunReport<'_>, (profile, d): &(ProfileKind, ProfileDiff)) -> DiffRecord {
+    let heat = HeatMaps::of(report, *profile);
+    DiffRecord {
+        reference: "gl4",
+        compared: *profile,
+        final_image: d.final_image.clone(),
+        geometry: d.geometry.clone(),
+        heat_map: heat.final_image,
+        heat_map_full_scale: HEAT_FULL_SCALE,
+        normals_heat_map: heat.normals,
+        depth_heat_map: heat.depth,
+    }
 }
 
 /// Write the run's folder at `out` (replacing what was there only when all is written).
@@ -206,7 +248,21 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
     }
     if let [a, b, ..] = report.profiles {
         write_side_by_side(&staged, size, a, b)?;
-        write_gbuffer_heat_maps(&staged, size, a, b)?;
+    }
+    // Heat maps of each profile against gl4 (the first), where diff_record says.
+    if let [a, rest @ ..] = report.profiles {
+        for b in rest
+            .iter()
+            .filter(|_| a.under.profile() == ProfileKind::Gl4)
+        {
+            write_heat_maps(
+                &staged,
+                size,
+                a,
+                b,
+                &HeatMaps::of(report, b.under.profile()),
+            )?;
+        }
     }
     let record = RunRecord {
         portloss_version: env!("CARGO_PKG_VERSION"),
@@ -219,16 +275,16 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
         }),
         pass_plan: report.pass_plan,
         profiles,
-        difference: report.difference.map(|d| DiffRecord {
-            reference: "gl4",
-            compared: "webgl1",
-            final_image: d.final_image.clone(),
-            geometry: d.geometry.clone(),
-            heat_map: "diff/final-heat.png",
-            heat_map_full_scale: HEAT_FULL_SCALE,
-            normals_heat_map: NORMALS_HEAT,
-            depth_heat_map: DEPTH_HEAT,
-        }),
+        difference: report
+            .differences
+            .iter()
+            .find(|(p, _)| *p == ProfileKind::Webgl1)
+            .map(|d| diff_record(report, d)),
+        differences: report
+            .differences
+            .iter()
+            .map(|d| diff_record(report, d))
+            .collect(),
         thesis_faults: report
             .faults
             .iter()
@@ -349,6 +405,10 @@ fn profile_record<'a>(
         profile: run.under.profile(),
         context: &run.context,
         tier: run.under.tier(),
+        webgl2_tier: match &run.under {
+            Under::Webgl2(t) => Some(t),
+            _ => None,
+        },
         precision: run.precision,
         extensions_enabled: run.extensions_enabled.iter().map(|e| e.name()).collect(),
         passes_run: &run.passes,
@@ -478,7 +538,6 @@ fn write_side_by_side(
     b: &ProfileRun,
 ) -> Result<()> {
     let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
-    staged.write("diff/final-heat.png", &png_bytes(width, height, &heat)?)?;
     let (pa, pb) = (a.final_image.to_rgba8(), b.final_image.to_rgba8());
     let (w, h, sbs) = side_by_side(&[
         (width, height, &pa),
@@ -488,23 +547,26 @@ fn write_side_by_side(
     staged.write("side-by-side.png", &png_bytes(w, h, &sbs)?)
 }
 
-/// The normals and depth of `b`'s G-buffer against `a`'s, as the images show them (depth on
-/// `a`'s range, as depth.png).
-fn write_gbuffer_heat_maps(
+/// `b`'s final image, and the normals and depth of its G-buffer as the images show them (depth on
+/// `a`'s range, as depth.png), against `a`'s, at `to`.
+fn write_heat_maps(
     staged: &StagedDir,
     (width, height): (u32, u32),
     a: &ProfileRun,
     b: &ProfileRun,
+    to: &HeatMaps,
 ) -> Result<()> {
+    let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
+    staged.write(&to.final_image, &png_bytes(width, height, &heat)?)?;
     let range = a.gbuffer.depth_range();
     for (rel, ia, ib) in [
         (
-            NORMALS_HEAT,
+            &to.normals,
             a.gbuffer.normal_image(),
             b.gbuffer.normal_image(),
         ),
         (
-            DEPTH_HEAT,
+            &to.depth,
             a.gbuffer.depth_image(range),
             b.gbuffer.depth_image(range),
         ),

@@ -14,7 +14,7 @@
 //! tessellation's flat triangles are from the exact PN surface.
 
 use crate::pn::PnPatch;
-use crate::render::gl4::Gl4Gpu;
+use crate::render::native::NativeGpu;
 use crate::render::{ColorFormat, Gpu, Spacing};
 use crate::scene::Mesh;
 use anyhow::{anyhow, bail, Result};
@@ -47,7 +47,7 @@ pub fn gl4_level(requested: f32, driver_max: f32) -> Result<(f32, Option<String>
 }
 
 /// GL_MAX_TESS_GEN_LEVEL of the current gl4 context.
-pub fn driver_max_level(gpu: &Gl4Gpu) -> f32 {
+pub fn driver_max_level(gpu: &NativeGpu) -> f32 {
     unsafe { gpu.gl().get_parameter_i32(glow::MAX_TESS_GEN_LEVEL) as f32 }
 }
 
@@ -118,7 +118,7 @@ pub struct Gl4TessCounts {
 }
 
 impl Gl4TessCounts {
-    pub fn measure(gpu: &mut Gl4Gpu, spacing: Spacing) -> Result<Gl4TessCounts> {
+    pub fn measure(gpu: &mut NativeGpu, spacing: Spacing) -> Result<Gl4TessCounts> {
         let one = Mesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: vec![Vec3::Z; 3],
@@ -164,10 +164,10 @@ impl Gl4TessCounts {
 }
 
 fn with_program<T>(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     program: glow::NativeProgram,
     level: f32,
-    f: impl FnOnce(&mut Gl4Gpu) -> Result<T>,
+    f: impl FnOnce(&mut NativeGpu) -> Result<T>,
 ) -> Result<T> {
     unsafe {
         gpu.gl().use_program(Some(program));
@@ -178,7 +178,10 @@ fn with_program<T>(
 }
 
 /// Run `draw` with rasterization off and return PRIMITIVES_GENERATED.
-fn count_primitives(gpu: &mut Gl4Gpu, draw: impl FnOnce(&mut Gl4Gpu) -> Result<()>) -> Result<u64> {
+fn count_primitives(
+    gpu: &mut NativeGpu,
+    draw: impl FnOnce(&mut NativeGpu) -> Result<()>,
+) -> Result<u64> {
     unsafe {
         let gl = gpu.gl();
         let query = gl
@@ -199,7 +202,7 @@ fn count_primitives(gpu: &mut Gl4Gpu, draw: impl FnOnce(&mut Gl4Gpu) -> Result<(
 /// Capture every vertex the TES emits for `mesh` (already [`patch_mesh`]ed) at `level`.
 /// Patches are drawn in batches so the capture buffer stays bounded at high levels.
 pub fn capture_tes(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     mesh: &Mesh,
     level: f32,
     spacing: Spacing,

@@ -1,4 +1,6 @@
-//! The two profiles portloss renders under.
+//! The profiles portloss renders under: gl4 (the desktop original), webgl1 (emulated through the
+//! WebGL 1 gate) and webgl2 (the driver's OpenGL ES 3.2 behind the WebGL 2 gate). WebGPU has
+//! only its shader check so far ([`crate::webgpu`]).
 
 pub mod import;
 pub mod tier;
@@ -17,6 +19,8 @@ pub enum ProfileKind {
     Gl4,
     /// OpenGL ES 2.0 restricted to what a WebGL 1.0 page may use.
     Webgl1,
+    /// OpenGL ES 3.0 restricted to what a WebGL 2.0 page may use ([`crate::webgl2`]).
+    Webgl2,
 }
 
 impl ProfileKind {
@@ -24,13 +28,15 @@ impl ProfileKind {
         match self {
             ProfileKind::Gl4 => "gl4",
             ProfileKind::Webgl1 => "webgl1",
+            ProfileKind::Webgl2 => "webgl2",
         }
     }
 
-    /// The folder holding this profile's shader sources.
+    /// The folder holding this profile's shader sources (webgl2 compiles gl4's as GLSL ES 3.00:
+    /// [`crate::render::shaders`]).
     pub fn shader_dir(self) -> &'static str {
         match self {
-            ProfileKind::Gl4 => "glsl_gl4",
+            ProfileKind::Gl4 | ProfileKind::Webgl2 => "glsl_gl4",
             ProfileKind::Webgl1 => "glsl_es2",
         }
     }
@@ -47,7 +53,11 @@ impl std::fmt::Display for ProfileKind {
 pub enum ProfileChoice {
     Gl4,
     Webgl1,
+    Webgl2,
+    /// gl4 and webgl1: the thesis' pair.
     Both,
+    /// Every profile that renders: gl4, webgl1, webgl2.
+    All,
 }
 
 impl ProfileChoice {
@@ -56,7 +66,9 @@ impl ProfileChoice {
         match self {
             ProfileChoice::Gl4 => vec![ProfileKind::Gl4],
             ProfileChoice::Webgl1 => vec![ProfileKind::Webgl1],
+            ProfileChoice::Webgl2 => vec![ProfileKind::Webgl2],
             ProfileChoice::Both => vec![ProfileKind::Gl4, ProfileKind::Webgl1],
+            ProfileChoice::All => vec![ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
         }
     }
 }

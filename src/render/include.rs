@@ -157,7 +157,42 @@ impl ShaderSource {
     /// the top when it has none): compile-time constants, as a page builds its sources by
     /// string concatenation. They map to [`DEFINES_LABEL`], lines 1, 2, ...
     pub fn with_defines(self, defines: &[(&str, String)]) -> ShaderSource {
-        if defines.is_empty() {
+        let block: Vec<String> = defines
+            .iter()
+            .map(|(name, value)| format!("#define {name} {value}\n"))
+            .collect();
+        self.insert_after_version(DEFINES_LABEL, &block)
+    }
+
+    /// The source in another dialect: its `#version` line's text replaced by `version` (the line
+    /// keeps its place and its origin) and `header` lines inserted after it, mapped to the
+    /// pseudo-file `header_label`. How webgl2 compiles gl4's entry files as GLSL ES 3.00.
+    pub fn as_dialect(
+        mut self,
+        version: &str,
+        header_label: &str,
+        header: &[String],
+    ) -> ShaderSource {
+        let mut lines: Vec<String> = self
+            .text
+            .split_inclusive('\n')
+            .map(str::to_string)
+            .collect();
+        if let Some(l) = lines
+            .iter_mut()
+            .find(|l| l.trim_start().starts_with("#version"))
+        {
+            let newline = if l.ends_with('\n') { "\n" } else { "" };
+            *l = format!("{version}{newline}");
+        }
+        self.text = lines.concat();
+        self.insert_after_version(header_label, header)
+    }
+
+    /// `block` (whole lines) inserted right after the `#version` line (at the top without one),
+    /// mapped to the pseudo-file `label`, lines 1, 2, ...
+    fn insert_after_version(self, label: &str, block: &[String]) -> ShaderSource {
+        if block.is_empty() {
             return self;
         }
         let mut lines: Vec<&str> = self.text.split_inclusive('\n').collect();
@@ -168,12 +203,8 @@ impl ShaderSource {
             .position(|l| l.trim_start().starts_with("#version"))
             .map_or(0, |i| i + 1);
         let version_ends_line = at == 0 || lines[at - 1].ends_with('\n');
-        files.push(DEFINES_LABEL.to_string());
-        let defines_file = files.len() - 1;
-        let block: Vec<String> = defines
-            .iter()
-            .map(|(name, value)| format!("#define {name} {value}\n"))
-            .collect();
+        files.push(label.to_string());
+        let block_file = files.len() - 1;
         let newline = String::from("\n");
         let mut inserted: Vec<&str> = Vec::new();
         if !version_ends_line {
@@ -181,10 +212,7 @@ impl ShaderSource {
         }
         inserted.extend(block.iter().map(String::as_str));
         lines.splice(at..at, inserted);
-        map.splice(
-            at..at,
-            (1..=defines.len() as u32).map(|l| (defines_file, l)),
-        );
+        map.splice(at..at, (1..=block.len() as u32).map(|l| (block_file, l)));
         ShaderSource {
             label: self.label,
             text: lines.concat(),

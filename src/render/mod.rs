@@ -1,14 +1,15 @@
 //! The GPU interface the passes are written against, once for both profiles.
 //!
 //! [`Gpu`] is what a pass needs (programs from the profile's shader folder, meshes, render
-//! targets, uniforms, draws, read-back). [`gl4::Gl4Gpu`] implements it on glow directly;
+//! targets, uniforms, draws, read-back). [`native::NativeGpu`] implements it on glow directly,
+//! for gl4 and, behind the WebGL 2 gate's checks ([`crate::webgl2`]), for webgl2;
 //! [`webgl1::Webgl1Gpu`] implements it only through the WebGL 1 gate, so every call a pass makes
 //! under the webgl1 profile is checked as a page's call would be.
 
-pub mod aux_gl4;
+pub mod aux_native;
 pub mod aux_webgl1;
-pub mod gl4;
 pub mod include;
+pub mod native;
 pub mod shaders;
 pub mod webgl1;
 
@@ -243,7 +244,7 @@ pub trait Gpu {
         Ok(())
     }
 
-    // ---- added for the AO passes (implemented in aux_gl4.rs / aux_webgl1.rs) -------------
+    // ---- added for the AO passes (implemented in aux_native.rs / aux_webgl1.rs) -------------
 
     /// Whether 2D texture arrays and framebuffers on their layers exist (gl4; WebGL 1 has
     /// none: [`Gpu::create_texture_array`] refuses with the rule).

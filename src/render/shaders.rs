@@ -2,6 +2,12 @@
 //! files (`glsl_gl4/`, `glsl_es2/`) and the shared library they `#include` (`glsl_shared/`).
 //! Labels are the repository paths, for error messages.
 //!
+//! webgl2 has no folder of its own: it compiles gl4's entry files (all but the tessellation
+//! stages) as GLSL ES 3.00, their `#version 450 core` line replaced by `#version 300 es` and the
+//! precision statements of [`WEBGL2_HEADER`] inserted after it ([`ShaderSource::as_dialect`]). So
+//! gl4's entry files are written in the common subset of GLSL 4.50 core and GLSL ES 3.00, which
+//! ANGLE's WebGL 2 validator enforces whenever a webgl2 program is built.
+//!
 //! An entry file holds only what the port changes (fetch or UV sampling, array layer or
 //! separate textures, outputs, precision) and defines the functions the library files it
 //! includes ask for; the algorithms are in `glsl_shared/`, written once in the common subset
@@ -43,17 +49,38 @@ const SHARED: Table = shader_table!("glsl_shared":
     "ssao.glsl", "horizon.glsl", "blur.glsl", "pn.glsl",
 );
 
-fn table(profile: ProfileKind) -> Table {
-    match profile {
-        ProfileKind::Gl4 => GL4,
-        ProfileKind::Webgl1 => ES2,
-    }
+/// gl4's tessellation stages, which webgl2 does not have.
+const TESSELLATION_FILES: [&str; 3] = ["pn.vert", "pn.tesc", "pn.tese"];
+
+/// The lines webgl2 inserts after `#version 300 es`: GLSL ES 3.00 has no default float
+/// precision in fragment shaders and defaults samplers to lowp there (§4.5.4), where GLSL 4.50
+/// computes everything at full precision.
+pub const WEBGL2_HEADER: [&str; 4] = [
+    "precision highp float;",
+    "precision highp int;",
+    "precision highp sampler2D;",
+    "precision highp sampler2DArray;",
+];
+/// The pseudo-file those lines are reported under.
+pub const WEBGL2_HEADER_LABEL: &str = "<webgl2 header>";
+
+/// A profile's entry files: (file name, label, source).
+fn table(
+    profile: ProfileKind,
+) -> impl Iterator<Item = &'static (&'static str, &'static str, &'static str)> {
+    let (files, skip): (Table, &[&str]) = match profile {
+        ProfileKind::Gl4 => (GL4, &[]),
+        ProfileKind::Webgl1 => (ES2, &[]),
+        ProfileKind::Webgl2 => (GL4, &TESSELLATION_FILES),
+    };
+    files
+        .iter()
+        .filter(move |(name, _, _)| !skip.contains(name))
 }
 
 /// The label and text of entry file `file` (e.g. `geometry.frag`) of a profile, unexpanded.
 pub fn source(profile: ProfileKind, file: &str) -> Option<(&'static str, &'static str)> {
     table(profile)
-        .iter()
         .find(|(name, _, _)| *name == file)
         .map(|(_, label, src)| (*label, *src))
 }
@@ -79,16 +106,28 @@ pub fn resolve_library(_including: &str, name: &str) -> Option<(String, String)>
 /// Entry file `file` of a profile with its includes expanded and `defines` inserted after the
 /// `#version` line: what the compiler gets, with its line map.
 pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Result<ShaderSource> {
-    let (label, text) = source(profile, file)
-        .ok_or_else(|| anyhow!("{}/{file}: no such shader", profile.shader_dir()))?;
-    Ok(ShaderSource::expand(label, text, &resolve_library)?.with_defines(defines))
+    let (label, text) = source(profile, file).ok_or_else(|| match profile {
+        ProfileKind::Webgl2 if TESSELLATION_FILES.contains(&file) => anyhow!(
+            "{file}: webgl2 has no tessellation stages [rule: {}]",
+            crate::webgl2::NO_TESSELLATION
+        ),
+        _ => anyhow!("{}/{file}: no such shader", profile.shader_dir()),
+    })?;
+    let expanded = ShaderSource::expand(label, text, &resolve_library)?;
+    let expanded = match profile {
+        ProfileKind::Webgl2 => expanded.as_dialect(
+            "#version 300 es",
+            WEBGL2_HEADER_LABEL,
+            &WEBGL2_HEADER.map(|l| format!("{l}\n")),
+        ),
+        _ => expanded,
+    };
+    Ok(expanded.with_defines(defines))
 }
 
 /// Every embedded entry file of a profile: (file name, label).
 pub fn entries(profile: ProfileKind) -> impl Iterator<Item = (&'static str, &'static str)> {
-    table(profile)
-        .iter()
-        .map(|(name, label, _)| (*name, *label))
+    table(profile).map(|(name, label, _)| (*name, *label))
 }
 
 /// The line of a library file's header after which it lists what the entry file must define
@@ -126,6 +165,7 @@ pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
     let (defines, functions) = library_needs(text);
     let mut src = match profile {
         ProfileKind::Gl4 => "#version 450 core\n".to_string(),
+        ProfileKind::Webgl2 => format!("#version 300 es\n{}\n", WEBGL2_HEADER.join("\n")),
         ProfileKind::Webgl1 => {
             "#version 100\n#ifdef GL_FRAGMENT_PRECISION_HIGH\nprecision highp float;\n\
                                 #else\nprecision mediump float;\n#endif\n"
@@ -185,6 +225,49 @@ mod tests {
                 panic!("{}", e.in_sources(&s.lines));
             }
         }
+    }
+
+    #[test]
+    fn every_webgl2_entry_and_library_file_passes_angles_webgl2_validation() {
+        let tier = crate::webgl2::Webgl2Tier::desktop();
+        let mut checked = 0;
+        for (file, _) in entries(ProfileKind::Webgl2) {
+            let s = load(ProfileKind::Webgl2, file, &[]).unwrap();
+            assert!(
+                s.text
+                    .starts_with("#version 300 es\nprecision highp float;"),
+                "{file}"
+            );
+            let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
+            if let Err(e) = crate::webgl2::validate(stage, &s, &tier) {
+                panic!("{e}\n{}", e.log);
+            }
+            checked += 1;
+        }
+        // gl4's entries less its three tessellation-program stages.
+        assert_eq!(checked, GL4.len() - TESSELLATION_FILES.len());
+        for (name, _, _) in library_files() {
+            let s = standalone(ProfileKind::Webgl2, name).unwrap();
+            if let Err(e) = crate::webgl2::validate(Stage::Fragment, &s, &tier) {
+                panic!("{e}\n{}", s.text);
+            }
+        }
+        let e = load(ProfileKind::Webgl2, "pn.tesc", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("webgl2-no-tessellation"), "{e}");
+    }
+
+    #[test]
+    fn a_webgl2_error_names_the_gl4_file_and_line() {
+        let s = load(ProfileKind::Webgl2, "linearize.frag", &[("X", "1".into())]).unwrap();
+        // Line 1 #version, line 2 the define, lines 3-6 the header, line 7 is the file's line 2.
+        assert_eq!(
+            s.lines.origin(2),
+            Some((crate::render::include::DEFINES_LABEL, 1))
+        );
+        assert_eq!(s.lines.origin(3), Some((WEBGL2_HEADER_LABEL, 1)));
+        assert_eq!(s.lines.origin(7), Some(("glsl_gl4/linearize.frag", 2)));
     }
 
     #[test]

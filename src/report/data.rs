@@ -7,6 +7,7 @@
 use crate::passes::PassId;
 use crate::profile::{ProfileKind, Tier};
 use crate::scene::AoMethod;
+use crate::webgl2::Webgl2Tier;
 use serde::Deserialize;
 
 #[derive(Debug, Clone, Deserialize)]
@@ -16,7 +17,11 @@ pub struct RunData {
     pub timing: TimingData,
     pub pass_plan: PlanData,
     pub profiles: Vec<ProfileData>,
+    /// webgl1 against gl4.
     pub difference: Option<DiffData>,
+    /// Every other profile against gl4 (absent in runs before webgl2).
+    #[serde(default)]
+    pub differences: Vec<DiffData>,
     pub ao_truth: Option<TruthData>,
 }
 
@@ -60,6 +65,9 @@ pub struct ProfileData {
     pub profile: ProfileKind,
     pub context: String,
     pub tier: Option<Tier>,
+    /// webgl2's tier.
+    #[serde(default)]
+    pub webgl2_tier: Option<Webgl2Tier>,
     pub extensions_enabled: Vec<String>,
     pub passes_run: Vec<PassRecordData>,
     pub times: Vec<TimeData>,
@@ -73,10 +81,16 @@ pub struct ProfileData {
 impl ProfileData {
     /// "gl4" or "webgl1 (desktop)".
     pub fn label(&self) -> String {
-        match &self.tier {
-            Some(t) => format!("{} ({})", self.profile, t.name),
+        match self.tier_name() {
+            Some(t) => format!("{} ({t})", self.profile),
             None => self.profile.to_string(),
         }
+    }
+
+    /// The name of the profile's tier (webgl1's or webgl2's; None for gl4).
+    pub fn tier_name(&self) -> Option<&str> {
+        let webgl2 = self.webgl2_tier.as_ref().map(|t| t.name.as_str());
+        self.tier.as_ref().map(|t| t.name.as_str()).or(webgl2)
     }
 
     /// The image of the profile named `name` ("final.png", "normals.png", "depth.png").
@@ -145,6 +159,7 @@ pub struct Metrics {
 
 #[derive(Debug, Clone, Deserialize)]
 pub struct DiffData {
+    pub compared: ProfileKind,
     #[serde(rename = "final")]
     pub final_image: ImageDiffData,
     pub geometry: GBufferDiffData,

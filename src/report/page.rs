@@ -5,7 +5,8 @@
 //! machine the figures come from.
 
 use super::data::{
-    AoData, MetricData, PassRecordData, ProfileData, RunData, StiffRowData, SweepData, TimeData,
+    AoData, DiffData, MetricData, PassRecordData, ProfileData, RunData, StiffRowData, SweepData,
+    TimeData,
 };
 use super::html::{esc, image_uri, list, num, para, Cell, Table};
 use super::svg::{self, Point, Series};
@@ -81,11 +82,45 @@ impl<'a> Run<'a> {
     fn webgl1(&self) -> Option<&'a ProfileData> {
         self.profile(ProfileKind::Webgl1)
     }
+    /// The tiers of the profiles compared with gl4 (`desktop`, or `webgl1 min, webgl2
+    /// desktop` when there are several).
     fn tier(&self) -> String {
-        self.webgl1()
-            .and_then(|w| w.tier.as_ref())
-            .map(|t| t.name.clone())
-            .unwrap_or_else(|| "—".into())
+        let tiers: Vec<(ProfileKind, &str)> = self
+            .data
+            .profiles
+            .iter()
+            .filter_map(|p| Some((p.profile, p.tier_name()?)))
+            .collect();
+        match tiers.as_slice() {
+            [] => "—".into(),
+            [(_, one)] => one.to_string(),
+            _ => tiers
+                .iter()
+                .map(|(k, t)| format!("{k} {t}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+    }
+    /// The profiles compared with gl4, in profile order.
+    fn compared(&self) -> Vec<ProfileKind> {
+        let mut kinds: Vec<ProfileKind> = self
+            .data
+            .profiles
+            .iter()
+            .map(|p| p.profile)
+            .filter(|k| *k != ProfileKind::Gl4)
+            .collect();
+        kinds.sort_by_key(|k| *k as u8);
+        kinds.dedup();
+        kinds
+    }
+    /// `kind` against gl4 (webgl1's also in older runs' `difference`).
+    fn difference(&self, kind: ProfileKind) -> Option<&'a DiffData> {
+        let d = self.data;
+        d.differences.iter().find(|x| x.compared == kind).or(d
+            .difference
+            .as_ref()
+            .filter(|_| kind == ProfileKind::Webgl1))
     }
     /// The AO methods, in the order they ran.
     fn methods(&self) -> Vec<AoMethod> {
@@ -409,14 +444,17 @@ fn summary(r: &Run) -> String {
         r.label,
         profiles.join(" against ")
     ));
-    if let Some(diff) = &d.difference {
+    for kind in r.compared() {
+        let Some(diff) = r.difference(kind) else {
+            continue;
+        };
         let f = &diff.final_image;
         lines.push(if f.pixels_differing == 0 {
-            "The final image of webgl1 is identical to gl4's.".to_string()
+            format!("The final image of {kind} is identical to gl4's.")
         } else {
             format!(
-                "The final image differs from gl4's in {} of {} pixels (PSNR {}, largest \
-                 channel difference {} of 1).",
+                "The final image of {kind} differs from gl4's in {} of {} pixels (PSNR {}, \
+                 largest channel difference {} of 1).",
                 f.pixels_differing,
                 f.pixels,
                 psnr(f.psnr_db),
@@ -432,33 +470,40 @@ fn summary(r: &Run) -> String {
             None => p.frame_median_ms,
         }
     };
-    let (g, w) = (frame(r.gl4()), frame(r.webgl1()));
-    if let (Some(g), Some(w)) = (g, w) {
-        lines.push(format!(
-            "A frame{} takes {} ms under gl4 and {} ms under webgl1 here: ×{} (a ratio from \
-             this machine's driver).",
-            methods
-                .first()
-                .map(|m| format!(" with {m}"))
-                .unwrap_or_default(),
-            num(Some(g), 2),
-            num(Some(w), 2),
-            num(Some(w / g), 2)
-        ));
+    let g = frame(r.gl4());
+    for kind in r.compared() {
+        if let (Some(g), Some(w)) = (g, frame(r.profile(kind))) {
+            lines.push(format!(
+                "A frame{} takes {} ms under gl4 and {} ms under {kind} here: ×{} (a ratio from \
+                 this machine's driver).",
+                methods
+                    .first()
+                    .map(|m| format!(" with {m}"))
+                    .unwrap_or_default(),
+                num(Some(g), 2),
+                num(Some(w), 2),
+                num(Some(w / g), 2)
+            ));
+        }
     }
-    let worst = r.webgl1().and_then(|w| {
-        w.ao.iter()
-            .filter_map(|a| Some((a.method, a.vs_gl4.as_ref()?.metrics.flip_mean?)))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-    });
-    if let Some((m, flip)) = worst {
-        lines.push(format!(
-            "The AO method the port changes most is {m}: FLIP {} between its webgl1 and gl4 \
-             AO images.",
-            num(Some(flip), 4)
-        ));
+    for kind in r.compared() {
+        let worst = r.profile(kind).and_then(|w| {
+            w.ao.iter()
+                .filter_map(|a| Some((a.method, a.vs_gl4.as_ref()?.metrics.flip_mean?)))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+        });
+        if let Some((m, flip)) = worst {
+            lines.push(format!(
+                "The AO method the port to {kind} changes most is {m}: FLIP {} between its \
+                 {kind} and gl4 AO images.",
+                num(Some(flip), 4)
+            ));
+        }
     }
-    if let Some(w) = r.webgl1() {
+    for kind in r.compared() {
+        let Some(w) = r.profile(kind) else {
+            continue;
+        };
         let count = r
             .sections()
             .iter()
@@ -470,9 +515,9 @@ fn summary(r: &Run) -> String {
             })
             .sum::<usize>();
         lines.push(format!(
-            "At tier {} webgl1 ran {count} fallback{} (the verdict names each and what forced \
+            "At tier {} {kind} ran {count} fallback{} (the verdict names each and what forced \
              it).",
-            r.tier(),
+            w.tier_name().unwrap_or("—"),
             if count == 1 { "" } else { "s" }
         ));
     }
@@ -501,11 +546,11 @@ impl Run<'_> {
     }
 }
 
-/// What a pass's output lost against gl4, where portloss measures it.
-fn quality(r: &Run, section: Section, pass: PassId) -> String {
-    let d = r.data;
+/// What a pass's output lost against gl4 under profile `kind`, where portloss measures it.
+fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String {
+    let diff = r.difference(kind);
     let final_image = || {
-        d.difference.as_ref().map(|diff| {
+        diff.map(|diff| {
             let f = &diff.final_image;
             format!(
                 "final image: {} of {} px differ, PSNR {}, RMSE {}",
@@ -517,16 +562,18 @@ fn quality(r: &Run, section: Section, pass: PassId) -> String {
         })
     };
     let text = match (section, pass) {
-        (None, PassId::Geometry) => d.difference.as_ref().map(|diff| {
+        (None, PassId::Geometry) => diff.map(|diff| {
             let g = &diff.geometry;
             // Where the profiles tessellate differently, the largest angles are at silhouettes
             // one profile's surface covers and the other's just misses: say so beside them.
             let why = if r.passes(None).contains(&PassId::Tessellate) {
-                " (gl4 tessellates in hardware, webgl1 on the CPU lattice: the surfaces differ \
-                 slightly, so at a silhouette a pixel can see the object under one profile and \
-                 the floor behind it under the other; the mean says what the surface loses)"
+                format!(
+                    " (gl4 tessellates in hardware, {kind} on the CPU lattice: the surfaces differ \
+                     slightly, so at a silhouette a pixel can see the object under one profile and \
+                     the floor behind it under the other; the mean says what the surface loses)"
+                )
             } else {
-                ""
+                String::new()
             };
             format!(
                 "G-buffer: normals up to {}° apart (mean {}°), depth up to {} relative, \
@@ -543,12 +590,25 @@ fn quality(r: &Run, section: Section, pass: PassId) -> String {
         }
         (Some(m), PassId::Composite) if r.methods().first() == Some(&m) => final_image(),
         (Some(m), p) if p == PassId::from(m) => r
-            .ao(ProfileKind::Webgl1, m)
+            .ao(kind, m)
             .and_then(|a| a.vs_gl4.as_ref())
             .map(|v| format!("AO image (after the blur): {}", metric(v))),
         _ => None,
     };
     text.unwrap_or_else(|| "not measured alone".into())
+}
+
+/// One cell for every profile compared with gl4: the text alone when there is one, else each
+/// prefixed by its profile ("webgl1: ...; webgl2: ...").
+fn per_profile(kinds: &[ProfileKind], text: impl Fn(ProfileKind) -> String) -> String {
+    match kinds {
+        [one] => text(*one),
+        _ => kinds
+            .iter()
+            .map(|&k| format!("{k}: {}", text(k)))
+            .collect::<Vec<_>>()
+            .join("; "),
+    }
 }
 
 fn metric(v: &MetricData) -> String {
@@ -566,7 +626,7 @@ fn metric(v: &MetricData) -> String {
     )
 }
 
-/// The AO image against the truths, gl4 and webgl1.
+/// The AO image against the truths, under every profile of the run.
 fn vs_truth(r: &Run, m: AoMethod) -> String {
     let flip = |kind, onscreen: bool| {
         let a = r.ao(kind, m)?;
@@ -580,32 +640,49 @@ fn vs_truth(r: &Run, m: AoMethod) -> String {
     if r.data.ao_truth.is_none() {
         return "no truth in this run".into();
     }
-    let pair = |onscreen| {
-        format!(
-            "gl4 {}, webgl1 {}",
-            num(flip(ProfileKind::Gl4, onscreen), 4),
-            num(flip(ProfileKind::Webgl1, onscreen), 4)
-        )
+    let each = |onscreen| {
+        r.data
+            .profiles
+            .iter()
+            .map(|p| format!("{} {}", p.profile, num(flip(p.profile, onscreen), 4)))
+            .collect::<Vec<_>>()
+            .join(", ")
     };
-    format!("truth: {}; on-screen truth: {}", pair(false), pair(true))
+    format!("truth: {}; on-screen truth: {}", each(false), each(true))
 }
 
+/// The verdict, pass by pass: per profile compared with gl4 (webgl1, webgl2: whichever ran) its
+/// quality lost, its time and ratio to gl4's, the fallback it ran and what forced it.
 fn verdict(runs: &[Run]) -> Table {
     let many = runs.len() > 1;
-    let mut header = vec![
-        "pass",
-        "AO method",
-        "webgl1 tier",
-        "quality lost against gl4",
-        "AO error against the ray-traced truth (FLIP mean)",
-        "gl4 ms",
-        "webgl1 ms",
-        "webgl1 / gl4",
-        "fallback webgl1 ran",
-        "forced by",
+    let mut kinds: Vec<ProfileKind> = Vec::new();
+    for r in runs {
+        for k in r.compared() {
+            if !kinds.contains(&k) {
+                kinds.push(k);
+            }
+        }
+    }
+    kinds.sort_by_key(|k| *k as u8);
+    let mut header: Vec<String> = vec![
+        "pass".into(),
+        "AO method".into(),
+        "tier".into(),
+        "quality lost against gl4".into(),
+        "AO error against the ray-traced truth (FLIP mean)".into(),
+        "gl4 ms".into(),
     ];
+    for k in &kinds {
+        header.push(format!("{k} ms"));
+        header.push(format!("{k} / gl4"));
+    }
+    header.push(match kinds.as_slice() {
+        [one] => format!("fallback {one} ran"),
+        _ => "fallback each profile ran".into(),
+    });
+    header.push("forced by".into());
     if many {
-        header.insert(0, "run");
+        header.insert(0, "run".into());
     }
     // Rows are keyed (section, pass) and sorted stably, so that merged runs (e.g. one a tier)
     // sit side by side pass by pass.
@@ -620,71 +697,87 @@ fn verdict(runs: &[Run]) -> Table {
     const FRAME_ROW: usize = PassId::ALL.len();
     let mut rows: Vec<((usize, usize), Vec<Cell>)> = Vec::new();
     for r in runs {
-        let (g, w) = (r.gl4(), r.webgl1());
+        let g = r.gl4();
+        let compared = r.compared();
         let mut push = |key: (usize, usize), mut cells: Vec<Cell>| {
             if many {
                 cells.insert(0, r.label.into());
             }
             rows.push((key, cells));
         };
+        // gl4's figure, then each profile's and its ratio to gl4's.
+        let timed = |figure: &dyn Fn(Option<&ProfileData>) -> Option<f64>| {
+            let gt = figure(g);
+            let mut cells = vec![n(gt, 2)];
+            for k in &kinds {
+                let t = figure(r.profile(*k));
+                cells.push(n(t, 2));
+                cells.push(n(ratio(gt, t), 2));
+            }
+            cells
+        };
         for section in r.sections() {
             let rank = sections.iter().position(|s| *s == section).unwrap_or(0);
             for pass in r.passes(section) {
-                let (gt, wt) = (median(g, section, pass), median(w, section, pass));
-                let fb = fallback(w, section, pass);
-                let (why, what) = fb.map(split_fallback).unwrap_or(("", ""));
+                let fallbacks: Vec<(ProfileKind, &str)> = compared
+                    .iter()
+                    .filter_map(|&k| Some((k, fallback(r.profile(k), section, pass)?)))
+                    .collect();
                 let truth = match section {
                     Some(m) if pass == PassId::from(m) => vs_truth(r, m),
                     _ => "—".into(),
                 };
                 let pass_rank = PassId::ALL.iter().position(|p| *p == pass).unwrap_or(0);
-                push(
-                    (rank, pass_rank),
-                    vec![
-                        pass.name().into(),
-                        section_name(section).into(),
-                        r.tier().into(),
-                        quality(r, section, pass).into(),
-                        truth.into(),
-                        n(gt, 2),
-                        n(wt, 2),
-                        n(ratio(gt, wt), 2),
-                        if fb.is_some() {
-                            what
-                        } else {
-                            "none: as on gl4"
-                        }
-                        .into(),
-                        forced_by(why).into(),
-                    ],
-                );
+                let mut cells: Vec<Cell> = vec![
+                    pass.name().into(),
+                    section_name(section).into(),
+                    r.tier().into(),
+                    per_profile(&compared, |k| quality(r, k, section, pass)).into(),
+                    truth.into(),
+                ];
+                cells.extend(timed(&|p| median(p, section, pass)));
+                let what = |k: ProfileKind| {
+                    fallbacks
+                        .iter()
+                        .find(|(f, _)| *f == k)
+                        .map_or("none: as on gl4".to_string(), |(_, t)| {
+                            split_fallback(t).1.to_string()
+                        })
+                };
+                let why = |k: ProfileKind| {
+                    fallbacks
+                        .iter()
+                        .find(|(f, _)| *f == k)
+                        .map_or(String::new(), |(_, t)| forced_by(split_fallback(t).0))
+                };
+                cells.push(per_profile(&compared, what).into());
+                cells.push(if fallbacks.is_empty() {
+                    String::new().into()
+                } else {
+                    per_profile(&compared, why).into()
+                });
+                push((rank, pass_rank), cells);
             }
             let frame = |p: Option<&ProfileData>| match section {
                 None => p?.frame_median_ms,
                 Some(m) => p?.ao_of(m)?.frame_median_ms,
             };
-            let (gf, wf) = (frame(g), frame(w));
-            push(
-                (rank, FRAME_ROW),
-                vec![
-                    match section {
-                        None if !r.methods().is_empty() => "frame up to the AO passes".into(),
-                        None => "whole frame".into(),
-                        Some(_) => "whole frame with this method".into(),
-                    },
-                    section_name(section).into(),
-                    r.tier().into(),
-                    "".into(),
-                    "".into(),
-                    n(gf, 2),
-                    n(wf, 2),
-                    n(ratio(gf, wf), 2),
-                    "".into(),
-                    "".into(),
-                ],
-            );
+            let mut cells: Vec<Cell> = vec![
+                match section {
+                    None if !r.methods().is_empty() => "frame up to the AO passes".into(),
+                    None => "whole frame".into(),
+                    Some(_) => "whole frame with this method".into(),
+                },
+                section_name(section).into(),
+                r.tier().into(),
+                "".into(),
+                "".into(),
+            ];
+            cells.extend(timed(&frame));
+            cells.extend(["".into(), "".into()]);
+            push((rank, FRAME_ROW), cells);
         }
-        // Costs outside the frame: upload, webgl1's CPU tessellation.
+        // Costs outside the frame: upload, the CPU tessellation of the web profiles.
         let mut outside: Vec<&str> = Vec::new();
         for p in &r.data.profiles {
             for o in &p.outside_frame {
@@ -700,25 +793,20 @@ fn verdict(runs: &[Run]) -> Table {
                     .find(|o| o.pass == name)
                     .and_then(|o| o.median_ms)
             };
-            let (go, wo) = (of(g), of(w));
-            push(
-                (sections.len(), k),
-                vec![
-                    format!("{name} (outside the frame)").into(),
-                    "—".into(),
-                    r.tier().into(),
-                    "".into(),
-                    "".into(),
-                    n(go, 2),
-                    n(wo, 2),
-                    n(ratio(go, wo), 2),
-                    "".into(),
-                    "".into(),
-                ],
-            );
+            let mut cells: Vec<Cell> = vec![
+                format!("{name} (outside the frame)").into(),
+                "—".into(),
+                r.tier().into(),
+                "".into(),
+                "".into(),
+            ];
+            cells.extend(timed(&of));
+            cells.extend(["".into(), "".into()]);
+            push((sections.len(), k), cells);
         }
     }
     rows.sort_by_key(|(key, _)| *key);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new("verdict", &header);
     for (_, cells) in rows {
         t.row(cells);

@@ -14,19 +14,21 @@ pub mod truth;
 
 use crate::context::{GlContext, Headless, LiveObjects};
 use crate::profile::{Extension, ProfileKind, Tier};
-use crate::render::gl4::Gl4Gpu;
+use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
 use crate::thesis::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
+use crate::webgl2::Webgl2Tier;
 use anyhow::{Context, Result};
 
-/// What a rig renders under: gl4, or webgl1 at a tier.
+/// What a rig renders under: gl4, webgl1 at a tier, or webgl2 at a WebGL 2 tier.
 #[derive(Debug, Clone)]
 pub enum Under {
     Gl4,
     Webgl1(Tier),
+    Webgl2(Webgl2Tier),
 }
 
 impl Under {
@@ -34,32 +36,37 @@ impl Under {
         match self {
             Under::Gl4 => ProfileKind::Gl4,
             Under::Webgl1(_) => ProfileKind::Webgl1,
+            Under::Webgl2(_) => ProfileKind::Webgl2,
         }
     }
 
-    /// The webgl1 tier; None for gl4.
+    /// The webgl1 tier; None for gl4 and webgl2.
     pub fn tier(&self) -> Option<&Tier> {
         match self {
-            Under::Gl4 => None,
             Under::Webgl1(t) => Some(t),
+            Under::Gl4 | Under::Webgl2(_) => None,
         }
     }
 
-    /// The tier's name, as result rows give it (None for gl4).
+    /// The tier's name (webgl1's or webgl2's), as result rows give it (None for gl4).
     pub fn tier_name(&self) -> Option<String> {
-        self.tier().map(|t| t.name.clone())
-    }
-
-    /// `gl4` or `webgl1 (desktop)`.
-    pub fn label(&self) -> String {
         match self {
-            Under::Gl4 => "gl4".into(),
-            Under::Webgl1(t) => format!("webgl1 ({})", t.name),
+            Under::Gl4 => None,
+            Under::Webgl1(t) => Some(t.name.clone()),
+            Under::Webgl2(t) => Some(t.name.clone()),
         }
     }
 
-    /// gl4 and then webgl1 at each tier; `profiles` picks which (gl4 first when both).
-    pub fn each(profiles: &[ProfileKind], tiers: &[Tier]) -> Vec<Under> {
+    /// `gl4`, `webgl1 (desktop)` or `webgl2 (desktop)`.
+    pub fn label(&self) -> String {
+        match self.tier_name() {
+            None => self.profile().name().into(),
+            Some(tier) => format!("{} ({tier})", self.profile()),
+        }
+    }
+
+    /// gl4, then webgl1 at each of `tiers`, then webgl2 at `webgl2`; `profiles` picks which.
+    pub fn each(profiles: &[ProfileKind], tiers: &[Tier], webgl2: &Webgl2Tier) -> Vec<Under> {
         let mut out = Vec::new();
         if profiles.contains(&ProfileKind::Gl4) {
             out.push(Under::Gl4);
@@ -67,14 +74,18 @@ impl Under {
         if profiles.contains(&ProfileKind::Webgl1) {
             out.extend(tiers.iter().cloned().map(Under::Webgl1));
         }
+        if profiles.contains(&ProfileKind::Webgl2) {
+            out.push(Under::Webgl2(webgl2.clone()));
+        }
         out
     }
 }
 
 enum Backend {
-    Gl4(Gl4Gpu),
+    Gl4(NativeGpu),
     // Boxed: the gate is large beside the gl4 backend.
     Webgl1(Box<Webgl1Gpu>),
+    Webgl2(NativeGpu),
 }
 
 /// One profile (and tier) ready to render: its EGL context and the backend the passes draw
@@ -101,7 +112,10 @@ impl Rig {
         let context = headless.create(under.profile())?;
         context.make_current()?;
         let backend = match &under {
-            Under::Gl4 => Backend::Gl4(Gl4Gpu::new(context.gl.clone())?),
+            Under::Gl4 => Backend::Gl4(NativeGpu::new(context.gl.clone())?),
+            Under::Webgl2(tier) => {
+                Backend::Webgl2(NativeGpu::webgl2(context.gl.clone(), tier.clone())?)
+            }
             Under::Webgl1(tier) => {
                 let (gl, tier) = (context.gl.clone(), tier.clone());
                 let gpu = match options.recording {
@@ -186,24 +200,24 @@ impl Rig {
 
     pub fn gpu(&mut self) -> &mut dyn Gpu {
         match &mut self.backend {
-            Backend::Gl4(g) => g,
+            Backend::Gl4(g) | Backend::Webgl2(g) => g,
             Backend::Webgl1(g) => g.as_mut(),
         }
     }
 
     /// The gl4 backend, for what only gl4 has (tessellation programs and counts, transform
-    /// feedback capture); None on webgl1.
-    pub fn gl4(&mut self) -> Option<&mut Gl4Gpu> {
+    /// feedback capture); None on webgl1 and webgl2.
+    pub fn gl4(&mut self) -> Option<&mut NativeGpu> {
         match &mut self.backend {
             Backend::Gl4(g) => Some(g),
-            Backend::Webgl1(_) => None,
+            Backend::Webgl1(_) | Backend::Webgl2(_) => None,
         }
     }
 
     /// The webgl1 backend (its gate, the vertex-shader tessellation); None on gl4.
     pub fn webgl1(&mut self) -> Option<&mut Webgl1Gpu> {
         match &mut self.backend {
-            Backend::Gl4(_) => None,
+            Backend::Gl4(_) | Backend::Webgl2(_) => None,
             Backend::Webgl1(g) => Some(g),
         }
     }
@@ -224,7 +238,7 @@ impl Rig {
     /// The extensions the webgl1 gate enabled (none on gl4).
     pub fn extensions_enabled(&self) -> Vec<Extension> {
         match &self.backend {
-            Backend::Gl4(_) => vec![],
+            Backend::Gl4(_) | Backend::Webgl2(_) => vec![],
             Backend::Webgl1(g) => g.gate_ref().enabled_extensions(),
         }
     }

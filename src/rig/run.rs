@@ -23,6 +23,7 @@ use crate::scene::{AoMethod, Region, Scene, Size, TessNeeds};
 use crate::thesis::faults::ThesisFaults;
 use crate::truth::Truth;
 use crate::webgl1::precision::PrecisionSwitch;
+use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
@@ -38,6 +39,10 @@ pub struct RunArgs {
     /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
     #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
     pub tier: Tier,
+    /// WebGL 2 tier (with --profile webgl2 or all): desktop, min, or a tier TOML file
+    /// (tiers/webgl2/).
+    #[arg(long, default_value = "desktop", value_parser = parse_webgl2_tier_arg)]
+    pub webgl2_tier: Webgl2Tier,
     /// Output size WxH (default: the scene's, 1920x1080 for built-ins).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
@@ -99,7 +104,8 @@ impl Default for RunArgs {
 pub struct RunSummary {
     pub out: PathBuf,
     pub profiles: Vec<ProfileRun>,
-    pub final_diff: Option<ImageDiff>,
+    /// Each other profile's final image against gl4's (when gl4 ran).
+    pub final_diffs: Vec<(ProfileKind, ImageDiff)>,
     /// The AO ground truth, when one was computed.
     pub truth: Option<Truth>,
     /// Per profile, per AO method: its comparisons.
@@ -118,7 +124,8 @@ pub struct RunPlan {
 pub struct RunComparison {
     /// Per profile, per AO method.
     pub ao: Vec<Vec<AoComparison>>,
-    pub difference: Option<ProfileDiff>,
+    /// Each other profile against gl4 (final image, G-buffer), when gl4 ran.
+    pub differences: Vec<(ProfileKind, ProfileDiff)>,
     pub truth: Option<TruthRun>,
     /// With a truth: the converged estimates, the blurred truth and its composite (gl4).
     pub references: Option<References>,
@@ -172,7 +179,7 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
             ao_params: (!plan.ao_methods.is_empty()).then_some(&args.ao_params),
             profiles: &profiles,
             ao_comparisons: &comparison.ao,
-            difference: comparison.difference.as_ref(),
+            differences: &comparison.differences,
             truth: comparison.truth.as_ref(),
             references: comparison.references.as_ref(),
             faults: args.faults(),
@@ -180,7 +187,11 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
     )?;
     Ok(RunSummary {
         out,
-        final_diff: comparison.difference.map(|d| d.final_image),
+        final_diffs: comparison
+            .differences
+            .into_iter()
+            .map(|(p, d)| (p, d.final_image))
+            .collect(),
         truth: comparison.truth.map(|t| t.truth),
         ao: comparison.ao,
         profiles,
@@ -234,13 +245,17 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
     });
     Ok(RunPlan {
         setup,
-        unders: Under::each(&args.profile.profiles(), std::slice::from_ref(&args.tier)),
+        unders: Under::each(
+            &args.profile.profiles(),
+            std::slice::from_ref(&args.tier),
+            &args.webgl2_tier,
+        ),
         ao_methods,
         pass_plan,
     })
 }
 
-/// webgl1 against gl4 (final image, G-buffer); the AO ground truth from gl4's G-buffer (else the
+/// Every other profile against gl4 (final image, G-buffer); the AO ground truth from gl4's G-buffer (else the
 /// first profile's) and, with it, the references rendered on gl4 (each method's converged
 /// estimate, the truth blurred and composited: [`references::render`]); every AO image against
 /// gl4's of the same method, the truths and its method's converged estimate
@@ -252,12 +267,18 @@ pub fn compare(
     rigs: &mut [Rig],
     progress: Progress,
 ) -> Result<RunComparison> {
-    let find = |p: ProfileKind| profiles.iter().find(|r| r.under.profile() == p);
-    let (gl4, webgl1) = (find(ProfileKind::Gl4), find(ProfileKind::Webgl1));
-    let difference = match (gl4, webgl1) {
-        (Some(a), Some(b)) => Some(ProfileDiff::new(frame_images(a), frame_images(b))?),
-        _ => None,
-    };
+    let gl4 = profiles
+        .iter()
+        .find(|r| r.under.profile() == ProfileKind::Gl4);
+    let mut differences = Vec::new();
+    for (g, r) in profiles
+        .iter()
+        .filter(|r| r.under.profile() != ProfileKind::Gl4)
+        .filter_map(|r| Some((gl4?, r)))
+    {
+        let diff = ProfileDiff::new(frame_images(g), frame_images(r))?;
+        differences.push((r.under.profile(), diff));
+    }
     let start = if !args.truth.no_truth && !plan.ao_methods.is_empty() {
         let drawn: Vec<(ProfileKind, &GBufferData)> = profiles
             .iter()
@@ -334,7 +355,7 @@ pub fn compare(
     }
     Ok(RunComparison {
         ao,
-        difference,
+        differences,
         truth,
         references,
         regions,

@@ -9,7 +9,8 @@ use crate::measure::timing::{OutsideFrame, OutsideFrameTime};
 use crate::passes::geometry::{GBufferData, GeometryPass, Surface};
 use crate::passes::tessellate::{self, Gl4TessCounts};
 use crate::passes::{FrameParams, PassId, PassRecord};
-use crate::render::gl4::Gl4Gpu;
+use crate::profile::ProfileKind;
+use crate::render::native::NativeGpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
 use crate::tess::{EdgeSearch, TessMode, TessOptions};
@@ -138,7 +139,7 @@ struct Tessellation {
 }
 
 /// gl4: the hardware level whose triangle count is nearest the webgl1 lattice level's.
-fn gl4_tessellation(gpu: &mut Gl4Gpu, mesh: &Mesh, lattice_level: u32) -> Result<Tessellation> {
+fn gl4_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, lattice_level: u32) -> Result<Tessellation> {
     let spacing = Spacing::EqualSpacing;
     let counts = Gl4TessCounts::measure(gpu, spacing)?;
     let level = counts.nearest_to_lattice(lattice_level);
@@ -167,9 +168,11 @@ fn gl4_tessellation(gpu: &mut Gl4Gpu, mesh: &Mesh, lattice_level: u32) -> Result
     })
 }
 
-/// webgl1: the CPU lattice, one-shot, timed (median of `runs`) as the cost of a level change;
-/// its edges found by `edge_search` (the thesis' linear scan under its fault).
-fn webgl1_tessellation(
+/// webgl1 and webgl2 (`web`, for the record), which have no tessellation stages: the CPU
+/// lattice, one-shot, timed (median of `runs`) as the cost of a level change; its edges found by
+/// `edge_search` (the thesis' linear scan under its fault).
+fn cpu_tessellation(
+    web: &str,
     mesh: &Mesh,
     level: u32,
     runs: usize,
@@ -187,11 +190,10 @@ fn webgl1_tessellation(
         surface: Surface::Triangles,
         record: PassRecord {
             pass: PassId::Tessellate,
-            fallback: Some(
-                "WebGL 1 has no tessellation shaders: the original PN patch evaluated on the CPU on the \
+            fallback: Some(format!(
+                "{web} has no tessellation shaders: the original PN patch evaluated on the CPU on the \
                  lattice of L midpoint splits (one-shot), uploaded as triangles"
-                    .into(),
-            ),
+            )),
             params: serde_json::json!({
                 "path": "cpu lattice, one-shot",
                 "level": level,
@@ -252,10 +254,14 @@ impl SceneGeometry {
         } else {
             EdgeSearch::Sorted
         };
+        let web = match rig.profile() {
+            ProfileKind::Webgl2 => "WebGL 2",
+            _ => "WebGL 1",
+        };
         let tess = match (setup.tess_level, rig.gl4()) {
             (None, _) => None,
             (Some(level), Some(gl4)) => Some(gl4_tessellation(gl4, mesh, level)?),
-            (Some(level), None) => Some(webgl1_tessellation(mesh, level, cpu_runs, edge_search)?),
+            (Some(level), None) => Some(cpu_tessellation(web, mesh, level, cpu_runs, edge_search)?),
         };
         let gpu = rig.gpu();
         gpu.finish();

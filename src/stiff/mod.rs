@@ -18,6 +18,7 @@ use crate::rig::render::{render_profile, ProfileRun, RenderOptions};
 use crate::rig::scene::SceneSetup;
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{CameraDesc, MeshSource, NormalSource, PreparedMesh, Scene, Size, TessNeeds};
+use crate::webgl2::Webgl2Tier;
 use anyhow::{bail, Result};
 use catalogue::{Case, CaseSize, CaseSource, CaseTest, Expect, Metric};
 
@@ -92,7 +93,7 @@ pub fn run_cases(cases: &[Case], tier_filter: &[String], progress: Progress) -> 
             .collect();
         // gl4's G-buffer, rendered once per case for the webgl1 rows that compare with it.
         let mut gl4_gbuffer: Option<Result<GBufferData, String>> = None;
-        for under in Under::each(&case.profiles, &tiers) {
+        for under in Under::each(&case.profiles, &tiers, &Webgl2Tier::desktop()) {
             progress.say(format_args!("stiff: {} under {}", case.name, under.label()));
             let outcome = match case.test {
                 CaseTest::Render => render_case(case, &under, &mut gl4_gbuffer),
@@ -351,6 +352,7 @@ fn tess_case(case: &Case, under: &Under) -> Result<Observation> {
         profile: match under.profile() {
             ProfileKind::Gl4 => ProfileChoice::Gl4,
             ProfileKind::Webgl1 => ProfileChoice::Webgl1,
+            ProfileKind::Webgl2 => bail!("the stiff catalogue has no webgl2 cases"),
         },
         tess_mode: TessPath::Oneshot,
         spacing: Spacing::EqualSpacing,

@@ -406,13 +406,70 @@ pub fn translate(
         ));
     }
     let res = resources(tier, enabled);
-    let validator = ShaderValidator::new(stage.gl_enum(), ShaderSpec::WebGL, Output::Essl, &res)
-        .ok_or_else(|| {
-            fail(
-                "ANGLE could not construct a compiler".into(),
+    compile(ShaderSpec::WebGL, stage, source, &res).map_err(|(message, log, line, token)| {
+        let rule = rule_for(&token, &message, stage, source, line);
+        fail(message, log, line, rule)
+    })
+}
+
+/// Validate and translate one GLSL ES 3.00 (or 1.00) source as a WebGL 2 page would, with
+/// `res` the limits of its tier (`crate::webgl2::gate::resources`). An error cites `rule` (the
+/// caller's: WebGL 2's rules are not WebGL 1's table) unless its message is one of WebGL 1's
+/// that WebGL 2 keeps (reserved names, double underscores, ANGLE's complexity limits).
+pub fn translate_webgl2(
+    stage: Stage,
+    file_label: &str,
+    source: &str,
+    res: &BuiltInResources,
+    rule: &'static Rule,
+) -> Result<Translated, ShaderError> {
+    initialize();
+    if let Some(at) = source.find('\0') {
+        // ANGLE cannot take it (and WebGL 2.0 keeps WebGL 1's character set rule).
+        return Err(ShaderError {
+            file: file_label.to_string(),
+            stage,
+            line: Some(source[..at].matches('\n').count() as u32 + 1),
+            message: "NUL character in the shader source".into(),
+            log: String::new(),
+            rule: Some(&rules::SOURCE_CHARACTER_SET),
+        });
+    }
+    compile(ShaderSpec::WebGL2, stage, source, res).map_err(|(message, log, line, token)| {
+        let kept = rule_for(&token, &message, stage, source, line).filter(|r| {
+            [
+                rules::RESERVED_IDENTIFIERS.id,
+                rules::NO_DOUBLE_UNDERSCORE.id,
+                rules::SHADER_COMPLEXITY.id,
+            ]
+            .contains(&r.id)
+        });
+        ShaderError {
+            file: file_label.to_string(),
+            stage,
+            line,
+            message,
+            log,
+            rule: Some(kept.unwrap_or(rule)),
+        }
+    })
+}
+
+/// ANGLE's validator for `spec` on one source: its translation, or the first error as (message,
+/// whole log, line, quoted token).
+fn compile(
+    spec: ShaderSpec,
+    stage: Stage,
+    source: &str,
+    res: &BuiltInResources,
+) -> Result<Translated, (String, String, Option<u32>, String)> {
+    let validator =
+        ShaderValidator::new(stage.gl_enum(), spec, Output::Essl, res).ok_or_else(|| {
+            (
+                "ANGLE could not construct a compiler".to_string(),
                 String::new(),
                 None,
-                None,
+                String::new(),
             )
         })?;
     let result = validator.compile(&[source], compile_options());
@@ -426,8 +483,7 @@ pub fn translate(
         Err(e) => {
             let (line, message, token) = first_error(&log)
                 .unwrap_or_else(|| (None, format!("{e} (empty info log)"), String::new()));
-            let rule = rule_for(&token, &message, stage, source, line);
-            Err(fail(message, log, line, rule))
+            Err((message, log, line, token))
         }
     }
 }

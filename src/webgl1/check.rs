@@ -43,7 +43,7 @@ pub enum FileOutcome {
     Unusable(String),
 }
 
-fn stage_of(path: &Path, stage: Option<Stage>) -> Result<Stage, String> {
+pub fn stage_of(path: &Path, stage: Option<Stage>) -> Result<Stage, String> {
     stage.or_else(|| Stage::from_path(path)).ok_or_else(|| {
         "cannot infer the stage from the file name (use .vert or .frag, or --stage vertex|fragment)"
             .to_string()
@@ -67,7 +67,7 @@ fn resolve_include(including: &str, name: &str) -> Option<(String, String)> {
 }
 
 /// `path` read and its `#include`s expanded (see [`resolve_include`]).
-fn read_expanded(path: &Path) -> Result<ShaderSource, String> {
+pub fn read_expanded(path: &Path) -> Result<ShaderSource, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
     ShaderSource::expand(&path.display().to_string(), &text, &resolve_include)
         .map_err(|e| e.to_string())

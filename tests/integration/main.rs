@@ -24,3 +24,4 @@ mod thesis;
 mod thesis_faults;
 mod truth;
 mod webgl1;
+mod webgl2;

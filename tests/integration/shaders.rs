@@ -5,7 +5,7 @@
 
 use portloss::context::{GlContext, Headless};
 use portloss::profile::{ProfileKind, Tier};
-use portloss::render::gl4::Gl4Gpu;
+use portloss::render::native::NativeGpu;
 use portloss::render::shaders::{self, library_files, standalone};
 use portloss::render::webgl1::Webgl1Gpu;
 use portloss::render::{Gpu, ShaderSource, FULLSCREEN_ATTRIBUTES};
@@ -25,7 +25,7 @@ fn fullscreen(profile: ProfileKind) -> ShaderSource {
 #[test]
 fn every_library_file_compiles_in_both_dialects() {
     let ctx = context(ProfileKind::Gl4);
-    let mut gl4 = Gl4Gpu::new(ctx.gl.clone()).unwrap();
+    let mut gl4 = NativeGpu::new(ctx.gl.clone()).unwrap();
     let vs = fullscreen(ProfileKind::Gl4);
     for (name, label, _) in library_files() {
         let fs = standalone(ProfileKind::Gl4, name).unwrap();
@@ -133,7 +133,7 @@ fn a_library_error_names_the_library_file_and_line_through_angle() {
 fn a_library_error_names_the_library_file_and_line_through_the_gl4_driver() {
     let (fs, line) = with_broken_view(ProfileKind::Gl4, "hbao.frag", &hbao_defines());
     let ctx = context(ProfileKind::Gl4);
-    let mut gpu = Gl4Gpu::new(ctx.gl.clone()).unwrap();
+    let mut gpu = NativeGpu::new(ctx.gl.clone()).unwrap();
     let e = gpu
         .link_program(&fullscreen(ProfileKind::Gl4), &fs, &FULLSCREEN_ATTRIBUTES)
         .unwrap_err()

@@ -185,7 +185,10 @@ impl Storage {
     pub fn for_gpu(gpu: &dyn Gpu) -> Storage {
         let profile = gpu.profile();
         let (depth, ao, normals_packed) = match profile {
-            ProfileKind::Gl4 => (DepthStorage::R32F, ColorFormat::R32F, false),
+            // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule).
+            ProfileKind::Gl4 | ProfileKind::Webgl2 => {
+                (DepthStorage::R32F, ColorFormat::R32F, false)
+            }
             ProfileKind::Webgl1 if gpu.float_targets() => {
                 (DepthStorage::RgbaF32, ColorFormat::RgbaF32, false)
             }
@@ -321,6 +324,11 @@ impl Storage {
             "fragment_precision": if self.highp { "highp" } else { "mediump" },
             "output_precision": match self.profile {
                 ProfileKind::Gl4 => "the target's format (R32F: fp32)",
+                ProfileKind::Webgl2 => {
+                    "the target's format (R32F through EXT_color_buffer_float: fp32); GLSL ES 3.00 \
+                     highp is fp32, and the outputs are written as on gl4 (where this machine's \
+                     Mesa stores a branch's write at fp16, the figures say so)"
+                }
                 ProfileKind::Webgl1 => {
                     "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are \
                      written once, at the end, from highp values, so a driver that stores an \

@@ -13,7 +13,7 @@ use portloss::context::{GlContext, Headless};
 use portloss::passes::geometry::GeometryPass;
 use portloss::passes::FrameParams;
 use portloss::profile::{Extension, ProfileKind, Tier};
-use portloss::render::gl4::Gl4Gpu;
+use portloss::render::native::NativeGpu;
 use portloss::render::webgl1::Webgl1Gpu;
 use portloss::render::Gpu;
 use portloss::scene::Scene;
@@ -326,8 +326,9 @@ fn geometry_depths(tier: Tier) -> (Vec<f32>, Vec<f32>) {
     for profile in [ProfileKind::Gl4, ProfileKind::Webgl1] {
         let ctx = context(profile);
         let mut gpu: Box<dyn Gpu> = match profile {
-            ProfileKind::Gl4 => Box::new(Gl4Gpu::new(ctx.gl.clone()).unwrap()),
+            ProfileKind::Gl4 => Box::new(NativeGpu::new(ctx.gl.clone()).unwrap()),
             ProfileKind::Webgl1 => Box::new(Webgl1Gpu::new(ctx.gl.clone(), tier.clone()).unwrap()),
+            ProfileKind::Webgl2 => unreachable!("only gl4 and webgl1 are compared here"),
         };
         let mesh = gpu.upload_mesh(&scene.mesh).unwrap();
         let pass = GeometryPass::new(gpu.as_mut(), w, h).unwrap();

@@ -1,4 +1,8 @@
-//! The gl4 backend: desktop OpenGL 4.5 core through glow, no restrictions beyond the driver's.
+//! The native backend: glow on the driver directly. For gl4 (desktop OpenGL 4.5 core) no
+//! restrictions beyond the driver's; for webgl2 (an OpenGL ES 3.2 context) the WebGL 2 gate's
+//! checks first ([`crate::webgl2`]): every shader through ANGLE's WebGL 2 validator, every
+//! target, array and draw-buffer count against the tier, no tessellation, float targets only
+//! with EXT_color_buffer_float. Past those checks both profiles run the same code.
 
 use super::{
     include, shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, ShaderSource,
@@ -7,12 +11,14 @@ use super::{
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
 use crate::thesis::faults::{ThesisFault, ThesisFaults};
+use crate::webgl1::angle::Stage;
+use crate::webgl2::{self, Webgl2Extension, Webgl2Tier};
 use anyhow::{anyhow, bail, Result};
 use glow::HasContext;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-pub struct Gl4Gpu {
+pub struct NativeGpu {
     gl: Arc<glow::Context>,
     /// Core profile needs a bound VAO; one serves every draw (freed with the context).
     _vao: glow::NativeVertexArray,
@@ -20,19 +26,89 @@ pub struct Gl4Gpu {
     declared: HashMap<glow::NativeProgram, Vec<String>>,
     /// The thesis faults of gl4 being reproduced (doubled full-screen passes).
     faults: ThesisFaults,
+    /// The WebGL 2 tier this backend checks against: Some for webgl2, None for gl4.
+    webgl2: Option<Webgl2Tier>,
 }
 
-impl Gl4Gpu {
-    pub fn new(gl: Arc<glow::Context>) -> Result<Gl4Gpu> {
+impl NativeGpu {
+    /// The gl4 backend, on an OpenGL 4.5 core context.
+    pub fn new(gl: Arc<glow::Context>) -> Result<NativeGpu> {
+        NativeGpu::open(gl, None)
+    }
+
+    /// The webgl2 backend, on an OpenGL ES 3.x context, checked against `tier`.
+    pub fn webgl2(gl: Arc<glow::Context>, tier: Webgl2Tier) -> Result<NativeGpu> {
+        NativeGpu::open(gl, Some(tier))
+    }
+
+    fn open(gl: Arc<glow::Context>, webgl2: Option<Webgl2Tier>) -> Result<NativeGpu> {
         let vao =
             unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
         unsafe { gl.bind_vertex_array(Some(vao)) };
-        Ok(Gl4Gpu {
+        Ok(NativeGpu {
             gl,
             _vao: vao,
             declared: HashMap::new(),
             faults: ThesisFaults::NONE,
+            webgl2,
         })
+    }
+
+    /// The WebGL 2 tier (None on gl4).
+    pub fn webgl2_tier(&self) -> Option<&Webgl2Tier> {
+        self.webgl2.as_ref()
+    }
+
+    /// A driver limit, on webgl2 at most the tier's (`tier`).
+    fn limit(&self, pname: u32, tier: fn(&Webgl2Tier) -> u32) -> u32 {
+        let driver = super::aux_native::get_u32(self, pname);
+        self.webgl2.as_ref().map_or(driver, |t| driver.min(tier(t)))
+    }
+
+    /// On webgl2, refuse a colour format the tier cannot render into (float formats need
+    /// EXT_color_buffer_float); `what` names the object for the message.
+    pub(super) fn check_renderable(&self, format: ColorFormat, what: &str) -> Result<()> {
+        let Some(tier) = &self.webgl2 else {
+            return Ok(());
+        };
+        let float = matches!(format, ColorFormat::RgbaF32 | ColorFormat::R32F);
+        if float && !tier.has(Webgl2Extension::EXT_color_buffer_float) {
+            return Err(webgl2::refusal(
+                format!(
+                    "{what} in {format:?} needs EXT_color_buffer_float, which tier `{}` does not grant",
+                    tier.name
+                ),
+                &webgl2::FLOAT_RENDER_TARGET,
+            ));
+        }
+        Ok(())
+    }
+
+    /// On webgl2, refuse `count` colour attachments drawn at once beyond the tier's
+    /// MAX_COLOR_ATTACHMENTS / MAX_DRAW_BUFFERS.
+    pub(super) fn check_attachments(&self, count: usize) -> Result<()> {
+        let Some(tier) = &self.webgl2 else {
+            return Ok(());
+        };
+        let most = tier.max_draw_buffers.min(tier.max_color_attachments) as usize;
+        if count > most {
+            return Err(webgl2::refusal(
+                format!(
+                    "{count} colour attachments drawn at once; tier `{}` has MAX_DRAW_BUFFERS {},                      MAX_COLOR_ATTACHMENTS {}",
+                    tier.name, tier.max_draw_buffers, tier.max_color_attachments
+                ),
+                &webgl2::LIMIT,
+            ));
+        }
+        Ok(())
+    }
+
+    /// On webgl2, refuse what WebGL 2 has no stage or primitive for.
+    fn refuse_tessellation(&self, what: &str) -> Result<()> {
+        match self.webgl2 {
+            Some(_) => Err(webgl2::refusal(what, &webgl2::NO_TESSELLATION)),
+            None => Ok(()),
+        }
     }
 
     /// The raw context, for gl4-only passes (tessellation, texture arrays, transform feedback).
@@ -42,6 +118,19 @@ impl Gl4Gpu {
 
     fn compile(&self, kind: u32, source: &ShaderSource) -> Result<glow::NativeShader> {
         let label = &source.label;
+        if let Some(tier) = &self.webgl2 {
+            let stage = match kind {
+                glow::VERTEX_SHADER => Stage::Vertex,
+                glow::FRAGMENT_SHADER => Stage::Fragment,
+                _ => {
+                    return Err(webgl2::refusal(
+                        format!("{label}: not a vertex or fragment shader"),
+                        &webgl2::NO_TESSELLATION,
+                    ))
+                }
+            };
+            webgl2::validate(stage, source, tier).map_err(|e| anyhow!("webgl2: {e}"))?;
+        }
         unsafe {
             let shader = self
                 .gl
@@ -111,7 +200,7 @@ impl Gl4Gpu {
     }
 
     /// Link entry files of `glsl_gl4/` given as (GL stage, file name), each with `defines`
-    /// (see [`Gpu::program_with_defines`]); `feedback` as in [`Gl4Gpu::link`].
+    /// (see [`Gpu::program_with_defines`]); `feedback` as in [`NativeGpu::link`].
     pub fn program_from_files(
         &mut self,
         files: &[(u32, &str)],
@@ -121,7 +210,7 @@ impl Gl4Gpu {
     ) -> Result<Program> {
         let sources = files
             .iter()
-            .map(|&(kind, file)| Ok((kind, shaders::load(ProfileKind::Gl4, file, defines)?)))
+            .map(|&(kind, file)| Ok((kind, shaders::load(self.profile(), file, defines)?)))
             .collect::<Result<Vec<_>>>()?;
         let stages: Vec<(u32, &ShaderSource)> = sources.iter().map(|(k, s)| (*k, s)).collect();
         self.link(&stages, attributes, feedback)
@@ -146,10 +235,18 @@ pub const PN_PROGRAM: [(u32, &str); 4] = [
     (glow::FRAGMENT_SHADER, "geometry.frag"),
 ];
 
-impl Gl4Gpu {
-    /// GL_MAX_TEXTURE_SIZE: the widest and highest target this context makes.
+impl NativeGpu {
+    /// GL_MAX_TEXTURE_SIZE: the widest and highest target this context makes (on webgl2 at
+    /// most the tier's).
     pub fn max_texture_size(&self) -> u32 {
-        super::aux_gl4::get_u32(self, glow::MAX_TEXTURE_SIZE)
+        self.limit(glow::MAX_TEXTURE_SIZE, |t| t.max_texture_size)
+    }
+
+    /// GL_MAX_ARRAY_TEXTURE_LAYERS (on webgl2 at most the tier's).
+    pub fn max_array_texture_layers(&self) -> u32 {
+        self.limit(glow::MAX_ARRAY_TEXTURE_LAYERS, |t| {
+            t.max_array_texture_layers
+        })
     }
 
     /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3).
@@ -176,17 +273,20 @@ impl Gl4Gpu {
     }
 }
 
-impl Gpu for Gl4Gpu {
+impl Gpu for NativeGpu {
     fn thesis_faults(&self) -> ThesisFaults {
         self.faults
     }
 
     fn set_thesis_faults(&mut self, faults: ThesisFaults) {
-        self.faults = faults.on(ProfileKind::Gl4);
+        self.faults = faults.on(self.profile());
     }
 
     fn profile(&self) -> ProfileKind {
-        ProfileKind::Gl4
+        match self.webgl2 {
+            Some(_) => ProfileKind::Webgl2,
+            None => ProfileKind::Gl4,
+        }
     }
 
     fn link_program(
@@ -206,6 +306,7 @@ impl Gpu for Gl4Gpu {
     }
 
     fn tess_program(&mut self, spacing: Spacing) -> Result<Program> {
+        self.refuse_tessellation("the PN tessellation program (pn.tesc, pn.tese)")?;
         self.pn_program(spacing, &[])
     }
 
@@ -257,7 +358,16 @@ impl Gpu for Gl4Gpu {
     ) -> Result<Target> {
         let max = self.max_texture_size();
         if width == 0 || height == 0 || width > max || height > max {
-            bail!("a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+            let message =
+                format!("a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+            match self.webgl2 {
+                Some(_) => return Err(webgl2::refusal(message, &webgl2::LIMIT)),
+                None => bail!(message),
+            }
+        }
+        self.check_attachments(colors.len())?;
+        for &format in colors {
+            self.check_renderable(format, "a render target")?;
         }
         unsafe {
             let framebuffer = self
@@ -277,11 +387,11 @@ impl Gpu for Gl4Gpu {
                 self.gl.tex_storage_2d(
                     glow::TEXTURE_2D,
                     1,
-                    super::aux_gl4::internal_format(format),
+                    super::aux_native::internal_format(format),
                     width as i32,
                     height as i32,
                 );
-                super::aux_gl4::nearest_clamped(&self.gl, glow::TEXTURE_2D);
+                super::aux_native::nearest_clamped(&self.gl, glow::TEXTURE_2D);
                 let attachment = glow::COLOR_ATTACHMENT0 + i as u32;
                 self.gl.framebuffer_texture_2d(
                     glow::FRAMEBUFFER,
@@ -344,7 +454,8 @@ impl Gpu for Gl4Gpu {
     fn clear(&mut self, color: [f32; 4]) -> Result<()> {
         unsafe {
             self.gl.clear_color(color[0], color[1], color[2], color[3]);
-            self.gl.clear_depth_f64(1.0);
+            // glClearDepthf: in OpenGL ES and in OpenGL 4.1 and later.
+            self.gl.clear_depth_f32(1.0);
             self.gl
                 .clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
         }
@@ -405,6 +516,7 @@ impl Gpu for Gl4Gpu {
     }
 
     fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()> {
+        self.refuse_tessellation("drawElements(PATCHES)")?;
         unsafe { self.gl.patch_parameter_i32(glow::PATCH_VERTICES, 3) };
         self.draw_indexed(mesh, glow::PATCHES);
         Ok(())
@@ -467,7 +579,9 @@ impl Gpu for Gl4Gpu {
     }
 
     fn float_targets(&self) -> bool {
-        true
+        self.webgl2
+            .as_ref()
+            .is_none_or(|t| t.has(Webgl2Extension::EXT_color_buffer_float))
     }
 
     fn finish(&mut self) {
@@ -504,7 +618,7 @@ impl Gpu for Gl4Gpu {
         }
     }
 
-    // The AO passes' additions: see aux_gl4.rs.
+    // The AO passes' additions: see aux_native.rs.
 
     fn texture_arrays(&self) -> bool {
         true
@@ -517,7 +631,7 @@ impl Gpu for Gl4Gpu {
         layers: u32,
         format: ColorFormat,
     ) -> Result<super::TextureArray> {
-        super::aux_gl4::create_texture_array(self, width, height, layers, format)
+        super::aux_native::create_texture_array(self, width, height, layers, format)
     }
 
     fn create_layer_target(
@@ -526,15 +640,15 @@ impl Gpu for Gl4Gpu {
         first_layer: u32,
         count: u32,
     ) -> Result<super::LayerTarget> {
-        super::aux_gl4::create_layer_target(self, array, first_layer, count)
+        super::aux_native::create_layer_target(self, array, first_layer, count)
     }
 
     fn bind_layer_target(&mut self, target: &super::LayerTarget) -> Result<()> {
-        super::aux_gl4::bind_layer_target(self, target)
+        super::aux_native::bind_layer_target(self, target)
     }
 
     fn bind_texture_array(&mut self, unit: u32, array: &super::TextureArray) -> Result<()> {
-        super::aux_gl4::bind_texture_array(self, unit, array)
+        super::aux_native::bind_texture_array(self, unit, array)
     }
 
     fn create_data_texture(
@@ -543,7 +657,7 @@ impl Gpu for Gl4Gpu {
         height: u32,
         texels: super::DataTexels<'_>,
     ) -> Result<glow::NativeTexture> {
-        super::aux_gl4::create_data_texture(self, width, height, texels)
+        super::aux_native::create_data_texture(self, width, height, texels)
     }
 
     fn float_textures(&self) -> bool {
@@ -551,11 +665,13 @@ impl Gpu for Gl4Gpu {
     }
 
     fn max_draw_buffers(&self) -> u32 {
-        super::aux_gl4::get_u32(self, glow::MAX_DRAW_BUFFERS)
+        self.limit(glow::MAX_DRAW_BUFFERS, |t| {
+            t.max_draw_buffers.min(t.max_color_attachments)
+        })
     }
 
     fn max_texture_units(&self) -> u32 {
-        super::aux_gl4::get_u32(self, glow::MAX_TEXTURE_IMAGE_UNITS)
+        self.limit(glow::MAX_TEXTURE_IMAGE_UNITS, |t| t.max_texture_image_units)
     }
 
     fn fragment_highp(&self) -> bool {

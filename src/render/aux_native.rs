@@ -1,13 +1,13 @@
-//! gl4 side of the resources the AO passes added to [`super::Gpu`]: texture arrays and
-//! framebuffers on their layers (`glFramebufferTextureLayer`), small data textures. Plain
-//! OpenGL 4.5 through glow.
+//! The native backend's side of the resources the AO passes added to [`super::Gpu`]: texture
+//! arrays and framebuffers on their layers (`glFramebufferTextureLayer`, in OpenGL 4.5 and
+//! OpenGL ES 3.0 alike), small data textures. On webgl2 the limits are the tier's too.
 
-use super::gl4::Gl4Gpu;
-use super::{ColorFormat, DataTexels, LayerTarget, TextureArray};
+use super::native::NativeGpu;
+use super::{ColorFormat, DataTexels, Gpu, LayerTarget, TextureArray};
 use anyhow::{anyhow, bail, Result};
 use glow::HasContext;
 
-pub(super) fn get_u32(gpu: &Gl4Gpu, pname: u32) -> u32 {
+pub(super) fn get_u32(gpu: &NativeGpu, pname: u32) -> u32 {
     unsafe { gpu.gl().get_parameter_i32(pname) }.max(0) as u32
 }
 
@@ -31,19 +31,22 @@ pub(super) fn nearest_clamped(gl: &glow::Context, target: u32) {
 }
 
 pub(super) fn create_texture_array(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     width: u32,
     height: u32,
     layers: u32,
     format: ColorFormat,
 ) -> Result<TextureArray> {
-    let max = get_u32(gpu, glow::MAX_TEXTURE_SIZE);
-    let max_layers = get_u32(gpu, glow::MAX_ARRAY_TEXTURE_LAYERS);
+    let max = gpu.max_texture_size();
+    let max_layers = gpu.max_array_texture_layers();
+    let profile = gpu.profile();
     if width == 0 || height == 0 || width > max || height > max {
-        bail!("a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
+        bail!(
+            "{profile}: a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}"
+        );
     }
     if layers == 0 || layers > max_layers {
-        bail!("{layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
+        bail!("{profile}: {layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
     }
     let gl = gpu.gl();
     unsafe {
@@ -72,21 +75,24 @@ pub(super) fn create_texture_array(
 }
 
 pub(super) fn create_layer_target(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     array: &TextureArray,
     first_layer: u32,
     count: u32,
 ) -> Result<LayerTarget> {
+    gpu.check_attachments(count as usize)?;
+    gpu.check_renderable(array.format, "a texture array's layer target")?;
     let max_attachments = get_u32(gpu, glow::MAX_COLOR_ATTACHMENTS);
     let max_draw = get_u32(gpu, glow::MAX_DRAW_BUFFERS);
+    let profile = gpu.profile();
     if count == 0 || count > max_attachments.min(max_draw) {
         bail!(
-            "gl4: {count} layer attachments is outside 1..=min(GL_MAX_COLOR_ATTACHMENTS {max_attachments}, GL_MAX_DRAW_BUFFERS {max_draw})"
+            "{profile}: {count} layer attachments is outside 1..=min(GL_MAX_COLOR_ATTACHMENTS {max_attachments}, GL_MAX_DRAW_BUFFERS {max_draw})"
         );
     }
     if first_layer + count > array.layers {
         bail!(
-            "gl4: layers {first_layer}..{} are outside the {}-layer array",
+            "{profile}: layers {first_layer}..{} are outside the {}-layer array",
             first_layer + count,
             array.layers
         );
@@ -124,7 +130,7 @@ pub(super) fn create_layer_target(
     }
 }
 
-pub(super) fn bind_layer_target(gpu: &mut Gl4Gpu, target: &LayerTarget) -> Result<()> {
+pub(super) fn bind_layer_target(gpu: &mut NativeGpu, target: &LayerTarget) -> Result<()> {
     let gl = gpu.gl();
     unsafe {
         gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
@@ -133,7 +139,11 @@ pub(super) fn bind_layer_target(gpu: &mut Gl4Gpu, target: &LayerTarget) -> Resul
     Ok(())
 }
 
-pub(super) fn bind_texture_array(gpu: &mut Gl4Gpu, unit: u32, array: &TextureArray) -> Result<()> {
+pub(super) fn bind_texture_array(
+    gpu: &mut NativeGpu,
+    unit: u32,
+    array: &TextureArray,
+) -> Result<()> {
     let gl = gpu.gl();
     unsafe {
         gl.active_texture(glow::TEXTURE0 + unit);
@@ -143,12 +153,12 @@ pub(super) fn bind_texture_array(gpu: &mut Gl4Gpu, unit: u32, array: &TextureArr
 }
 
 pub(super) fn create_data_texture(
-    gpu: &mut Gl4Gpu,
+    gpu: &mut NativeGpu,
     width: u32,
     height: u32,
     texels: DataTexels<'_>,
 ) -> Result<glow::NativeTexture> {
-    let (bytes, float) = texels.bytes("gl4", width, height)?;
+    let (bytes, float) = texels.bytes(gpu.profile().name(), width, height)?;
     let (internal, ty) = if float {
         (glow::RGBA32F, glow::FLOAT)
     } else {

@@ -1,0 +1,205 @@
+//! The webgl2 profile: the same passes on an OpenGL ES 3 context behind the WebGL 2 gate
+//! (ANGLE's WebGL 2 validator, the tier's limits), beside gl4 and webgl1 in one run; and what the
+//! gate refuses, each with its rule.
+
+use portloss::cli::run::{run, RunArgs};
+use portloss::passes::PassId;
+use portloss::render::{ColorFormat, ShaderSource};
+use portloss::rig::{Rig, Under};
+use portloss::scene::{AoMethod, Scene, Size};
+use portloss::webgl2::Webgl2Tier;
+use std::process::Command;
+
+/// HBAO+ under webgl2 against gl4's, after the blur, on `hall` at 640x360: the issue's bound.
+/// Measured here (Mesa 22.3 llvmpipe, ES 3.2 context): FLIP 0.0000, the AO images equal to the
+/// bit; webgl2 runs gl4's shaders as GLSL ES 3.00 with gl4's texture-array path.
+const HBAO_PLUS_FLIP_VS_GL4: f64 = 0.01;
+
+#[test]
+fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut args: RunArgs = portloss::rig::args_from(&[
+        "--profile",
+        "all",
+        "--ao",
+        "hbao+",
+        "--no-truth",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--quiet",
+    ])
+    .unwrap();
+    args.scene = Scene::builtin("hall");
+    args.size = Some(Size::new(640, 360).unwrap());
+    args.out = out.clone();
+    let summary = run(&args).unwrap();
+    let labels: Vec<String> = summary.profiles.iter().map(|p| p.under.label()).collect();
+    assert_eq!(labels, ["gl4", "webgl1 (desktop)", "webgl2 (desktop)"]);
+    let webgl2 = &summary.profiles[2];
+    assert!(webgl2.context.contains("OpenGL ES 3"), "{}", webgl2.context);
+
+    let vs_gl4 = summary.ao[2][0]
+        .vs_gl4
+        .as_ref()
+        .expect("webgl2 hbao+ against gl4");
+    println!(
+        "webgl2 hbao+ vs gl4: FLIP mean {:.6}, p99 {:.6}, PSNR {:?}",
+        vs_gl4.flip_mean, vs_gl4.flip_p99, vs_gl4.psnr_db
+    );
+    assert!(
+        vs_gl4.flip_mean <= HBAO_PLUS_FLIP_VS_GL4,
+        "FLIP {}",
+        vs_gl4.flip_mean
+    );
+    // What WebGL 2 has, used: the texture-array HBAO+ and gl4's single-channel float targets, so
+    // none of webgl1's fallbacks; only the tessellation (none in hall) would fall back.
+    let hbao_plus = &webgl2.ao[0];
+    assert_eq!(hbao_plus.method, AoMethod::HbaoPlus);
+    for record in &hbao_plus.passes {
+        assert_eq!(
+            record.fallback, None,
+            "{:?}: {}",
+            record.pass, record.params
+        );
+    }
+    assert!(hbao_plus.passes.iter().any(|r| r.pass == PassId::HbaoPlus));
+
+    // run.json: each profile against gl4, with its own heat maps; the verdict a column per profile.
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let compared: Vec<&str> = record["differences"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["compared"].as_str().unwrap())
+        .collect();
+    assert_eq!(compared, ["webgl1", "webgl2"]);
+    assert_eq!(
+        record["differences"][1]["heat_map"],
+        "diff/webgl2/final-heat.png"
+    );
+    assert!(out.join("diff/webgl2/final-heat.png").is_file());
+    assert_eq!(record["profiles"][2]["webgl2_tier"]["name"], "desktop");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for column in [
+        "<th>webgl1 ms</th>",
+        "<th>webgl2 ms</th>",
+        "<th>webgl2 / gl4</th>",
+    ] {
+        assert!(html.contains(column), "verdict lacks {column}");
+    }
+}
+
+/// The rule id a refusal cites.
+fn rule_of(e: &anyhow::Error) -> String {
+    let text = format!("{e:#}");
+    let at = text
+        .find("[rule: ")
+        .unwrap_or_else(|| panic!("no rule in: {text}"));
+    text[at + 7..].split(' ').next().unwrap().to_string()
+}
+
+#[test]
+fn the_webgl2_gate_refuses_what_webgl2_lacks_with_the_rule() {
+    // The WebGL 2 minimums have no float colour buffers.
+    let mut min = Rig::open_one(Under::Webgl2(Webgl2Tier::min())).unwrap();
+    let e = min
+        .gpu()
+        .create_target(64, 64, &[ColorFormat::R32F], false)
+        .unwrap_err();
+    assert_eq!(rule_of(&e), "webgl2-float-render-target", "{e:#}");
+    assert!(min
+        .gpu()
+        .create_target(64, 64, &[ColorFormat::Rgba8], false)
+        .is_ok());
+    let e = min
+        .gpu()
+        .create_target(4096, 64, &[ColorFormat::Rgba8], false)
+        .unwrap_err();
+    assert_eq!(rule_of(&e), "webgl2-limit", "{e:#}");
+
+    let mut desktop = Rig::open_one(Under::Webgl2(Webgl2Tier::desktop())).unwrap();
+    let gpu = desktop.gpu();
+    let e = gpu.tess_program(Default::default()).unwrap_err();
+    assert_eq!(rule_of(&e), "webgl2-no-tessellation", "{e:#}");
+    // Nine layers in one draw: the tier has 8 draw buffers.
+    let array = gpu
+        .create_texture_array(16, 16, 16, ColorFormat::R32F)
+        .unwrap();
+    let e = gpu.create_layer_target(&array, 0, 9).unwrap_err();
+    assert_eq!(rule_of(&e), "webgl2-limit", "{e:#}");
+    assert!(gpu.create_layer_target(&array, 0, 8).is_ok());
+    // A GLSL 4.50 construct in an ES 3.00 source: ANGLE's WebGL 2 validator names the line.
+    let source = |text: &str, label: &str| ShaderSource::expand(label, text, &|_, _| None).unwrap();
+    let vs = source(
+        "#version 300 es\nvoid main() { gl_Position = vec4(0.0); }\n",
+        "v.vert",
+    );
+    let fs = source(
+        "#version 300 es\nprecision highp float;\nout vec4 o;\nvoid main() {\n  float x = 1;\n  o = vec4(x);\n}\n",
+        "f.frag",
+    );
+    let e = gpu.link_program(&vs, &fs, &[]).unwrap_err();
+    let text = format!("{e:#}");
+    assert!(text.contains("f.frag:5:"), "{text}");
+    assert_eq!(rule_of(&e), "webgl2-shader", "{text}");
+}
+
+#[test]
+fn check_profile_webgl2_validates_glsl_es_300_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let ok = write(
+        "ok.frag",
+        "#version 300 es\nprecision highp float;\nprecision highp sampler2DArray;\n\
+         uniform sampler2DArray a;\nout vec4 o;\nvoid main() { o = texelFetch(a, ivec3(0), 0); }\n",
+    );
+    let bad = write(
+        "bad.frag",
+        "#version 300 es\nprecision highp float;\nout vec4 o;\nvoid main() {\n  float x = 1;\n  o = vec4(x);\n}\n",
+    );
+    let tesc = write(
+        "p.tesc",
+        "#version 450 core\nlayout(vertices = 3) out;\nvoid main() {}\n",
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .args(["check", "--profile", "webgl2"])
+        .args([&ok, &bad, &tesc])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 3, "{stdout}");
+    assert!(
+        lines[0].ends_with("ok.frag: ok (fragment, webgl2 tier min)"),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[1].contains("bad.frag: rejected: line 5:"),
+        "{}",
+        lines[1]
+    );
+    assert!(lines[1].contains("[rule: webgl2-shader"), "{}", lines[1]);
+    assert!(
+        lines[2].contains("[rule: webgl2-no-tessellation"),
+        "{}",
+        lines[2]
+    );
+    // The same ES 3.00 file is not a WebGL 1 shader.
+    let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .arg("check")
+        .arg(&ok)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("[rule: glsl-version"), "{stdout}");
+}
