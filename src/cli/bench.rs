@@ -104,6 +104,9 @@ pub struct BenchAoArgs {
     /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
     #[arg(long, default_values = ["desktop", "min"], value_parser = parse_tier_arg)]
     pub tier: Vec<Tier>,
+    /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
+    #[arg(long, value_parser = crate::webgl2::tier::parse_webgl2_tier_arg)]
+    pub webgl2_tier: Vec<crate::webgl2::Webgl2Tier>,
     /// Timed frames per (profile, method) and round.
     #[arg(long, default_value_t = 3)]
     pub frames: usize,
@@ -279,9 +282,9 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
     let setup = SceneSetup::new(scene)?;
     let mut subjects = Vec::new();
     for mut rig in Rig::open_all(Under::each(
-        &[ProfileKind::Gl4, ProfileKind::Webgl1],
+        &[ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
         &args.tier,
-        &crate::webgl2::Webgl2Tier::desktop(),
+        &args.webgl2_tier,
     ))? {
         let drawn = DrawnScene::new(&mut rig, &setup).with_context(|| rig.label())?;
         subjects.push(Subject {
@@ -297,7 +300,7 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
         }
     }
     let rows = rows(&setup, &args.ao_params, subjects)?;
-    let ratios = ratios(&rows, &args.tier);
+    let ratios = ratios(&rows);
     let (width, height) = setup.size();
     Ok(BenchAoReport {
         scene: setup.scene.name.clone(),
@@ -389,20 +392,20 @@ fn rows(setup: &SceneSetup, params: &AoParams, subjects: Vec<Subject>) -> Result
     Ok(rows)
 }
 
-/// HBAO+/HBAO per profile and tier; webgl1/gl4 per tier and method.
-fn ratios(rows: &[BenchAoRow], tiers: &[Tier]) -> Vec<BenchAoRatio> {
+/// HBAO+/HBAO per profile and tier; PROFILE/gl4 (webgl1/gl4, webgl2/gl4) per tier and method.
+fn ratios(rows: &[BenchAoRow]) -> Vec<BenchAoRatio> {
     let find = |m: AoMethod, p: ProfileKind, t: &Option<String>| {
         rows.iter()
             .find(|r| r.method == m && r.profile == p && &r.tier == t)
             .map(|r| r.ao_ms)
     };
+    let mut groups: Vec<(ProfileKind, Option<String>)> = Vec::new();
+    for r in rows {
+        if !groups.contains(&(r.profile, r.tier.clone())) {
+            groups.push((r.profile, r.tier.clone()));
+        }
+    }
     let mut out = Vec::new();
-    let mut groups: Vec<(ProfileKind, Option<String>)> = vec![(ProfileKind::Gl4, None)];
-    groups.extend(
-        tiers
-            .iter()
-            .map(|t| (ProfileKind::Webgl1, Some(t.name.clone()))),
-    );
     for (p, t) in &groups {
         if let (Some(a), Some(b)) = (find(AoMethod::HbaoPlus, *p, t), find(AoMethod::Hbao, *p, t)) {
             out.push(BenchAoRatio {
@@ -414,18 +417,14 @@ fn ratios(rows: &[BenchAoRow], tiers: &[Tier]) -> Vec<BenchAoRatio> {
             });
         }
     }
-    for t in tiers {
-        let tier = Some(t.name.clone());
+    for (p, t) in groups.iter().filter(|(p, _)| *p != ProfileKind::Gl4) {
         for m in AoMethod::ALL {
-            if let (Some(a), Some(b)) = (
-                find(m, ProfileKind::Webgl1, &tier),
-                find(m, ProfileKind::Gl4, &None),
-            ) {
+            if let (Some(a), Some(b)) = (find(m, *p, t), find(m, ProfileKind::Gl4, &None)) {
                 out.push(BenchAoRatio {
-                    ratio: "webgl1/gl4".into(),
+                    ratio: format!("{p}/gl4"),
                     method: m,
-                    profile: ProfileKind::Webgl1,
-                    tier: tier.clone(),
+                    profile: *p,
+                    tier: t.clone(),
                     value: a / b,
                 });
             }

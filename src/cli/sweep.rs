@@ -1,4 +1,5 @@
-//! `portloss sweep`: one AO method's quality parameter swept under gl4 and webgl1 (each tier),
+//! `portloss sweep`: one AO method's quality parameter swept under gl4, webgl1 (each tier) and
+//! webgl2 (each `--webgl2-tier`, none by default),
 //! giving points (AO time, error against the ground truth) per profile with the Pareto front
 //! marked (docs/DESIGN.md §4, "error against run time").
 //!
@@ -24,6 +25,7 @@ use crate::rig::truth::{self, TruthArgs, TruthInput, TruthRun};
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{AoMethod, Scene, Size};
 use crate::truth::{Truth, TruthSummary};
+use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -37,6 +39,9 @@ pub struct SweepArgs {
     /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
     #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
     pub tier: Vec<Tier>,
+    /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
+    #[arg(long, value_parser = parse_webgl2_tier_arg)]
+    pub webgl2_tier: Vec<Webgl2Tier>,
     /// A built-in scene, a scene TOML file or an OBJ mesh.
     #[arg(long, default_value = "hall", value_parser = Scene::resolve)]
     pub scene: Scene,
@@ -197,7 +202,7 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
     let (width, height) = setup.size();
     let configs = configurations(args.ao, &args.ao_params);
     progress.say(format!(
-        "sweep {} on `{}` at {width}x{height}: {} configurations under gl4 and webgl1 ({})",
+        "sweep {} on `{}` at {width}x{height}: {} configurations under gl4, webgl1 ({}){}",
         args.ao,
         setup.scene.name,
         configs.len(),
@@ -205,12 +210,24 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
             .iter()
             .map(|t| t.name.as_str())
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        if args.webgl2_tier.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", webgl2 ({})",
+                args.webgl2_tier
+                    .iter()
+                    .map(|t| t.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
     ));
     let unders = Under::each(
-        &[ProfileKind::Gl4, ProfileKind::Webgl1],
+        &[ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
         &args.tier,
-        &crate::webgl2::Webgl2Tier::desktop(),
+        &args.webgl2_tier,
     );
     let mut sweeps = Vec::new();
     let mut rigs = Rig::open_all(unders)?;

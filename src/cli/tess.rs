@@ -162,7 +162,7 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
     let unders = Under::each(
         &args.profile.profiles(),
         std::slice::from_ref(&args.tier),
-        &crate::webgl2::Webgl2Tier::desktop(),
+        &[],
     );
     let mut rows = Vec::new();
     for mut rig in Rig::open_all(unders)? {

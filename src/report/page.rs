@@ -1211,11 +1211,14 @@ fn time_bars(index: usize, runs: &[Run]) -> String {
 }
 
 /// The changes webgl1's fallbacks make, by kind, per pass and tier.
+/// The changes each web profile's fallbacks make, found in their records; where webgl1 and
+/// webgl2 ran together, which of webgl1's vanish under webgl2 and which remain.
 fn port_changes(runs: &[Run]) -> String {
     let mut t = Table::new(
         "changes",
         &[
             "what the port changes",
+            "profile",
             "pass",
             "AO method",
             "tier",
@@ -1224,46 +1227,78 @@ fn port_changes(runs: &[Run]) -> String {
     );
     let mut s = String::new();
     for r in runs {
-        let Some(w) = r.webgl1() else { continue };
-        let mut used = vec![false; CHANGES.len()];
-        for section in r.sections() {
-            for rec in records(w, section) {
-                let Some(text) = rec.fallback.as_deref() else {
-                    continue;
-                };
-                for (k, (change, words)) in CHANGES.iter().enumerate() {
-                    if words.iter().any(|word| text.contains(word)) {
-                        used[k] = true;
-                        t.row(vec![
-                            (*change).into(),
-                            rec.pass.name().into(),
-                            section_name(section).into(),
-                            r.tier().into(),
-                            Cell {
-                                text: forced_by(split_fallback(text).0),
-                                title: Some(text.to_string()),
-                            },
-                        ]);
+        let mut used_by: Vec<(ProfileKind, Vec<bool>)> = Vec::new();
+        for kind in r.compared() {
+            let Some(w) = r.profile(kind) else { continue };
+            let mut used = vec![false; CHANGES.len()];
+            for section in r.sections() {
+                for rec in records(w, section) {
+                    let Some(text) = rec.fallback.as_deref() else {
+                        continue;
+                    };
+                    for (k, (change, words)) in CHANGES.iter().enumerate() {
+                        if words.iter().any(|word| text.contains(word)) {
+                            used[k] = true;
+                            t.row(vec![
+                                (*change).into(),
+                                kind.name().into(),
+                                rec.pass.name().into(),
+                                section_name(section).into(),
+                                w.tier_name().unwrap_or("—").into(),
+                                Cell {
+                                    text: forced_by(split_fallback(text).0),
+                                    title: Some(text.to_string()),
+                                },
+                            ]);
+                        }
                     }
                 }
             }
+            let unused: Vec<String> = CHANGES
+                .iter()
+                .zip(&used)
+                .filter(|(_, u)| !**u)
+                .map(|((c, _), _)| c.to_string())
+                .collect();
+            if !unused.is_empty() {
+                s += &para(&format!(
+                    "Not needed under {kind} at tier {} in this scene: {}.",
+                    w.tier_name().unwrap_or("—"),
+                    unused.join("; ")
+                ));
+            }
+            used_by.push((kind, used));
         }
-        let unused: Vec<String> = CHANGES
-            .iter()
-            .zip(&used)
-            .filter(|(_, u)| !**u)
-            .map(|((c, _), _)| c.to_string())
-            .collect();
-        if !unused.is_empty() {
+        let of = |k: ProfileKind| used_by.iter().find(|(p, _)| *p == k).map(|(_, u)| u);
+        if let (Some(w1), Some(w2)) = (of(ProfileKind::Webgl1), of(ProfileKind::Webgl2)) {
+            let changes = |keep: bool| -> Vec<&str> {
+                CHANGES
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| w1[*k] && w2[*k] == keep)
+                    .map(|(_, (c, _))| *c)
+                    .collect()
+            };
+            let (vanish, remain) = (changes(false), changes(true));
             s += &para(&format!(
-                "Not needed at tier {} in this scene: {}.",
-                r.tier(),
-                unused.join("; ")
+                "webgl1's changes under webgl2: {} vanish ({}); {} remain ({}).",
+                vanish.len(),
+                if vanish.is_empty() {
+                    "none".to_string()
+                } else {
+                    vanish.join("; ")
+                },
+                remain.len(),
+                if remain.is_empty() {
+                    "none".to_string()
+                } else {
+                    remain.join("; ")
+                }
             ));
         }
     }
     if t.is_empty() {
-        return para("webgl1 ran every pass as gl4 does: no fallback was needed.") + &s;
+        return para("Every web profile ran every pass as gl4 does: no fallback was needed.") + &s;
     }
     t.html() + &s
 }

@@ -65,8 +65,9 @@ impl Under {
         }
     }
 
-    /// gl4, then webgl1 at each of `tiers`, then webgl2 at `webgl2`; `profiles` picks which.
-    pub fn each(profiles: &[ProfileKind], tiers: &[Tier], webgl2: &Webgl2Tier) -> Vec<Under> {
+    /// gl4, then webgl1 at each of `tiers`, then webgl2 at each of `webgl2`; `profiles` picks
+    /// which.
+    pub fn each(profiles: &[ProfileKind], tiers: &[Tier], webgl2: &[Webgl2Tier]) -> Vec<Under> {
         let mut out = Vec::new();
         if profiles.contains(&ProfileKind::Gl4) {
             out.push(Under::Gl4);
@@ -75,7 +76,7 @@ impl Under {
             out.extend(tiers.iter().cloned().map(Under::Webgl1));
         }
         if profiles.contains(&ProfileKind::Webgl2) {
-            out.push(Under::Webgl2(webgl2.clone()));
+            out.extend(webgl2.iter().cloned().map(Under::Webgl2));
         }
         out
     }

@@ -248,7 +248,7 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
         unders: Under::each(
             &args.profile.profiles(),
             std::slice::from_ref(&args.tier),
-            &args.webgl2_tier,
+            std::slice::from_ref(&args.webgl2_tier),
         ),
         ao_methods,
         pass_plan,

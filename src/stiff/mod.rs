@@ -18,7 +18,6 @@ use crate::rig::render::{render_profile, ProfileRun, RenderOptions};
 use crate::rig::scene::SceneSetup;
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{CameraDesc, MeshSource, NormalSource, PreparedMesh, Scene, Size, TessNeeds};
-use crate::webgl2::Webgl2Tier;
 use anyhow::{bail, Result};
 use catalogue::{Case, CaseSize, CaseSource, CaseTest, Expect, Metric};
 
@@ -93,7 +92,7 @@ pub fn run_cases(cases: &[Case], tier_filter: &[String], progress: Progress) -> 
             .collect();
         // gl4's G-buffer, rendered once per case for the webgl1 rows that compare with it.
         let mut gl4_gbuffer: Option<Result<GBufferData, String>> = None;
-        for under in Under::each(&case.profiles, &tiers, &Webgl2Tier::desktop()) {
+        for under in Under::each(&case.profiles, &tiers, &[]) {
             progress.say(format_args!("stiff: {} under {}", case.name, under.label()));
             let outcome = match case.test {
                 CaseTest::Render => render_case(case, &under, &mut gl4_gbuffer),

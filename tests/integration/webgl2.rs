@@ -203,3 +203,39 @@ fn check_profile_webgl2_validates_glsl_es_300_files() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("[rule: glsl-version"), "{stdout}");
 }
+
+/// The driver fact the webgl2 figures rest on, measured on this machine's Mesa 22.3: an ES 3.00
+/// `out` written inside an `if` keeps fp32 into an RGBA32F target (webgl1's `gl_FragColor`
+/// written there is stored at fp16: docs/DESIGN.md §1, tests/integration/webgl1/precision.rs), so
+/// webgl2 runs gl4's shaders, early returns included, at gl4's precision.
+#[test]
+fn a_branch_written_es300_output_keeps_fp32_on_this_driver() {
+    let mut rig = Rig::open_one(Under::Webgl2(Webgl2Tier::desktop())).unwrap();
+    let gpu = rig.gpu();
+    let source = |text: &str, label: &str| ShaderSource::expand(label, text, &|_, _| None).unwrap();
+    let vs = source(
+        "#version 300 es\nvoid main() {\n  vec2 c = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);\n  gl_Position = vec4(c, 0.0, 1.0);\n}\n",
+        "probe.vert",
+    );
+    let fs = source(
+        "#version 300 es\nprecision highp float;\nuniform float uValue;\nout vec4 o;\n\
+         void main() {\n  if (uValue > 0.0) {\n    o = vec4(uValue);\n    return;\n  }\n  o = vec4(0.0);\n}\n",
+        "probe.frag",
+    );
+    let program = gpu.link_program(&vs, &fs, &[]).unwrap();
+    let target = gpu
+        .create_target(4, 4, &[ColorFormat::RgbaF32], false)
+        .unwrap();
+    gpu.bind_target(&target).unwrap();
+    gpu.use_program(&program);
+    gpu.set_uniform(
+        &program,
+        "uValue",
+        portloss::render::Uniform::Float(37.123455),
+    )
+    .unwrap();
+    gpu.draw_fullscreen().unwrap();
+    let texels = gpu.read_rgba_f32(&target).unwrap();
+    // fp16 would read 37.125.
+    assert_eq!(texels[0], 37.123455f32, "{:?}", &texels[..4]);
+}
