@@ -30,9 +30,10 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Render a scene under both profiles and write images, a side-by-side, run.json and
-    /// report.html.
-    Run(run::RunArgs),
+    /// Render a scene under the profiles (gl4 and webgl1 by default; webgl2 with --profile
+    /// webgl2 or all) and write images, a side-by-side, run.json and report.html.
+    // Boxed: the WebGL 1 and WebGL 2 tiers make it the largest variant by far.
+    Run(Box<run::RunArgs>),
     /// Sweep an AO method's quality parameter under gl4 and webgl1: sweep.csv and sweep.json,
     /// one row per configuration and profile, AO time against error with the Pareto front.
     Sweep(sweep::SweepArgs),
@@ -43,7 +44,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Merge the folders of runs and sweeps into one HTML report (e.g. one run per tier).
     Report(report::ReportArgs),
-    /// Validate GLSL ES 1.00 shaders as a WebGL 1 page would (exit 1 if any is rejected).
+    /// Validate shaders as a web page would: GLSL ES 1.00 (WebGL 1), GLSL ES 3.00 (--profile
+    /// webgl2) or WGSL (.wgsl, WebGPU) (exit 1 if any is rejected).
     Check(check::CheckArgs),
     /// Replay a run's trace (`run --trace`) in headless Chromium and compare every pass with the
     /// emulator's (exit 1 on any WebGL error or warning, 2 when the page cannot run).

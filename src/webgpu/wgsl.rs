@@ -45,6 +45,22 @@ fn validator() -> Validator {
 
 /// Parse and validate `source` (named `file` in errors).
 pub fn check_source(file: &str, source: &str) -> Result<WgslModule, WgslError> {
+    let (module, _) = validated(file, source)?;
+    Ok(WgslModule {
+        entry_points: module
+            .entry_points
+            .iter()
+            .map(|ep| format!("{} {}", stage_name(ep.stage), ep.name))
+            .collect(),
+    })
+}
+
+/// `source` parsed and validated with WebGPU's baseline: the module and what validation
+/// learned about it (what naga's back ends translate), or the error.
+pub fn validated(
+    file: &str,
+    source: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), WgslError> {
     let module = naga::front::wgsl::parse_str(source).map_err(|e| {
         let at = e.location(source);
         WgslError {
@@ -55,7 +71,7 @@ pub fn check_source(file: &str, source: &str) -> Result<WgslModule, WgslError> {
             rule: "WGSL grammar and type checking (§ Grammar, § Type Checking)",
         }
     })?;
-    validator().validate(&module).map_err(|e| {
+    let info = validator().validate(&module).map_err(|e| {
         let at = e.location(source);
         WgslError {
             file: file.to_string(),
@@ -65,13 +81,7 @@ pub fn check_source(file: &str, source: &str) -> Result<WgslModule, WgslError> {
             rule: rule_of(e.as_inner()),
         }
     })?;
-    Ok(WgslModule {
-        entry_points: module
-            .entry_points
-            .iter()
-            .map(|ep| format!("{} {}", stage_name(ep.stage), ep.name))
-            .collect(),
-    })
+    Ok((module, info))
 }
 
 /// Read and check one file.

@@ -25,3 +25,4 @@ mod thesis_faults;
 mod truth;
 mod webgl1;
 mod webgl2;
+mod webgpu;
