@@ -265,6 +265,35 @@ mod tests {
     }
 
     #[test]
+    fn the_desktop_tier_is_what_chromium_reported() {
+        let caps: serde_json::Value = serde_json::from_str(include_str!(
+            "../../tests/data/caps/chromium-swiftshader-webgl2.json"
+        ))
+        .unwrap();
+        let desktop = Webgl2Tier::desktop();
+        for (field, gl, value, _) in SPEC_MINIMUMS {
+            assert_eq!(
+                Some(value(&desktop) as u64),
+                caps[gl].as_u64(),
+                "{field} ({gl})"
+            );
+        }
+        let granted: Vec<&str> = caps["ext"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|e| e.as_str())
+            .collect();
+        for e in &desktop.extensions {
+            assert!(
+                granted.contains(&e.name()),
+                "{} is not among Chromium's",
+                e.name()
+            );
+        }
+    }
+
+    #[test]
     fn a_tier_below_the_minimum_is_refused_with_the_field_and_the_gl_name() {
         let text = include_str!("../../tiers/webgl2/min.toml")
             .replace("max_draw_buffers = 4", "max_draw_buffers = 2");

@@ -239,3 +239,54 @@ fn a_branch_written_es300_output_keeps_fp32_on_this_driver() {
     // fp16 would read 37.125.
     assert_eq!(texels[0], 37.123455f32, "{:?}", &texels[..4]);
 }
+
+/// `sweep --webgl2-tier desktop` adds webgl2 rows beside gl4's and webgl1's, each on its own
+/// Pareto front, with its port loss against gl4's row of the same parameters.
+#[test]
+fn sweep_adds_webgl2_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .args([
+            "sweep",
+            "--ao",
+            "hbao+",
+            "--scene",
+            "hall",
+            "--size",
+            "160x90",
+            "--webgl2-tier",
+            "desktop",
+            "--no-truth",
+            "--frames",
+            "1",
+            "--warmup",
+            "0",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir.path().join("s"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s/sweep.json")).unwrap())
+            .unwrap();
+    let rows = rows["rows"].as_array().unwrap();
+    let of = |p: &str| {
+        rows.iter()
+            .filter(|r| r["profile"] == p)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        (of("gl4").len(), of("webgl1").len(), of("webgl2").len()),
+        (4, 4, 4)
+    );
+    for r in of("webgl2") {
+        assert_eq!(r["tier"], "desktop", "{r}");
+        assert_eq!(r["flip_vs_gl4"].as_f64(), Some(0.0), "{r}");
+    }
+}
