@@ -1,8 +1,8 @@
 //! The report's page: per scene a summary, the verdict table (per pass: quality lost against gl4
-//! and against the truth, the time ratio, the fallback webgl1 ran and what forced it, the
-//! passes left out), the images (gl4 | webgl1 | difference, the AO references beside the AO
-//! images), error against time and per-pass time plots, and what the port changes; then the
-//! machine the figures come from.
+//! and against the truth, per web profile its time and ratio to gl4's, the fallback it ran and
+//! what forced it, the passes left out), the images (gl4 | each web profile | difference, the AO
+//! references beside the AO images), error against time and per-pass time plots, and what the
+//! port changes under each web profile; then the machine the figures come from.
 
 use super::data::{
     AoData, DiffData, MetricData, PassRecordData, ProfileData, RunData, StiffRowData, SweepData,
@@ -78,9 +78,6 @@ impl<'a> Run<'a> {
     }
     fn gl4(&self) -> Option<&'a ProfileData> {
         self.profile(ProfileKind::Gl4)
-    }
-    fn webgl1(&self) -> Option<&'a ProfileData> {
-        self.profile(ProfileKind::Webgl1)
     }
     /// The tiers of the profiles compared with gl4 (`desktop`, or `webgl1 min, webgl2
     /// desktop` when there are several).
@@ -913,8 +910,11 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             });
             gl4_id = Some(id);
         }
-        for r in runs {
-            let Some(w) = r.webgl1() else { continue };
+        for (r, kind) in runs
+            .iter()
+            .flat_map(|r| r.compared().into_iter().map(move |k| (r, k)))
+        {
+            let Some(w) = r.profile(kind) else { continue };
             if let Some(rel) = w.image(file) {
                 figs.push(Figure {
                     uri: r.image(rel)?,
@@ -923,7 +923,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
                     toggle: gl4_id.clone(),
                 });
             }
-            if let Some(d) = &r.data.difference {
+            if let Some(d) = r.difference(kind) {
                 let heat = match file {
                     "final.png" => &d.heat_map,
                     "normals.png" => &d.normals_heat_map,
@@ -984,8 +984,11 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
                 figs.push(heat_figure(base, v, "gl4 against the truth")?);
             }
         }
-        for r in runs {
-            let Some(w) = r.webgl1() else { continue };
+        for (r, kind) in runs
+            .iter()
+            .flat_map(|r| r.compared().into_iter().map(move |k| (r, k)))
+        {
+            let Some(w) = r.profile(kind) else { continue };
             let Some(a) = w.ao_of(m) else { continue };
             figs.push(Figure {
                 uri: r.image(&a.images[0])?,
@@ -1018,14 +1021,14 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             });
             gl4_id = Some(id);
         }
-        for r in runs {
-            if let Some(a) = r.ao(ProfileKind::Webgl1, m) {
+        for (r, kind) in runs
+            .iter()
+            .flat_map(|r| r.compared().into_iter().map(move |k| (r, k)))
+        {
+            if let (Some(w), Some(a)) = (r.profile(kind), r.ao(kind, m)) {
                 figs.push(Figure {
                     uri: r.image(&a.images[1])?,
-                    caption: format!(
-                        "{} composite with {m}",
-                        r.webgl1().map(ProfileData::label).unwrap_or_default()
-                    ),
+                    caption: format!("{} composite with {m}", w.label()),
                     id: None,
                     toggle: gl4_id.clone(),
                 });
