@@ -479,6 +479,30 @@ const BUILT_IN_FILES: [(&str, &str); 4] = [
     ),
 ];
 
+/// The text of a built-in tier (`built_in`: name and text of `DIR/NAME.toml`) or of a tier file,
+/// and its origin for errors; `kind` ("tier", "webgl2 tier") names what is unknown.
+pub fn tier_text(
+    name_or_file: &str,
+    built_in: &[(&str, &str)],
+    dir: &str,
+    kind: &str,
+) -> anyhow::Result<(String, String)> {
+    if let Some((name, text)) = built_in.iter().find(|(n, _)| *n == name_or_file) {
+        return Ok((text.to_string(), format!("{dir}/{name}.toml (built in)")));
+    }
+    let path = Path::new(name_or_file);
+    if !path.exists() {
+        let names: Vec<&str> = built_in.iter().map(|(n, _)| *n).collect();
+        anyhow::bail!(
+            "unknown {kind} '{name_or_file}': use one of {} or the path of a tier TOML file",
+            names.join(", ")
+        );
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read tier file: {e}", path.display()))?;
+    Ok((text, path.display().to_string()))
+}
+
 /// A limit of a tier file: its field, its GL name, its value in a tier.
 type Limit = (&'static str, &'static str, fn(&Tier) -> u32);
 
@@ -602,19 +626,8 @@ impl Tier {
     /// A built-in tier by name, or a TOML tier file (same fields as [`Tier`]); both are read and
     /// checked by [`Tier::parse`].
     pub fn resolve(name_or_file: &str) -> anyhow::Result<Tier> {
-        if let Some((name, text)) = BUILT_IN_FILES.iter().find(|(n, _)| *n == name_or_file) {
-            return Tier::parse(text, &format!("tiers/{name}.toml (built in)"));
-        }
-        let path = Path::new(name_or_file);
-        if !path.exists() {
-            anyhow::bail!(
-                "unknown tier '{name_or_file}': use one of {} or the path of a tier TOML file",
-                Tier::BUILT_IN.join(", ")
-            );
-        }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read tier file: {e}", path.display()))?;
-        Tier::parse(&text, &path.display().to_string())
+        let (text, origin) = tier_text(name_or_file, &BUILT_IN_FILES, "tiers", "tier")?;
+        Tier::parse(&text, &origin)
     }
 
     /// Read and check the text of a tier file; `origin` (the file) starts every error. Unknown

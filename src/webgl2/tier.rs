@@ -5,8 +5,8 @@
 //! fragment highp and makes it fp32 (§4.5.4), so portloss computes every qualifier at fp32 and
 //! says where a driver does not (README, "WebGL 2").
 
+use crate::profile::tier::tier_text;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// The WebGL 2 extensions the pipeline can use. Names as a page passes them to `getExtension`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -147,8 +147,6 @@ const SPEC_MINIMUMS: [Limit; 14] = [
 ];
 
 impl Webgl2Tier {
-    pub const BUILT_IN: [&'static str; 2] = ["min", "desktop"];
-
     /// The WebGL 2.0 minimums: `tiers/webgl2/min.toml`.
     pub fn min() -> Webgl2Tier {
         Webgl2Tier::built_in("min")
@@ -167,19 +165,9 @@ impl Webgl2Tier {
 
     /// A built-in tier by name, or a TOML tier file with the same fields.
     pub fn resolve(name_or_file: &str) -> anyhow::Result<Webgl2Tier> {
-        if let Some((name, text)) = BUILT_IN_FILES.iter().find(|(n, _)| *n == name_or_file) {
-            return Webgl2Tier::parse(text, &format!("tiers/webgl2/{name}.toml (built in)"));
-        }
-        let path = Path::new(name_or_file);
-        if !path.exists() {
-            anyhow::bail!(
-                "unknown webgl2 tier '{name_or_file}': use one of {} or the path of a tier TOML file",
-                Webgl2Tier::BUILT_IN.join(", ")
-            );
-        }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read tier file: {e}", path.display()))?;
-        Webgl2Tier::parse(&text, &path.display().to_string())
+        let (text, origin) =
+            tier_text(name_or_file, &BUILT_IN_FILES, "tiers/webgl2", "webgl2 tier")?;
+        Webgl2Tier::parse(&text, &origin)
     }
 
     /// Read and check a tier file's text; `origin` starts every error.
