@@ -154,9 +154,8 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
     }
     if args.profile.profiles().contains(&ProfileKind::Webgl2) {
         bail!(
-            "tess: the webgl2 profile has no tessellation table yet (its scenes draw the CPU PN \
-             lattice, as webgl1's do; the vertex-shader lattice under WebGL 2 is issue 13's): use \
-             --profile gl4, webgl1 or both"
+            "tess: the webgl2 profile has no tessellation table yet (`run` draws its PN in the \
+             vertex shader, instanced a patch): use --profile gl4, webgl1 or both"
         );
     }
     let unders = Under::each(

@@ -27,6 +27,15 @@ pub enum Surface {
     Triangles,
     /// gl4: the mesh as 3-vertex patches through the PN tessellation program at `level`.
     Patches { program: Program, level: f32 },
+    /// webgl2: the uploaded mesh is one lattice of PN barycentrics, drawn once a patch
+    /// (instanced) through `glsl_gl4/pn_lattice.vert`, which fetches the patch's corners from
+    /// the float texture `corners` (6 texels a patch, `width` texels a row).
+    Lattice {
+        program: Program,
+        corners: glow::NativeTexture,
+        width: u32,
+        patches: u32,
+    },
 }
 
 pub struct GeometryPass {
@@ -208,11 +217,24 @@ impl GeometryPass {
     ) -> Result<()> {
         let program = match surface {
             Surface::Triangles => &self.program,
-            Surface::Patches { program, .. } => program,
+            Surface::Patches { program, .. } | Surface::Lattice { program, .. } => program,
         };
         self.draw_with(gpu, program, frame, |gpu| {
-            if let Surface::Patches { program, level } = surface {
-                gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
+            match surface {
+                Surface::Patches { program, level } => {
+                    gpu.set_uniform(program, "uLevel", Uniform::Float(*level))?;
+                }
+                Surface::Lattice {
+                    program,
+                    corners,
+                    width,
+                    ..
+                } => {
+                    gpu.bind_texture(0, *corners)?;
+                    gpu.set_uniform(program, "uCorners", Uniform::Int(0))?;
+                    gpu.set_uniform(program, "uCornersWidth", Uniform::Int(*width as i32))?;
+                }
+                Surface::Triangles => {}
             }
             for &offset in offsets {
                 let model_view = frame.model_view * glam::Mat4::from_translation(offset);
@@ -224,6 +246,7 @@ impl GeometryPass {
                 match surface {
                     Surface::Triangles => gpu.draw_mesh(mesh)?,
                     Surface::Patches { .. } => gpu.draw_patches(mesh)?,
+                    Surface::Lattice { patches, .. } => gpu.draw_mesh_instanced(mesh, *patches)?,
                 }
             }
             Ok(())

@@ -204,6 +204,10 @@ pub trait Gpu {
     /// Draw a mesh's triangles as 3-vertex GL_PATCHES (gl4 only; webgl1 refuses).
     fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()>;
 
+    /// Draw a mesh's triangles `instances` times (`drawElementsInstanced`: gl4, webgl2; webgl1
+    /// draws instances only in its vertex-shader tessellation, through ANGLE_instanced_arrays).
+    fn draw_mesh_instanced(&mut self, mesh: &GpuMesh, instances: u32) -> Result<()>;
+
     /// One triangle covering the viewport.
     fn draw_fullscreen(&mut self) -> Result<()>;
 

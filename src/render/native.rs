@@ -249,8 +249,8 @@ impl NativeGpu {
         })
     }
 
-    /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3).
-    pub fn draw_indexed(&mut self, mesh: &GpuMesh, mode: u32) {
+    /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3), `instances` times.
+    pub fn draw_indexed(&mut self, mesh: &GpuMesh, mode: u32, instances: u32) {
         for draw in &mesh.draws {
             unsafe {
                 self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
@@ -266,7 +266,17 @@ impl NativeGpu {
                     IndexType::U16 => glow::UNSIGNED_SHORT,
                     IndexType::U32 => glow::UNSIGNED_INT,
                 };
-                self.gl.draw_elements(mode, draw.index_count as i32, ty, 0);
+                if instances == 1 {
+                    self.gl.draw_elements(mode, draw.index_count as i32, ty, 0);
+                } else {
+                    self.gl.draw_elements_instanced(
+                        mode,
+                        draw.index_count as i32,
+                        ty,
+                        0,
+                        instances as i32,
+                    );
+                }
                 self.gl.disable_vertex_attrib_array(1);
             }
         }
@@ -511,14 +521,19 @@ impl Gpu for NativeGpu {
     }
 
     fn draw_mesh(&mut self, mesh: &GpuMesh) -> Result<()> {
-        self.draw_indexed(mesh, glow::TRIANGLES);
+        self.draw_indexed(mesh, glow::TRIANGLES, 1);
+        Ok(())
+    }
+
+    fn draw_mesh_instanced(&mut self, mesh: &GpuMesh, instances: u32) -> Result<()> {
+        self.draw_indexed(mesh, glow::TRIANGLES, instances);
         Ok(())
     }
 
     fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()> {
         self.refuse_tessellation("drawElements(PATCHES)")?;
         unsafe { self.gl.patch_parameter_i32(glow::PATCH_VERTICES, 3) };
-        self.draw_indexed(mesh, glow::PATCHES);
+        self.draw_indexed(mesh, glow::PATCHES, 1);
         Ok(())
     }
 

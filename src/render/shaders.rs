@@ -29,6 +29,8 @@ type Table = &'static [(&'static str, &'static str, &'static str)];
 const GL4: Table = shader_table!("glsl_gl4":
     "geometry.vert", "geometry.frag", "fullscreen.vert", "shade.frag",
     "pn.vert", "pn.tesc", "pn.tese",
+    // webgl2's PN in the vertex shader (src/rig/scene.rs).
+    "pn_lattice.vert",
     // AO passes (src/passes/ao/).
     "linearize.frag", "ssao.frag", "hbao.frag", "hbao_deinterleave.frag", "hbao_layer.frag",
     "hbao_reinterleave.frag", "blur.frag", "composite.frag", "slice_ids.frag", "slice_check.frag",

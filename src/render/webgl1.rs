@@ -373,6 +373,13 @@ impl Gpu for Webgl1Gpu {
         bail!("webgl1: the WebGL 1 gate let GL_PATCHES through, which WebGL 1 does not have")
     }
 
+    fn draw_mesh_instanced(&mut self, _mesh: &GpuMesh, _instances: u32) -> Result<()> {
+        bail!(
+            "webgl1: instanced draws need ANGLE_instanced_arrays, which only the vertex-shader \
+             tessellation (passes::tess_vs) uses"
+        )
+    }
+
     fn draw_fullscreen(&mut self) -> Result<()> {
         let g = &mut self.gate;
         g.bind_buffer(glow::ARRAY_BUFFER, Some(self.fullscreen))?;

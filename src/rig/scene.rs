@@ -168,11 +168,9 @@ fn gl4_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, lattice_level: u32) -> Res
     })
 }
 
-/// webgl1 and webgl2 (`web`, for the record), which have no tessellation stages: the CPU
-/// lattice, one-shot, timed (median of `runs`) as the cost of a level change; its edges found by
-/// `edge_search` (the thesis' linear scan under its fault).
-fn cpu_tessellation(
-    web: &str,
+/// webgl1: the CPU lattice, one-shot, timed (median of `runs`) as the cost of a level change;
+/// its edges found by `edge_search` (the thesis' linear scan under its fault).
+fn webgl1_tessellation(
     mesh: &Mesh,
     level: u32,
     runs: usize,
@@ -190,10 +188,11 @@ fn cpu_tessellation(
         surface: Surface::Triangles,
         record: PassRecord {
             pass: PassId::Tessellate,
-            fallback: Some(format!(
-                "{web} has no tessellation shaders: the original PN patch evaluated on the CPU on the \
+            fallback: Some(
+                "WebGL 1 has no tessellation shaders: the original PN patch evaluated on the CPU on the \
                  lattice of L midpoint splits (one-shot), uploaded as triangles"
-            )),
+                    .into(),
+            ),
             params: serde_json::json!({
                 "path": "cpu lattice, one-shot",
                 "level": level,
@@ -211,6 +210,79 @@ fn cpu_tessellation(
             OutsideFrame::CpuTessellation,
             samples,
         )],
+    })
+}
+
+/// Patches a row of webgl2's corner texture (6 texels each: 1536 texels, within the WebGL 2
+/// minimum texture size of 2048).
+const LATTICE_PATCHES_PER_ROW: usize = 256;
+
+/// webgl2, which has no tessellation stages: PN in the vertex shader (`glsl_gl4/pn_lattice.vert`),
+/// one instance a patch over the lattice of L midpoint splits, its points shared by index within
+/// a patch. The corners go up once in a float texture; a level change uploads only the lattice
+/// (`(n+1)(n+2)/2` points), so nothing is timed outside the frame but the upload.
+fn webgl2_lattice(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
+    let patches = tessellate::patch_mesh(mesh);
+    let count = patches.triangle_count();
+    let rows = count.div_ceil(LATTICE_PATCHES_PER_ROW).max(1);
+    let width = 6 * LATTICE_PATCHES_PER_ROW;
+    let mut texels = vec![0f32; width * rows * 4];
+    for (t, tri) in patches.indices.chunks_exact(3).enumerate() {
+        let corners = tri
+            .iter()
+            .map(|&i| patches.positions[i as usize])
+            .chain(tri.iter().map(|&i| patches.normals[i as usize]));
+        for (k, v) in corners.enumerate() {
+            texels[(6 * t + k) * 4..][..3].copy_from_slice(&v.to_array());
+        }
+    }
+    let corners = gpu
+        .create_data_texture(
+            width as u32,
+            rows as u32,
+            crate::render::DataTexels::RgbaF32(&texels),
+        )
+        .context("webgl2's PN corner texture")?;
+    let program = gpu.program("pn_lattice.vert", "geometry.frag", &["aLattice"])?;
+    let lattice = crate::tess::cpu::Lattice::new(level);
+    let points = crate::passes::tess_vs::lattice_coords(level);
+    let lattice_mesh = Mesh {
+        normals: vec![glam::Vec3::ZERO; points.len()],
+        positions: points,
+        indices: lattice
+            .triangles
+            .iter()
+            .flatten()
+            .map(|&i| u32::from(i))
+            .collect(),
+    };
+    let per_patch = lattice.triangles.len() as u64;
+    Ok(Tessellation {
+        mesh: lattice_mesh,
+        surface: Surface::Lattice {
+            program,
+            corners,
+            width: width as u32,
+            patches: count as u32,
+        },
+        record: PassRecord {
+            pass: PassId::Tessellate,
+            fallback: Some(
+                "WebGL 2 has no tessellation shaders: the original PN patch evaluated in the vertex \
+                 shader on the lattice of L midpoint splits, one instance a patch, its corners \
+                 fetched from a float texture by gl_InstanceID (runs inside the geometry pass)"
+                    .into(),
+            ),
+            params: serde_json::json!({
+                "path": "vertex-shader lattice, instanced (drawElementsInstanced)",
+                "level": level,
+                "triangles_per_patch": per_patch,
+                "triangles": per_patch * count as u64,
+                "lattice_points_per_patch": lattice.points,
+                "corner_texture": format!("{width}x{rows} RGBA32F, 6 texels a patch"),
+            }),
+        },
+        level_change: vec![],
     })
 }
 
@@ -254,14 +326,13 @@ impl SceneGeometry {
         } else {
             EdgeSearch::Sorted
         };
-        let web = match rig.profile() {
-            ProfileKind::Webgl2 => "WebGL 2",
-            _ => "WebGL 1",
-        };
-        let tess = match (setup.tess_level, rig.gl4()) {
-            (None, _) => None,
-            (Some(level), Some(gl4)) => Some(gl4_tessellation(gl4, mesh, level)?),
-            (Some(level), None) => Some(cpu_tessellation(web, mesh, level, cpu_runs, edge_search)?),
+        let tess = match setup.tess_level {
+            None => None,
+            Some(level) => Some(match rig.profile() {
+                ProfileKind::Gl4 => gl4_tessellation(rig.gl4().expect("a gl4 rig"), mesh, level)?,
+                ProfileKind::Webgl1 => webgl1_tessellation(mesh, level, cpu_runs, edge_search)?,
+                ProfileKind::Webgl2 => webgl2_lattice(rig.gpu(), mesh, level)?,
+            }),
         };
         let gpu = rig.gpu();
         gpu.finish();
@@ -314,8 +385,15 @@ impl SceneGeometry {
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_mesh(self.mesh);
-        if let Surface::Patches { program, .. } = self.surface {
-            gpu.delete_program(program);
+        match self.surface {
+            Surface::Triangles => {}
+            Surface::Patches { program, .. } => gpu.delete_program(program),
+            Surface::Lattice {
+                program, corners, ..
+            } => {
+                gpu.delete_program(program);
+                gpu.delete_texture(corners);
+            }
         }
     }
 }

@@ -290,3 +290,54 @@ fn sweep_adds_webgl2_rows() {
         assert_eq!(r["flip_vs_gl4"].as_f64(), Some(0.0), "{r}");
     }
 }
+
+/// webgl2 tessellates in the vertex shader (glsl_gl4/pn_lattice.vert, instanced a patch), webgl1
+/// on the CPU, both on the lattice of L splits of the same original PN patch: their G-buffers
+/// agree to rounding. Measured on the blob at L3, 320x180 (Mesa 22.3 llvmpipe): normals mean
+/// 6.3e-4° (max 0.034°), depth max 6.3e-7 relative, coverage identical. A lattice point on a
+/// patch edge is evaluated by each of its patches in the vertex shader and once on the CPU, so a
+/// silhouette pixel may fall on either side (the coverage bound).
+const LATTICE_NORMAL_MEAN_DEG: f64 = 1e-3;
+const LATTICE_DEPTH_MAX_REL: f64 = 1e-5;
+const LATTICE_COVERAGE_PX: usize = 4;
+
+#[test]
+fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args: RunArgs = portloss::rig::args_from(&[
+        "--profile",
+        "all",
+        "--tess",
+        "3",
+        "--no-truth",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--quiet",
+    ])
+    .unwrap();
+    args.scene = Scene::builtin("blob");
+    args.size = Some(Size::new(320, 180).unwrap());
+    args.out = dir.path().join("out");
+    let summary = run(&args).unwrap();
+    let (webgl1, webgl2) = (&summary.profiles[1], &summary.profiles[2]);
+    let tess = webgl2
+        .passes
+        .iter()
+        .find(|r| r.pass == PassId::Tessellate)
+        .expect("a tessellate record");
+    assert!(
+        tess.fallback
+            .as_deref()
+            .unwrap()
+            .contains("in the vertex shader"),
+        "{tess:?}"
+    );
+    assert_eq!(tess.params["triangles_per_patch"], 64);
+    let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &webgl2.gbuffer);
+    println!("webgl2 VS lattice vs webgl1 CPU lattice, blob L3: {d:?}");
+    assert!(d.normal_mean_deg <= LATTICE_NORMAL_MEAN_DEG, "{d:?}");
+    assert!(d.depth_max_rel <= LATTICE_DEPTH_MAX_REL, "{d:?}");
+    assert!(d.coverage_mismatch <= LATTICE_COVERAGE_PX, "{d:?}");
+}
