@@ -94,7 +94,7 @@ impl NativeGpu {
         if count > most {
             return Err(webgl2::refusal(
                 format!(
-                    "{count} colour attachments drawn at once; tier `{}` has MAX_DRAW_BUFFERS {},                      MAX_COLOR_ATTACHMENTS {}",
+                    "{count} colour attachments drawn at once; tier `{}` has MAX_DRAW_BUFFERS {}, MAX_COLOR_ATTACHMENTS {}",
                     tier.name, tier.max_draw_buffers, tier.max_color_attachments
                 ),
                 &webgl2::LIMIT,

@@ -326,8 +326,9 @@ impl Storage {
                 ProfileKind::Gl4 => "the target's format (R32F: fp32)",
                 ProfileKind::Webgl2 => {
                     "the target's format (R32F through EXT_color_buffer_float: fp32); GLSL ES 3.00 \
-                     highp is fp32, and the outputs are written as on gl4 (where this machine's \
-                     Mesa stores a branch's write at fp16, the figures say so)"
+                     highp is fp32, and the outputs are written as on gl4: this machine's Mesa \
+                     keeps an ES 3.00 output written in a branch at fp32 (a test pins it), unlike \
+                     webgl1's gl_FragColor"
                 }
                 ProfileKind::Webgl1 => {
                     "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are \
