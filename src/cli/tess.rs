@@ -20,6 +20,7 @@ use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::{Gpu, Spacing};
+use crate::rig::scene::{free_surface, webgl2_lattice_surface};
 use crate::rig::{Rig, Under};
 use crate::scene::{Mesh, Scene, Size, TessNeeds};
 use crate::tess::{TessMode, TessOptions};
@@ -50,6 +51,9 @@ pub struct TessArgs {
     /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
     #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
     pub tier: Tier,
+    /// WebGL 2 tier (with --profile webgl2 or all): desktop, min, or a tier TOML file.
+    #[arg(long, default_value = "desktop", value_parser = crate::webgl2::tier::parse_webgl2_tier_arg)]
+    pub webgl2_tier: crate::webgl2::Webgl2Tier,
     /// Render size WxH.
     #[arg(long, default_value = "1280x720", value_name = "WxH")]
     pub size: Size,
@@ -152,16 +156,10 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
-    if args.profile.profiles().contains(&ProfileKind::Webgl2) {
-        bail!(
-            "tess: the webgl2 profile has no tessellation table yet (`run` draws its PN in the \
-             vertex shader, instanced a patch): use --profile gl4, webgl1 or both"
-        );
-    }
     let unders = Under::each(
         &args.profile.profiles(),
         std::slice::from_ref(&args.tier),
-        &[],
+        std::slice::from_ref(&args.webgl2_tier),
     );
     let mut rows = Vec::new();
     for mut rig in Rig::open_all(unders)? {
@@ -181,7 +179,9 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
                 }
             }
         } else {
-            vec![]
+            let levels = levels_or(&args.level, &DEFAULT_WEBGL1_LEVELS);
+            let tier = rig.under().tier_name();
+            webgl2_rows(rig.gpu(), tier, mesh, frame, &levels, args)?
         };
         rows.extend(profile_rows);
     }
@@ -420,6 +420,69 @@ fn webgl1_rows(
             note: None,
         });
     }
+    Ok(rows)
+}
+
+/// webgl2: PN in the vertex shader on the lattice (`rig::scene::webgl2_lattice_surface`), one
+/// instance a patch. Time: the set-up a level change costs (corner texture, program, lattice
+/// upload) and the geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
+/// same triangles). No capture of what the vertex shader evaluated (no agreement columns):
+/// `tests/integration/webgl2.rs` compares its G-buffer with webgl1's CPU lattice instead.
+fn webgl2_rows(
+    gpu: &mut dyn Gpu,
+    tier: Option<String>,
+    mesh: &Mesh,
+    frame: &FrameParams,
+    levels: &[f32],
+    args: &TessArgs,
+) -> Result<Vec<TessRow>> {
+    let geometry = GeometryPass::new(gpu, frame.width, frame.height)?;
+    let patch_mesh = tessellate::patch_mesh(mesh);
+    let mut rows = Vec::new();
+    for &requested in levels {
+        let level = crate::tess::lattice_level(requested)?;
+        let upload_ms = time_median(args.frames, || {
+            gpu.finish();
+            let (lattice, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
+            let m = gpu.upload_mesh(&lattice)?;
+            gpu.finish();
+            gpu.delete_mesh(m);
+            free_surface(gpu, surface);
+            Ok(())
+        })?;
+        let (lattice, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
+        let uploaded = gpu.upload_mesh(&lattice)?;
+        let draw_ms = time_median(args.frames, || {
+            gpu.finish();
+            geometry.draw_surface(gpu, &uploaded, frame, &surface)?;
+            gpu.finish();
+            Ok(())
+        })?;
+        gpu.delete_mesh(uploaded);
+        free_surface(gpu, surface);
+        let out = crate::tess::tessellate(mesh, &TessOptions::new(level))?;
+        let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
+        rows.push(TessRow {
+            profile: ProfileKind::Webgl2,
+            tier: tier.clone(),
+            mode: "vertex-shader (instanced)",
+            level: level as f32,
+            triangles: out.triangle_count(),
+            vertices: lattice.positions.len() * patch_mesh.triangle_count(),
+            time_ms: draw_ms,
+            cpu_ms: None,
+            upload_ms: Some(upload_ms),
+            draw_ms,
+            err_max_rel: err.max_rel,
+            triangles_nonfinite: err.nonfinite,
+            err_rms_rel: err.rms_rel,
+            agree_pos_max_rel: None,
+            agree_pos_rms_rel: None,
+            agree_normal_max_deg: None,
+            note: None,
+        });
+    }
+    geometry.delete(gpu);
     Ok(rows)
 }
 

@@ -222,6 +222,23 @@ const LATTICE_PATCHES_PER_ROW: usize = 256;
 /// a patch. The corners go up once in a float texture; a level change uploads only the lattice
 /// (`(n+1)(n+2)/2` points), so nothing is timed outside the frame but the upload.
 fn webgl2_lattice(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
+    let (lattice_mesh, surface, record) = webgl2_lattice_surface(gpu, mesh, level)?;
+    Ok(Tessellation {
+        mesh: lattice_mesh,
+        surface,
+        record,
+        level_change: vec![],
+    })
+}
+
+/// webgl2's vertex-shader PN for `mesh` at `level`: the lattice mesh to upload (its positions
+/// the barycentrics), the surface the geometry pass draws it as (program and corner texture,
+/// freed with [`free_surface`]) and the tessellate pass's record. `tess` times it level by level.
+pub fn webgl2_lattice_surface(
+    gpu: &mut dyn Gpu,
+    mesh: &Mesh,
+    level: u32,
+) -> Result<(Mesh, Surface, PassRecord)> {
     let patches = tessellate::patch_mesh(mesh);
     let count = patches.triangle_count();
     let rows = count.div_ceil(LATTICE_PATCHES_PER_ROW).max(1);
@@ -257,15 +274,15 @@ fn webgl2_lattice(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessella
             .collect(),
     };
     let per_patch = lattice.triangles.len() as u64;
-    Ok(Tessellation {
-        mesh: lattice_mesh,
-        surface: Surface::Lattice {
+    Ok((
+        lattice_mesh,
+        Surface::Lattice {
             program,
             corners,
             width: width as u32,
             patches: count as u32,
         },
-        record: PassRecord {
+        PassRecord {
             pass: PassId::Tessellate,
             fallback: Some(
                 "WebGL 2 has no tessellation shaders: the original PN patch evaluated in the vertex \
@@ -282,8 +299,22 @@ fn webgl2_lattice(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessella
                 "corner_texture": format!("{width}x{rows} RGBA32F, 6 texels a patch"),
             }),
         },
-        level_change: vec![],
-    })
+    ))
+}
+
+/// Free what a surface holds beyond the mesh (a tessellation or lattice program, the corner
+/// texture).
+pub fn free_surface(gpu: &mut dyn Gpu, surface: Surface) {
+    match surface {
+        Surface::Triangles => {}
+        Surface::Patches { program, .. } => gpu.delete_program(program),
+        Surface::Lattice {
+            program, corners, ..
+        } => {
+            gpu.delete_program(program);
+            gpu.delete_texture(corners);
+        }
+    }
 }
 
 /// The thesis' webgl1 mesh (its fault `vvtvn-split`): the OBJ's vertices as the loader splits
@@ -385,16 +416,7 @@ impl SceneGeometry {
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_mesh(self.mesh);
-        match self.surface {
-            Surface::Triangles => {}
-            Surface::Patches { program, .. } => gpu.delete_program(program),
-            Surface::Lattice {
-                program, corners, ..
-            } => {
-                gpu.delete_program(program);
-                gpu.delete_texture(corners);
-            }
-        }
+        free_surface(gpu, self.surface);
     }
 }
 

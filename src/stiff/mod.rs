@@ -351,11 +351,15 @@ fn tess_case(case: &Case, under: &Under) -> Result<Observation> {
         profile: match under.profile() {
             ProfileKind::Gl4 => ProfileChoice::Gl4,
             ProfileKind::Webgl1 => ProfileChoice::Webgl1,
-            ProfileKind::Webgl2 => bail!("the stiff catalogue has no webgl2 cases"),
+            ProfileKind::Webgl2 => ProfileChoice::Webgl2,
         },
         tess_mode: TessPath::Oneshot,
         spacing: Spacing::EqualSpacing,
         tier: under.tier().cloned().unwrap_or(Tier::resolve("desktop")?),
+        webgl2_tier: match under {
+            Under::Webgl2(t) => t.clone(),
+            _ => crate::webgl2::Webgl2Tier::desktop(),
+        },
         size: Size { width, height },
         frames: 1,
         json: false,

@@ -341,3 +341,46 @@ fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
     assert!(d.depth_max_rel <= LATTICE_DEPTH_MAX_REL, "{d:?}");
     assert!(d.coverage_mismatch <= LATTICE_COVERAGE_PX, "{d:?}");
 }
+
+/// `tess --profile all`: webgl2's rows are its vertex-shader lattice, the same triangles as
+/// webgl1's CPU one-shot at each level, so the same error against the exact surface.
+#[test]
+fn tess_gives_webgl2_rows_on_the_lattice() {
+    let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .args([
+            "tess",
+            "--profile",
+            "all",
+            "--scene",
+            "blob",
+            "--level",
+            "2",
+            "--size",
+            "160x90",
+            "--frames",
+            "1",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let row = |p: &str| {
+        rows.as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["profile"] == p)
+            .unwrap_or_else(|| panic!("no {p} row in {rows}"))
+            .clone()
+    };
+    let (w1, w2) = (row("webgl1"), row("webgl2"));
+    assert_eq!(w2["mode"], "vertex-shader (instanced)");
+    assert_eq!(w2["tier"], "desktop");
+    assert_eq!(w2["triangles"], w1["triangles"]);
+    assert_eq!(w2["err_max_rel"], w1["err_max_rel"]);
+    assert!(w2["draw_ms"].as_f64().unwrap() > 0.0);
+}
