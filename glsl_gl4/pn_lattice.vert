@@ -13,6 +13,9 @@ uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
 out vec3 vViewPos;
 out vec3 vViewNormal;
+// Captured by transform feedback for the agreement check (unused when rendering).
+out vec3 tfPosition;
+out vec3 tfNormal;
 
 bool anyNan(vec3 x) { return any(isnan(x)); }
 
@@ -28,6 +31,8 @@ void main() {
     PnControl c = pnControl(p0, corner(1), corner(2), corner(3), corner(4), corner(5));
     vec3 position = pnPosition(c, p0, aLattice.x, aLattice.y, aLattice.z);
     vec3 normal = pnNormal(c, aLattice.x, aLattice.y, aLattice.z);
+    tfPosition = position;
+    tfNormal = normal;
     vec4 viewPos = uModelView * vec4(position, 1.0);
     vViewPos = viewPos.xyz;
     vViewNormal = uNormalMatrix * normal;

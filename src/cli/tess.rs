@@ -20,7 +20,7 @@ use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::{Gpu, Spacing};
-use crate::rig::scene::{free_surface, webgl2_lattice_surface};
+use crate::rig::scene::{capture_webgl2_lattice, free_surface, webgl2_lattice_surface};
 use crate::rig::{Rig, Under};
 use crate::scene::{Mesh, Scene, Size, TessNeeds};
 use crate::tess::{TessMode, TessOptions};
@@ -178,10 +178,11 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
                     webgl1_rows(gpu, mesh, frame, &levels, TessMode::Recursive, args)?
                 }
             }
-        } else {
+        } else if let Some(gpu) = rig.webgl2() {
             let levels = levels_or(&args.level, &DEFAULT_WEBGL1_LEVELS);
-            let tier = rig.under().tier_name();
-            webgl2_rows(rig.gpu(), tier, mesh, frame, &levels, args)?
+            webgl2_rows(gpu, mesh, frame, &levels, args)?
+        } else {
+            vec![]
         };
         rows.extend(profile_rows);
     }
@@ -426,11 +427,10 @@ fn webgl1_rows(
 /// webgl2: PN in the vertex shader on the lattice (`rig::scene::webgl2_lattice_surface`), one
 /// instance a patch. Time: the set-up a level change costs (corner texture, program, lattice
 /// upload) and the geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
-/// same triangles). No capture of what the vertex shader evaluated (no agreement columns):
-/// `tests/integration/webgl2.rs` compares its G-buffer with webgl1's CPU lattice instead.
+/// same triangles); agreement: what the vertex shader evaluated, captured by transform feedback
+/// (`rig::scene::capture_webgl2_lattice`), against the CPU PN module.
 fn webgl2_rows(
-    gpu: &mut dyn Gpu,
-    tier: Option<String>,
+    gpu: &mut NativeGpu,
     mesh: &Mesh,
     frame: &FrameParams,
     levels: &[f32],
@@ -460,11 +460,19 @@ fn webgl2_rows(
         })?;
         gpu.delete_mesh(uploaded);
         free_surface(gpu, surface);
+        let capture = capture_webgl2_lattice(gpu, mesh, level)?;
+        if capture.unwritten > 0 {
+            bail!(
+                "webgl2 L{level}: {} lattice points were not captured",
+                capture.unwritten
+            );
+        }
+        let agreement = tess_vs::capture_agreement(mesh, &capture);
         let out = crate::tess::tessellate(mesh, &TessOptions::new(level))?;
         let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
         rows.push(TessRow {
             profile: ProfileKind::Webgl2,
-            tier: tier.clone(),
+            tier: gpu.webgl2_tier().map(|t| t.name.clone()),
             mode: "vertex-shader (instanced)",
             level: level as f32,
             triangles: out.triangle_count(),
@@ -476,9 +484,9 @@ fn webgl2_rows(
             err_max_rel: err.max_rel,
             triangles_nonfinite: err.nonfinite,
             err_rms_rel: err.rms_rel,
-            agree_pos_max_rel: None,
-            agree_pos_rms_rel: None,
-            agree_normal_max_deg: None,
+            agree_pos_max_rel: Some(agreement.pos_max_rel),
+            agree_pos_rms_rel: Some(agreement.pos_rms_rel),
+            agree_normal_max_deg: Some(agreement.normal_max_deg),
             note: None,
         });
     }

@@ -215,6 +215,15 @@ impl Rig {
         }
     }
 
+    /// The webgl2 backend (the native one behind the WebGL 2 gate's checks), for its transform
+    /// feedback capture; None on gl4 and webgl1.
+    pub fn webgl2(&mut self) -> Option<&mut NativeGpu> {
+        match &mut self.backend {
+            Backend::Webgl2(g) => Some(g),
+            Backend::Gl4(_) | Backend::Webgl1(_) => None,
+        }
+    }
+
     /// The webgl1 backend (its gate, the vertex-shader tessellation); None on gl4.
     pub fn webgl1(&mut self) -> Option<&mut Webgl1Gpu> {
         match &mut self.backend {

@@ -302,6 +302,140 @@ pub fn webgl2_lattice_surface(
     ))
 }
 
+/// What webgl2's vertex shader evaluated for every (patch, lattice point) of `mesh` at `level`,
+/// captured by transform feedback as a WebGL 2 page can: WebGL 2 forbids `drawElements*` while
+/// transform feedback is active, so the lattice is drawn de-indexed with `drawArraysInstanced`,
+/// and each point is read back from the first triangle corner that names it.
+pub fn capture_webgl2_lattice(
+    gpu: &mut NativeGpu,
+    mesh: &Mesh,
+    level: u32,
+) -> Result<crate::passes::tess_vs::VsCapture> {
+    use glow::HasContext;
+    let (lattice_mesh, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
+    let Surface::Lattice {
+        program: render_program,
+        corners,
+        width,
+        patches,
+    } = surface
+    else {
+        unreachable!("webgl2_lattice_surface makes a lattice surface");
+    };
+    gpu.delete_program(render_program);
+    let program = gpu.program_from_files(
+        &[
+            (glow::VERTEX_SHADER, "pn_lattice.vert"),
+            (glow::FRAGMENT_SHADER, "geometry.frag"),
+        ],
+        &["aLattice"],
+        &["tfPosition", "tfNormal"],
+        &[],
+    )?;
+    let corner_of: Vec<u32> = lattice_mesh.indices.clone();
+    let flat = Mesh {
+        positions: corner_of
+            .iter()
+            .map(|&i| lattice_mesh.positions[i as usize])
+            .collect(),
+        normals: vec![glam::Vec3::ZERO; corner_of.len()],
+        indices: (0..corner_of.len() as u32).collect(),
+    };
+    let uploaded = gpu.upload_mesh(&flat)?;
+    let vertices = flat.positions.len();
+    let mut floats = vec![0f32; patches as usize * vertices * 6];
+    gpu.bind_texture(0, corners)?;
+    gpu.use_program(&program);
+    gpu.set_uniform(&program, "uCorners", crate::render::Uniform::Int(0))?;
+    gpu.set_uniform(
+        &program,
+        "uCornersWidth",
+        crate::render::Uniform::Int(width as i32),
+    )?;
+    for (name, m) in [
+        ("uModelView", glam::Mat4::IDENTITY),
+        ("uProjection", glam::Mat4::IDENTITY),
+    ] {
+        gpu.set_uniform(
+            &program,
+            name,
+            crate::render::Uniform::Mat4(m.to_cols_array()),
+        )?;
+    }
+    gpu.set_uniform(
+        &program,
+        "uNormalMatrix",
+        crate::render::Uniform::Mat3(glam::Mat3::IDENTITY.to_cols_array()),
+    )?;
+    let gl = gpu.gl();
+    let draw = &uploaded.draws[0];
+    unsafe {
+        let tf = gl
+            .create_buffer()
+            .map_err(|e| anyhow::anyhow!("glGenBuffers: {e}"))?;
+        gl.bind_buffer(glow::TRANSFORM_FEEDBACK_BUFFER, Some(tf));
+        gl.buffer_data_size(
+            glow::TRANSFORM_FEEDBACK_BUFFER,
+            (floats.len() * 4) as i32,
+            glow::STREAM_READ,
+        );
+        gl.bind_buffer_base(glow::TRANSFORM_FEEDBACK_BUFFER, 0, Some(tf));
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
+        gl.enable_vertex_attrib_array(0);
+        gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
+        gl.enable(glow::RASTERIZER_DISCARD);
+        gl.begin_transform_feedback(glow::TRIANGLES);
+        gl.draw_arrays_instanced(glow::TRIANGLES, 0, vertices as i32, patches as i32);
+        gl.end_transform_feedback();
+        gl.disable(glow::RASTERIZER_DISCARD);
+        let err = gl.get_error();
+        if err != glow::NO_ERROR {
+            bail!("webgl2 lattice capture: GL error 0x{err:04X}");
+        }
+        // OpenGL ES 3 has no glGetBufferSubData (WebGL 2's getBufferSubData maps the buffer).
+        let bytes = floats.len() * 4;
+        let mapped = gl.map_buffer_range(
+            glow::TRANSFORM_FEEDBACK_BUFFER,
+            0,
+            bytes as i32,
+            glow::MAP_READ_BIT,
+        );
+        if mapped.is_null() {
+            bail!("webgl2 lattice capture: glMapBufferRange gave nothing");
+        }
+        crate::webgl1::gate::bytemuck_f32(&mut floats)
+            .copy_from_slice(std::slice::from_raw_parts(mapped, bytes));
+        gl.unmap_buffer(glow::TRANSFORM_FEEDBACK_BUFFER);
+        gl.bind_buffer_base(glow::TRANSFORM_FEEDBACK_BUFFER, 0, None);
+        gl.delete_buffer(tf);
+    }
+    gpu.delete_mesh(uploaded);
+    gpu.delete_program(program);
+    gpu.delete_texture(corners);
+    // Scatter to one slot a (patch, point): patch-major, as the vertex shader ran them.
+    let points = lattice_mesh.positions.len();
+    let slots = patches as usize * points;
+    let mut positions = vec![glam::Vec3::NAN; slots];
+    let mut normals = vec![glam::Vec3::NAN; slots];
+    let mut written = vec![false; slots];
+    for (v, chunk) in floats.chunks_exact(6).enumerate() {
+        let (patch, corner) = (v / vertices, v % vertices);
+        let s = patch * points + corner_of[corner] as usize;
+        if !written[s] {
+            positions[s] = glam::Vec3::from_slice(&chunk[..3]);
+            normals[s] = glam::Vec3::from_slice(&chunk[3..]);
+            written[s] = true;
+        }
+    }
+    Ok(crate::passes::tess_vs::VsCapture {
+        level,
+        points_per_patch: points,
+        positions,
+        normals,
+        unwritten: written.iter().filter(|w| !**w).count(),
+    })
+}
+
 /// Free what a surface holds beyond the mesh (a tessellation or lattice program, the corner
 /// texture).
 pub fn free_surface(gpu: &mut dyn Gpu, surface: Surface) {

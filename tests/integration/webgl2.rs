@@ -343,7 +343,9 @@ fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
 }
 
 /// `tess --profile all`: webgl2's rows are its vertex-shader lattice, the same triangles as
-/// webgl1's CPU one-shot at each level, so the same error against the exact surface.
+/// webgl1's CPU one-shot at each level, so the same error against the exact surface; and what
+/// its vertex shader evaluated, captured by transform feedback, agrees with the CPU PN module
+/// (bounds of tests/integration/tess/vs.rs; measured at L2: 2.9e-8 of the diagonal, 0.0000°).
 #[test]
 fn tess_gives_webgl2_rows_on_the_lattice() {
     let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
@@ -383,4 +385,6 @@ fn tess_gives_webgl2_rows_on_the_lattice() {
     assert_eq!(w2["triangles"], w1["triangles"]);
     assert_eq!(w2["err_max_rel"], w1["err_max_rel"]);
     assert!(w2["draw_ms"].as_f64().unwrap() > 0.0);
+    assert!(w2["agree_pos_max_rel"].as_f64().unwrap() < 1e-6, "{w2}");
+    assert!(w2["agree_normal_max_deg"].as_f64().unwrap() < 1e-3, "{w2}");
 }
