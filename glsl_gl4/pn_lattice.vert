@@ -4,7 +4,7 @@
 // (aLattice, the lattice's triangles in src/tess/cpu.rs Lattice order), the patch's corners and
 // sanitized normals fetched from a float texture by gl_InstanceID. The math is
 // glsl_shared/pn.glsl (src/pn/mod.rs steps 1-10), done per vertex as glsl_es2/pn_lattice.vert
-// does: the control points are rebuilt by every vertex of the patch. src/rig/scene.rs draws it.
+// does: the control points are rebuilt by every vertex of the patch. src/passes/tess_instanced.rs draws it.
 in vec3 aLattice;            // (u, v, w) = (i, j, k) / 2^L exactly, u weighting corner 0
 uniform sampler2D uCorners;  // RGBA32F, 6 texels a patch (p0 p1 p2 n0 n1 n2 in .xyz), row by row
 uniform int uCornersWidth;   // texels a row

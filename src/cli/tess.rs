@@ -13,6 +13,7 @@
 
 use crate::measure::timing::median;
 use crate::passes::geometry::{GeometryPass, Surface};
+use crate::passes::tess_instanced;
 use crate::passes::tess_vs::{self, VertexShaderTess, VsFeed};
 use crate::passes::tessellate::{self, Agreement, Gl4TessCounts};
 use crate::passes::FrameParams;
@@ -20,7 +21,6 @@ use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::{Gpu, Spacing};
-use crate::rig::scene::{capture_webgl2_lattice, free_surface, webgl2_lattice_surface};
 use crate::rig::{Rig, Under};
 use crate::scene::{Mesh, Scene, Size, TessNeeds};
 use crate::tess::{TessMode, TessOptions};
@@ -424,11 +424,10 @@ fn webgl1_rows(
     Ok(rows)
 }
 
-/// webgl2: PN in the vertex shader on the lattice (`rig::scene::webgl2_lattice_surface`), one
-/// instance a patch. Time: the set-up a level change costs (corner texture, program, lattice
+/// webgl2: PN in the vertex shader on the lattice ([`tess_instanced`]), one instance a patch. Time: the set-up a level change costs (corner texture, program, lattice
 /// upload) and the geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
 /// same triangles); agreement: what the vertex shader evaluated, captured by transform feedback
-/// (`rig::scene::capture_webgl2_lattice`), against the CPU PN module.
+/// ([`tess_instanced::capture`]), against the CPU PN module.
 fn webgl2_rows(
     gpu: &mut NativeGpu,
     mesh: &Mesh,
@@ -443,14 +442,14 @@ fn webgl2_rows(
         let level = crate::tess::lattice_level(requested)?;
         let upload_ms = time_median(args.frames, || {
             gpu.finish();
-            let (lattice, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
+            let (lattice, surface, _) = tess_instanced::surface(gpu, mesh, level)?;
             let m = gpu.upload_mesh(&lattice)?;
             gpu.finish();
             gpu.delete_mesh(m);
-            free_surface(gpu, surface);
+            surface.free(gpu);
             Ok(())
         })?;
-        let (lattice, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
+        let (lattice, surface, _) = tess_instanced::surface(gpu, mesh, level)?;
         let uploaded = gpu.upload_mesh(&lattice)?;
         let draw_ms = time_median(args.frames, || {
             gpu.finish();
@@ -459,8 +458,8 @@ fn webgl2_rows(
             Ok(())
         })?;
         gpu.delete_mesh(uploaded);
-        free_surface(gpu, surface);
-        let capture = capture_webgl2_lattice(gpu, mesh, level)?;
+        surface.free(gpu);
+        let capture = tess_instanced::capture(gpu, mesh, level)?;
         if capture.unwritten > 0 {
             bail!(
                 "webgl2 L{level}: {} lattice points were not captured",

@@ -38,6 +38,23 @@ pub enum Surface {
     },
 }
 
+impl Surface {
+    /// Free what the surface holds beyond the mesh (the tessellation or lattice program, the
+    /// corner texture).
+    pub fn free(self, gpu: &mut dyn Gpu) {
+        match self {
+            Surface::Triangles => {}
+            Surface::Patches { program, .. } => gpu.delete_program(program),
+            Surface::Lattice {
+                program, corners, ..
+            } => {
+                gpu.delete_program(program);
+                gpu.delete_texture(corners);
+            }
+        }
+    }
+}
+
 pub struct GeometryPass {
     program: Program,
     pub layout: GBufferLayout,

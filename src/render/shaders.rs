@@ -29,7 +29,7 @@ type Table = &'static [(&'static str, &'static str, &'static str)];
 const GL4: Table = shader_table!("glsl_gl4":
     "geometry.vert", "geometry.frag", "fullscreen.vert", "shade.frag",
     "pn.vert", "pn.tesc", "pn.tese",
-    // webgl2's PN in the vertex shader (src/rig/scene.rs).
+    // webgl2's PN in the vertex shader (src/passes/tess_instanced.rs).
     "pn_lattice.vert",
     // AO passes (src/passes/ao/).
     "linearize.frag", "ssao.frag", "hbao.frag", "hbao_deinterleave.frag", "hbao_layer.frag",

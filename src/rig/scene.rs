@@ -7,6 +7,7 @@
 use super::Rig;
 use crate::measure::timing::{OutsideFrame, OutsideFrameTime};
 use crate::passes::geometry::{GBufferData, GeometryPass, Surface};
+use crate::passes::tess_instanced;
 use crate::passes::tessellate::{self, Gl4TessCounts};
 use crate::passes::{FrameParams, PassId, PassRecord};
 use crate::profile::ProfileKind;
@@ -213,242 +214,17 @@ fn webgl1_tessellation(
     })
 }
 
-/// Patches a row of webgl2's corner texture (6 texels each: 1536 texels, within the WebGL 2
-/// minimum texture size of 2048).
-const LATTICE_PATCHES_PER_ROW: usize = 256;
-
-/// webgl2, which has no tessellation stages: PN in the vertex shader (`glsl_gl4/pn_lattice.vert`),
-/// one instance a patch over the lattice of L midpoint splits, its points shared by index within
-/// a patch. The corners go up once in a float texture; a level change uploads only the lattice
-/// (`(n+1)(n+2)/2` points), so nothing is timed outside the frame but the upload.
-fn webgl2_lattice(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
-    let (lattice_mesh, surface, record) = webgl2_lattice_surface(gpu, mesh, level)?;
+/// webgl2, which has no tessellation stages: PN in the vertex shader, instanced a patch
+/// ([`crate::passes::tess_instanced`]). Its corners go up once; nothing is timed outside the
+/// frame but the upload.
+fn webgl2_tessellation(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
+    let (lattice_mesh, surface, record) = tess_instanced::surface(gpu, mesh, level)?;
     Ok(Tessellation {
         mesh: lattice_mesh,
         surface,
         record,
         level_change: vec![],
     })
-}
-
-/// webgl2's vertex-shader PN for `mesh` at `level`: the lattice mesh to upload (its positions
-/// the barycentrics), the surface the geometry pass draws it as (program and corner texture,
-/// freed with [`free_surface`]) and the tessellate pass's record. `tess` times it level by level.
-pub fn webgl2_lattice_surface(
-    gpu: &mut dyn Gpu,
-    mesh: &Mesh,
-    level: u32,
-) -> Result<(Mesh, Surface, PassRecord)> {
-    let patches = tessellate::patch_mesh(mesh);
-    let count = patches.triangle_count();
-    let rows = count.div_ceil(LATTICE_PATCHES_PER_ROW).max(1);
-    let width = 6 * LATTICE_PATCHES_PER_ROW;
-    let mut texels = vec![0f32; width * rows * 4];
-    for (t, tri) in patches.indices.chunks_exact(3).enumerate() {
-        let corners = tri
-            .iter()
-            .map(|&i| patches.positions[i as usize])
-            .chain(tri.iter().map(|&i| patches.normals[i as usize]));
-        for (k, v) in corners.enumerate() {
-            texels[(6 * t + k) * 4..][..3].copy_from_slice(&v.to_array());
-        }
-    }
-    let corners = gpu
-        .create_data_texture(
-            width as u32,
-            rows as u32,
-            crate::render::DataTexels::RgbaF32(&texels),
-        )
-        .context("webgl2's PN corner texture")?;
-    let program = gpu.program("pn_lattice.vert", "geometry.frag", &["aLattice"])?;
-    let lattice = crate::tess::cpu::Lattice::new(level);
-    let points = crate::passes::tess_vs::lattice_coords(level);
-    let lattice_mesh = Mesh {
-        normals: vec![glam::Vec3::ZERO; points.len()],
-        positions: points,
-        indices: lattice
-            .triangles
-            .iter()
-            .flatten()
-            .map(|&i| u32::from(i))
-            .collect(),
-    };
-    let per_patch = lattice.triangles.len() as u64;
-    Ok((
-        lattice_mesh,
-        Surface::Lattice {
-            program,
-            corners,
-            width: width as u32,
-            patches: count as u32,
-        },
-        PassRecord {
-            pass: PassId::Tessellate,
-            fallback: Some(
-                "WebGL 2 has no tessellation shaders: the original PN patch evaluated in the vertex \
-                 shader on the lattice of L midpoint splits, one instance a patch, its corners \
-                 fetched from a float texture by gl_InstanceID (runs inside the geometry pass)"
-                    .into(),
-            ),
-            params: serde_json::json!({
-                "path": "vertex-shader lattice, instanced (drawElementsInstanced)",
-                "level": level,
-                "triangles_per_patch": per_patch,
-                "triangles": per_patch * count as u64,
-                "lattice_points_per_patch": lattice.points,
-                "corner_texture": format!("{width}x{rows} RGBA32F, 6 texels a patch"),
-            }),
-        },
-    ))
-}
-
-/// What webgl2's vertex shader evaluated for every (patch, lattice point) of `mesh` at `level`,
-/// captured by transform feedback as a WebGL 2 page can: WebGL 2 forbids `drawElements*` while
-/// transform feedback is active, so the lattice is drawn de-indexed with `drawArraysInstanced`,
-/// and each point is read back from the first triangle corner that names it.
-pub fn capture_webgl2_lattice(
-    gpu: &mut NativeGpu,
-    mesh: &Mesh,
-    level: u32,
-) -> Result<crate::passes::tess_vs::VsCapture> {
-    use glow::HasContext;
-    let (lattice_mesh, surface, _) = webgl2_lattice_surface(gpu, mesh, level)?;
-    let Surface::Lattice {
-        program: render_program,
-        corners,
-        width,
-        patches,
-    } = surface
-    else {
-        unreachable!("webgl2_lattice_surface makes a lattice surface");
-    };
-    gpu.delete_program(render_program);
-    let program = gpu.program_from_files(
-        &[
-            (glow::VERTEX_SHADER, "pn_lattice.vert"),
-            (glow::FRAGMENT_SHADER, "geometry.frag"),
-        ],
-        &["aLattice"],
-        &["tfPosition", "tfNormal"],
-        &[],
-    )?;
-    let corner_of: Vec<u32> = lattice_mesh.indices.clone();
-    let flat = Mesh {
-        positions: corner_of
-            .iter()
-            .map(|&i| lattice_mesh.positions[i as usize])
-            .collect(),
-        normals: vec![glam::Vec3::ZERO; corner_of.len()],
-        indices: (0..corner_of.len() as u32).collect(),
-    };
-    let uploaded = gpu.upload_mesh(&flat)?;
-    let vertices = flat.positions.len();
-    let mut floats = vec![0f32; patches as usize * vertices * 6];
-    gpu.bind_texture(0, corners)?;
-    gpu.use_program(&program);
-    gpu.set_uniform(&program, "uCorners", crate::render::Uniform::Int(0))?;
-    gpu.set_uniform(
-        &program,
-        "uCornersWidth",
-        crate::render::Uniform::Int(width as i32),
-    )?;
-    for (name, m) in [
-        ("uModelView", glam::Mat4::IDENTITY),
-        ("uProjection", glam::Mat4::IDENTITY),
-    ] {
-        gpu.set_uniform(
-            &program,
-            name,
-            crate::render::Uniform::Mat4(m.to_cols_array()),
-        )?;
-    }
-    gpu.set_uniform(
-        &program,
-        "uNormalMatrix",
-        crate::render::Uniform::Mat3(glam::Mat3::IDENTITY.to_cols_array()),
-    )?;
-    let gl = gpu.gl();
-    let draw = &uploaded.draws[0];
-    unsafe {
-        let tf = gl
-            .create_buffer()
-            .map_err(|e| anyhow::anyhow!("glGenBuffers: {e}"))?;
-        gl.bind_buffer(glow::TRANSFORM_FEEDBACK_BUFFER, Some(tf));
-        gl.buffer_data_size(
-            glow::TRANSFORM_FEEDBACK_BUFFER,
-            (floats.len() * 4) as i32,
-            glow::STREAM_READ,
-        );
-        gl.bind_buffer_base(glow::TRANSFORM_FEEDBACK_BUFFER, 0, Some(tf));
-        gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
-        gl.enable_vertex_attrib_array(0);
-        gl.vertex_attrib_pointer_f32(0, 3, glow::FLOAT, false, 24, 0);
-        gl.enable(glow::RASTERIZER_DISCARD);
-        gl.begin_transform_feedback(glow::TRIANGLES);
-        gl.draw_arrays_instanced(glow::TRIANGLES, 0, vertices as i32, patches as i32);
-        gl.end_transform_feedback();
-        gl.disable(glow::RASTERIZER_DISCARD);
-        let err = gl.get_error();
-        if err != glow::NO_ERROR {
-            bail!("webgl2 lattice capture: GL error 0x{err:04X}");
-        }
-        // OpenGL ES 3 has no glGetBufferSubData (WebGL 2's getBufferSubData maps the buffer).
-        let bytes = floats.len() * 4;
-        let mapped = gl.map_buffer_range(
-            glow::TRANSFORM_FEEDBACK_BUFFER,
-            0,
-            bytes as i32,
-            glow::MAP_READ_BIT,
-        );
-        if mapped.is_null() {
-            bail!("webgl2 lattice capture: glMapBufferRange gave nothing");
-        }
-        crate::webgl1::gate::bytemuck_f32(&mut floats)
-            .copy_from_slice(std::slice::from_raw_parts(mapped, bytes));
-        gl.unmap_buffer(glow::TRANSFORM_FEEDBACK_BUFFER);
-        gl.bind_buffer_base(glow::TRANSFORM_FEEDBACK_BUFFER, 0, None);
-        gl.delete_buffer(tf);
-    }
-    gpu.delete_mesh(uploaded);
-    gpu.delete_program(program);
-    gpu.delete_texture(corners);
-    // Scatter to one slot a (patch, point): patch-major, as the vertex shader ran them.
-    let points = lattice_mesh.positions.len();
-    let slots = patches as usize * points;
-    let mut positions = vec![glam::Vec3::NAN; slots];
-    let mut normals = vec![glam::Vec3::NAN; slots];
-    let mut written = vec![false; slots];
-    for (v, chunk) in floats.chunks_exact(6).enumerate() {
-        let (patch, corner) = (v / vertices, v % vertices);
-        let s = patch * points + corner_of[corner] as usize;
-        if !written[s] {
-            positions[s] = glam::Vec3::from_slice(&chunk[..3]);
-            normals[s] = glam::Vec3::from_slice(&chunk[3..]);
-            written[s] = true;
-        }
-    }
-    Ok(crate::passes::tess_vs::VsCapture {
-        level,
-        points_per_patch: points,
-        positions,
-        normals,
-        unwritten: written.iter().filter(|w| !**w).count(),
-    })
-}
-
-/// Free what a surface holds beyond the mesh (a tessellation or lattice program, the corner
-/// texture).
-pub fn free_surface(gpu: &mut dyn Gpu, surface: Surface) {
-    match surface {
-        Surface::Triangles => {}
-        Surface::Patches { program, .. } => gpu.delete_program(program),
-        Surface::Lattice {
-            program, corners, ..
-        } => {
-            gpu.delete_program(program);
-            gpu.delete_texture(corners);
-        }
-    }
 }
 
 /// The thesis' webgl1 mesh (its fault `vvtvn-split`): the OBJ's vertices as the loader splits
@@ -496,7 +272,7 @@ impl SceneGeometry {
             Some(level) => Some(match rig.profile() {
                 ProfileKind::Gl4 => gl4_tessellation(rig.gl4().expect("a gl4 rig"), mesh, level)?,
                 ProfileKind::Webgl1 => webgl1_tessellation(mesh, level, cpu_runs, edge_search)?,
-                ProfileKind::Webgl2 => webgl2_lattice(rig.gpu(), mesh, level)?,
+                ProfileKind::Webgl2 => webgl2_tessellation(rig.gpu(), mesh, level)?,
             }),
         };
         let gpu = rig.gpu();
@@ -550,7 +326,7 @@ impl SceneGeometry {
 
     pub fn delete(self, gpu: &mut dyn Gpu) {
         gpu.delete_mesh(self.mesh);
-        free_surface(gpu, self.surface);
+        self.surface.free(gpu);
     }
 }
 
