@@ -246,22 +246,26 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
             trace.write_with(|rel, bytes| staged.write(&format!("{TRACE_DIR}/{rel}"), bytes))?;
         }
     }
-    if let [a, b, ..] = report.profiles {
-        write_side_by_side(&staged, size, a, b)?;
-    }
-    // Heat maps of each profile against gl4 (the first), where diff_record says.
+    // Heat maps of each profile against gl4 (the first), where diff_record says; the first
+    // pair's final image and heat map side by side.
     if let [a, rest @ ..] = report.profiles {
-        for b in rest
-            .iter()
-            .filter(|_| a.under.profile() == ProfileKind::Gl4)
-        {
-            write_heat_maps(
-                &staged,
-                size,
-                a,
-                b,
-                &HeatMaps::of(report, b.under.profile()),
-            )?;
+        for (i, b) in rest.iter().enumerate() {
+            let heat = match a.under.profile() {
+                ProfileKind::Gl4 => Some(write_heat_maps(
+                    &staged,
+                    size,
+                    a,
+                    b,
+                    &HeatMaps::of(report, b.under.profile()),
+                )?),
+                _ => None,
+            };
+            if i == 0 {
+                let heat = heat.unwrap_or_else(|| {
+                    image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE)
+                });
+                write_side_by_side(&staged, size, a, b, &heat)?;
+            }
         }
     }
     let record = RunRecord {
@@ -536,28 +540,28 @@ fn write_side_by_side(
     (width, height): (u32, u32),
     a: &ProfileRun,
     b: &ProfileRun,
+    heat: &[u8],
 ) -> Result<()> {
-    let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
     let (pa, pb) = (a.final_image.to_rgba8(), b.final_image.to_rgba8());
     let (w, h, sbs) = side_by_side(&[
         (width, height, &pa),
         (width, height, &pb),
-        (width, height, &heat),
+        (width, height, heat),
     ]);
     staged.write("side-by-side.png", &png_bytes(w, h, &sbs)?)
 }
 
 /// `b`'s final image, and the normals and depth of its G-buffer as the images show them (depth on
-/// `a`'s range, as depth.png), against `a`'s, at `to`.
+/// `a`'s range, as depth.png), against `a`'s, at `to`; the final image's heat map.
 fn write_heat_maps(
     staged: &StagedDir,
     (width, height): (u32, u32),
     a: &ProfileRun,
     b: &ProfileRun,
     to: &HeatMaps,
-) -> Result<()> {
-    let heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
-    staged.write(&to.final_image, &png_bytes(width, height, &heat)?)?;
+) -> Result<Vec<u8>> {
+    let final_heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
+    staged.write(&to.final_image, &png_bytes(width, height, &final_heat)?)?;
     let range = a.gbuffer.depth_range();
     for (rel, ia, ib) in [
         (
@@ -574,7 +578,7 @@ fn write_heat_maps(
         let heat = image_diff::heat_map(&ia, &ib, HEAT_FULL_SCALE);
         staged.write(rel, &png_bytes(width, height, &heat)?)?;
     }
-    Ok(())
+    Ok(final_heat)
 }
 
 fn scene_record(setup: &SceneSetup) -> SceneRecord<'_> {
