@@ -39,14 +39,15 @@ pub(super) fn create_texture_array(
 ) -> Result<TextureArray> {
     let max = gpu.max_texture_size();
     let max_layers = gpu.max_array_texture_layers();
-    let profile = gpu.profile();
     if width == 0 || height == 0 || width > max || height > max {
-        bail!(
-            "{profile}: a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}"
-        );
+        return Err(gpu.beyond_limit(format!(
+            "a {width}x{height} texture array is outside 1..=GL_MAX_TEXTURE_SIZE {max}"
+        )));
     }
     if layers == 0 || layers > max_layers {
-        bail!("{profile}: {layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}");
+        return Err(gpu.beyond_limit(format!(
+            "{layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}"
+        )));
     }
     let gl = gpu.gl();
     unsafe {
@@ -82,17 +83,10 @@ pub(super) fn create_layer_target(
 ) -> Result<LayerTarget> {
     gpu.check_attachments(count as usize)?;
     gpu.check_renderable(array.format, "a texture array's layer target")?;
-    let max_attachments = get_u32(gpu, glow::MAX_COLOR_ATTACHMENTS);
-    let max_draw = get_u32(gpu, glow::MAX_DRAW_BUFFERS);
-    let profile = gpu.profile();
-    if count == 0 || count > max_attachments.min(max_draw) {
-        bail!(
-            "{profile}: {count} layer attachments is outside 1..=min(GL_MAX_COLOR_ATTACHMENTS {max_attachments}, GL_MAX_DRAW_BUFFERS {max_draw})"
-        );
-    }
     if first_layer + count > array.layers {
         bail!(
-            "{profile}: layers {first_layer}..{} are outside the {}-layer array",
+            "{}: layers {first_layer}..{} are outside the {}-layer array",
+            gpu.profile(),
             first_layer + count,
             array.layers
         );

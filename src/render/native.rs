@@ -84,21 +84,27 @@ impl NativeGpu {
         Ok(())
     }
 
-    /// On webgl2, refuse `count` colour attachments drawn at once beyond the tier's
-    /// MAX_COLOR_ATTACHMENTS / MAX_DRAW_BUFFERS.
+    /// What is beyond a limit (size, layers, attachments): on webgl2 a refusal citing WebGL 2's
+    /// limits rule, the tier's limits being the ones checked; on gl4 the driver's.
+    pub(super) fn beyond_limit(&self, message: String) -> anyhow::Error {
+        match &self.webgl2 {
+            Some(tier) => {
+                webgl2::refusal(format!("{message} (tier `{}`)", tier.name), &webgl2::LIMIT)
+            }
+            None => anyhow!("gl4: {message}"),
+        }
+    }
+
+    /// Refuse `count` colour attachments drawn at once outside 1..=min(MAX_COLOR_ATTACHMENTS,
+    /// MAX_DRAW_BUFFERS) (on webgl2 the tier's where lower than the driver's).
     pub(super) fn check_attachments(&self, count: usize) -> Result<()> {
-        let Some(tier) = &self.webgl2 else {
-            return Ok(());
-        };
-        let most = tier.max_draw_buffers.min(tier.max_color_attachments) as usize;
-        if count > most {
-            return Err(webgl2::refusal(
-                format!(
-                    "{count} colour attachments drawn at once; tier `{}` has MAX_DRAW_BUFFERS {}, MAX_COLOR_ATTACHMENTS {}",
-                    tier.name, tier.max_draw_buffers, tier.max_color_attachments
-                ),
-                &webgl2::LIMIT,
-            ));
+        let attachments = self.limit(glow::MAX_COLOR_ATTACHMENTS, |t| t.max_color_attachments);
+        let draw = self.limit(glow::MAX_DRAW_BUFFERS, |t| t.max_draw_buffers);
+        if count == 0 || count > attachments.min(draw) as usize {
+            return Err(self.beyond_limit(format!(
+                "{count} colour attachments drawn at once is outside 1..=min(GL_MAX_COLOR_ATTACHMENTS \
+                 {attachments}, GL_MAX_DRAW_BUFFERS {draw})"
+            )));
         }
         Ok(())
     }
@@ -368,12 +374,9 @@ impl Gpu for NativeGpu {
     ) -> Result<Target> {
         let max = self.max_texture_size();
         if width == 0 || height == 0 || width > max || height > max {
-            let message =
-                format!("a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}");
-            match self.webgl2 {
-                Some(_) => return Err(webgl2::refusal(message, &webgl2::LIMIT)),
-                None => bail!(message),
-            }
+            return Err(self.beyond_limit(format!(
+                "a {width}x{height} target is outside 1..=GL_MAX_TEXTURE_SIZE {max}"
+            )));
         }
         self.check_attachments(colors.len())?;
         for &format in colors {
@@ -680,9 +683,7 @@ impl Gpu for NativeGpu {
     }
 
     fn max_draw_buffers(&self) -> u32 {
-        self.limit(glow::MAX_DRAW_BUFFERS, |t| {
-            t.max_draw_buffers.min(t.max_color_attachments)
-        })
+        self.limit(glow::MAX_DRAW_BUFFERS, |t| t.max_draw_buffers)
     }
 
     fn max_texture_units(&self) -> u32 {

@@ -392,14 +392,9 @@ pub fn translate(
         log,
         rule,
     };
-    if source.contains('\0') {
-        // WebGL 1.0 §6.21 (characters outside the ESSL set) would reject it; ANGLE cannot take it.
-        let line = source[..source.find('\0').unwrap_or(0)]
-            .matches('\n')
-            .count() as u32
-            + 1;
+    if let Some(line) = nul_line(source) {
         return Err(fail(
-            "NUL character in the shader source".into(),
+            NUL_MESSAGE.into(),
             String::new(),
             Some(line),
             Some(&rules::SOURCE_CHARACTER_SET),
@@ -412,8 +407,18 @@ pub fn translate(
     })
 }
 
+/// A NUL character's line: WebGL 1.0 §6.21 (characters outside the ESSL set, kept by WebGL 2)
+/// rejects it, and ANGLE cannot take it.
+fn nul_line(source: &str) -> Option<u32> {
+    source
+        .find('\0')
+        .map(|at| source[..at].matches('\n').count() as u32 + 1)
+}
+
+const NUL_MESSAGE: &str = "NUL character in the shader source";
+
 /// Validate and translate one GLSL ES 3.00 (or 1.00) source as a WebGL 2 page would, with
-/// `res` the limits of its tier (`crate::webgl2::gate::resources`). An error cites `rule` (the
+/// `res` the limits of its tier (`crate::webgl2::resources`). An error cites `rule` (the
 /// caller's: WebGL 2's rules are not WebGL 1's table) unless its message is one of WebGL 1's
 /// that WebGL 2 keeps (reserved names, double underscores, ANGLE's complexity limits).
 pub fn translate_webgl2(
@@ -424,13 +429,12 @@ pub fn translate_webgl2(
     rule: &'static Rule,
 ) -> Result<Translated, ShaderError> {
     initialize();
-    if let Some(at) = source.find('\0') {
-        // ANGLE cannot take it (and WebGL 2.0 keeps WebGL 1's character set rule).
+    if let Some(line) = nul_line(source) {
         return Err(ShaderError {
             file: file_label.to_string(),
             stage,
-            line: Some(source[..at].matches('\n').count() as u32 + 1),
-            message: "NUL character in the shader source".into(),
+            line: Some(line),
+            message: NUL_MESSAGE.into(),
             log: String::new(),
             rule: Some(&rules::SOURCE_CHARACTER_SET),
         });
