@@ -201,34 +201,22 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
     let setup = SceneSetup::new(scene)?;
     let (width, height) = setup.size();
     let configs = configurations(args.ao, &args.ao_params);
-    progress.say(format!(
-        "sweep {} on `{}` at {width}x{height}: {} configurations under gl4, webgl1 ({}){}",
-        args.ao,
-        setup.scene.name,
-        configs.len(),
-        args.tier
-            .iter()
-            .map(|t| t.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
-        if args.webgl2_tier.is_empty() {
-            String::new()
-        } else {
-            format!(
-                ", webgl2 ({})",
-                args.webgl2_tier
-                    .iter()
-                    .map(|t| t.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        }
-    ));
     let unders = Under::each(
         &[ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
         &args.tier,
         &args.webgl2_tier,
     );
+    progress.say(format!(
+        "sweep {} on `{}` at {width}x{height}: {} configurations under {}",
+        args.ao,
+        setup.scene.name,
+        configs.len(),
+        unders
+            .iter()
+            .map(Under::label)
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     let mut sweeps = Vec::new();
     let mut rigs = Rig::open_all(unders)?;
     for rig in &mut rigs {

@@ -107,7 +107,7 @@ impl<'a> Run<'a> {
             .map(|p| p.profile)
             .filter(|k| *k != ProfileKind::Gl4)
             .collect();
-        kinds.sort_by_key(|k| *k as u8);
+        kinds.sort();
         kinds.dedup();
         kinds
     }
@@ -564,10 +564,14 @@ fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String
             // Where the profiles tessellate differently, the largest angles are at silhouettes
             // one profile's surface covers and the other's just misses: say so beside them.
             let why = if r.passes(None).contains(&PassId::Tessellate) {
+                let on = match kind {
+                    ProfileKind::Webgl2 => "in the vertex shader on the lattice",
+                    _ => "on the CPU lattice",
+                };
                 format!(
-                    " (gl4 tessellates in hardware, {kind} on the CPU lattice: the surfaces differ \
-                     slightly, so at a silhouette a pixel can see the object under one profile and \
-                     the floor behind it under the other; the mean says what the surface loses)"
+                    " (gl4 tessellates in hardware, {kind} {on}: the surfaces differ slightly, \
+                     so at a silhouette a pixel can see the object under one profile and the \
+                     floor behind it under the other; the mean says what the surface loses)"
                 )
             } else {
                 String::new()
@@ -660,7 +664,7 @@ fn verdict(runs: &[Run]) -> Table {
             }
         }
     }
-    kinds.sort_by_key(|k| *k as u8);
+    kinds.sort();
     let mut header: Vec<String> = vec![
         "pass".into(),
         "AO method".into(),
@@ -733,20 +737,15 @@ fn verdict(runs: &[Run]) -> Table {
                     truth.into(),
                 ];
                 cells.extend(timed(&|p| median(p, section, pass)));
-                let what = |k: ProfileKind| {
+                // (what forced it, what ran instead) of profile k's fallback, if it had one.
+                let split = |k: ProfileKind| {
                     fallbacks
                         .iter()
                         .find(|(f, _)| *f == k)
-                        .map_or("none: as on gl4".to_string(), |(_, t)| {
-                            split_fallback(t).1.to_string()
-                        })
+                        .map(|(_, t)| split_fallback(t))
                 };
-                let why = |k: ProfileKind| {
-                    fallbacks
-                        .iter()
-                        .find(|(f, _)| *f == k)
-                        .map_or(String::new(), |(_, t)| forced_by(split_fallback(t).0))
-                };
+                let what = |k| split(k).map_or("none: as on gl4".into(), |(_, w)| w.to_string());
+                let why = |k| split(k).map_or(String::new(), |(w, _)| forced_by(w));
                 cells.push(per_profile(&compared, what).into());
                 cells.push(if fallbacks.is_empty() {
                     String::new().into()
