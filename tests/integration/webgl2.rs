@@ -2,13 +2,34 @@
 //! (ANGLE's WebGL 2 validator, the tier's limits), beside gl4 and webgl1 in one run; and what the
 //! gate refuses, each with its rule.
 
-use portloss::cli::run::{run, RunArgs};
+use portloss::cli::run::{run, RunArgs, RunSummary};
 use portloss::passes::PassId;
 use portloss::render::{ColorFormat, ShaderSource};
 use portloss::rig::{Rig, Under};
 use portloss::scene::{AoMethod, Scene, Size};
 use portloss::webgl2::Webgl2Tier;
 use std::process::Command;
+
+/// `portloss run --profile all` on built-in `scene` at `size` with `extra` flags, no truth, one
+/// frame, into `out`.
+fn run_all(scene: &str, (w, h): (u32, u32), extra: &[&str], out: &std::path::Path) -> RunSummary {
+    let mut argv = vec![
+        "--profile",
+        "all",
+        "--no-truth",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--quiet",
+    ];
+    argv.extend_from_slice(extra);
+    let mut args: RunArgs = portloss::rig::args_from(&argv).unwrap();
+    args.scene = Scene::builtin(scene);
+    args.size = Some(Size::new(w, h).unwrap());
+    args.out = out.to_path_buf();
+    run(&args).unwrap()
+}
 
 /// HBAO+ under webgl2 against gl4's, after the blur, on `hall` at 640x360: the bound.
 /// Measured here (Mesa 22.3 llvmpipe, ES 3.2 context): FLIP 0.0000, the AO images equal to the
@@ -19,23 +40,7 @@ const HBAO_PLUS_FLIP_VS_GL4: f64 = 0.01;
 fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let mut args: RunArgs = portloss::rig::args_from(&[
-        "--profile",
-        "all",
-        "--ao",
-        "hbao+",
-        "--no-truth",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--quiet",
-    ])
-    .unwrap();
-    args.scene = Scene::builtin("hall");
-    args.size = Some(Size::new(640, 360).unwrap());
-    args.out = out.clone();
-    let summary = run(&args).unwrap();
+    let summary = run_all("hall", (640, 360), &["--ao", "hbao+"], &out);
     let labels: Vec<String> = summary.profiles.iter().map(|p| p.under.label()).collect();
     assert_eq!(labels, ["gl4", "webgl1 (desktop)", "webgl2 (desktop)"]);
     let webgl2 = &summary.profiles[2];
@@ -304,23 +309,12 @@ const LATTICE_COVERAGE_PX: usize = 4;
 #[test]
 fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
     let dir = tempfile::tempdir().unwrap();
-    let mut args: RunArgs = portloss::rig::args_from(&[
-        "--profile",
-        "all",
-        "--tess",
-        "3",
-        "--no-truth",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--quiet",
-    ])
-    .unwrap();
-    args.scene = Scene::builtin("blob");
-    args.size = Some(Size::new(320, 180).unwrap());
-    args.out = dir.path().join("out");
-    let summary = run(&args).unwrap();
+    let summary = run_all(
+        "blob",
+        (320, 180),
+        &["--tess", "3"],
+        &dir.path().join("out"),
+    );
     let (webgl1, webgl2) = (&summary.profiles[1], &summary.profiles[2]);
     let tess = webgl2
         .passes
