@@ -59,8 +59,9 @@ pub struct BenchTruthArgs {
     /// G-buffer size WxH.
     #[arg(long, default_value = "640x360", value_name = "WxH")]
     pub size: Size,
-    /// Rays per covered pixel (a multiple of 16).
-    #[arg(long, default_value_t = 32)]
+    /// Rays per covered pixel (a multiple of 16). Default: the least an adaptive truth pixel
+    /// gets (256, `MIN_RAYS`); fewer would weigh the per-pixel set-up more than any truth does.
+    #[arg(long, default_value_t = crate::truth::MIN_RAYS)]
     pub rays: u32,
     /// Rounds over the three; medians are over rounds.
     #[arg(long, default_value_t = 5)]

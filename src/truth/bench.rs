@@ -312,7 +312,7 @@ pub fn bench_truth(
     };
     let rows = vec![
         row("obvhs", "obvhs 0.4 CWBVH closest hit (the tracer before)", &times[0]),
-        row("embree1", "Embree 3 rtcIntersect1, medium-quality BVH", &times[1]),
+        row("embree1", "Embree 3 rtcIntersect1, high-quality BVH built on one thread", &times[1]),
         row(
             "embree16",
             "Embree 3 rtcIntersect16, 16 rays of one origin a packet (the truth's tracer)",

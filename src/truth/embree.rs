@@ -4,9 +4,8 @@
 //!
 //! Embree is the truth's tracer because it is 3–4× faster than the obvhs CWBVH that served
 //! before on this machine's CPUs (`portloss bench truth` measures both on the same rays); the
-//! README gives the figures. The device is created with its defaults, so the BVH build uses
-//! Embree's own (TBB) threads, and queries are made from the estimator's threads, which Embree
-//! allows on a committed scene.
+//! README gives the figures. The BVH is built on one thread ([`EmbreeScene::build`] says why),
+//! and queries are made from the estimator's threads, which Embree allows on a committed scene.
 
 use std::ffi::{c_char, c_uint, c_void};
 use std::ptr;
@@ -25,7 +24,7 @@ const RTC_BUFFER_TYPE_INDEX: c_uint = 0;
 const RTC_BUFFER_TYPE_VERTEX: c_uint = 1;
 const RTC_FORMAT_UINT3: c_uint = 0x5003;
 const RTC_FORMAT_FLOAT3: c_uint = 0x9003;
-const RTC_BUILD_QUALITY_MEDIUM: c_uint = 1;
+const RTC_BUILD_QUALITY_HIGH: c_uint = 2;
 const RTC_INVALID_GEOMETRY_ID: c_uint = u32::MAX;
 const RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT: c_uint = 0;
 
@@ -156,14 +155,17 @@ fn device_error(device: RtcDevice, what: &str) -> Result<()> {
 }
 
 impl EmbreeScene {
-    /// A scene of `tris` (empty is allowed: nothing is ever hit). Built at medium quality
-    /// (Embree's default SAH build: its multi-threaded build is deterministic, the high-quality
-    /// one with spatial splits is not, and a different BVH can pick another triangle at a
-    /// shared edge), without the robust flag: its watertight triangle test cost 27 % of the
-    /// rays/s on the hall's AO rays and changed the hit of about 1 ray in 7 million there
-    /// (`portloss bench truth`), far below the truth's noise.
+    /// A scene of `tris` (empty is allowed: nothing is ever hit). Built at high quality (SAH
+    /// with spatial splits) on one build thread (device config `threads=1`): Embree's
+    /// multi-threaded high-quality build is not deterministic, and a different BVH can pick
+    /// another triangle at a shared edge; built alone it is, and `portloss bench truth` checks
+    /// it every run. On the hall's AO rays it traced 11 % faster than the medium-quality
+    /// (multi-threaded SAH) build that served before, with the same hits to 1.2e-7 of t (436
+    /// of 7.4 million rays on the other triangle of an edge), and built in 0.08 s. Without the
+    /// robust flag: its watertight triangle test cost 27 % of the rays/s on the hall's AO rays
+    /// and changed the hit of about 1 ray in 7 million there, far below the truth's noise.
     pub fn build(tris: &Triangles) -> Result<EmbreeScene> {
-        let config = c"verbose=0";
+        let config = c"verbose=0,threads=1";
         // SAFETY: plain C calls; every pointer passed is live for the call, the buffers
         // Embree allocates are written within the sizes asked for.
         unsafe {
@@ -178,7 +180,7 @@ impl EmbreeScene {
                 source: tris.source.clone(),
             };
             device_error(device, "creating the scene")?;
-            rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
+            rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
             if !tris.corners.is_empty() {
                 let geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
                 device_error(device, "creating the triangle geometry")?;

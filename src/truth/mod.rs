@@ -48,7 +48,7 @@
 //!
 //! Directions are deterministic: each pixel seeds its own generator from its index and
 //! [`AoParams::seed`], and its stopping depends on its own rays only, so the result does not
-//! depend on the thread count (Embree's medium-quality BVH build is deterministic too). Rows
+//! depend on the thread count (Embree's single-threaded BVH build is deterministic too). Rows
 //! are spread over `std::thread::available_parallelism()` threads.
 //!
 //! The mesh must be the one the G-buffer was rendered from (for a tessellated run: the
@@ -558,7 +558,22 @@ impl PixelRays {
     /// Direction of ray `i` of replicate `r` (unit, cosine-distributed about the normal).
     #[inline]
     pub fn direction(&self, r: usize, i: u32) -> Vec3 {
-        let (u, v) = sampling::sobol02(i, self.shifts[r]);
+        self.direction_of(sampling::Sobol02Point::new(i), r)
+    }
+
+    /// Ray `i` of each replicate into `out[r]` (r < `out.len()`): one Sobol' point, shifted
+    /// per replicate.
+    #[inline]
+    pub fn directions(&self, i: u32, out: &mut [Vec3]) {
+        let point = sampling::Sobol02Point::new(i);
+        for (r, d) in out.iter_mut().enumerate() {
+            *d = self.direction_of(point, r);
+        }
+    }
+
+    #[inline]
+    fn direction_of(&self, point: sampling::Sobol02Point, r: usize) -> Vec3 {
+        let (u, v) = point.shifted(self.shifts[r]);
         let l = sampling::cosine_hemisphere(u, v);
         self.tangent * l.x + self.bitangent * l.y + self.normal * l.z
     }
@@ -624,9 +639,7 @@ fn pixel_estimate(
     for &upto in &plan.checks {
         // Ray i of every replicate, one packet.
         for i in done..upto {
-            for (r, d) in dirs[..k].iter_mut().enumerate() {
-                *d = rays.direction(r, i);
-            }
+            rays.directions(i, &mut dirs[..k]);
             scene
                 .embree
                 .closest_hits(rays.origin, &dirs[..k], 0.0, params.radius, &mut hits[..k]);

@@ -43,10 +43,24 @@ fn unit(bits: u32) -> f32 {
 /// The `i`-th point of the (0, 2)-sequence with the digital shift `shift` (one random u32 per
 /// coordinate), in [0, 1)².
 pub fn sobol02(i: u32, shift: [u32; 2]) -> (f32, f32) {
-    (
-        unit(i.reverse_bits() ^ shift[0]),
-        unit(sobol2_bits(i) ^ shift[1]),
-    )
+    Sobol02Point::new(i).shifted(shift)
+}
+
+/// The `i`-th point of the (0, 2)-sequence before any shift, as fraction bits: computed once
+/// and shifted for every replicate (the replicates differ only in their shifts).
+#[derive(Clone, Copy)]
+pub struct Sobol02Point([u32; 2]);
+
+impl Sobol02Point {
+    pub fn new(i: u32) -> Sobol02Point {
+        Sobol02Point([i.reverse_bits(), sobol2_bits(i)])
+    }
+
+    /// The point under the digital shift `shift`, in [0, 1)².
+    #[inline]
+    pub fn shifted(self, shift: [u32; 2]) -> (f32, f32) {
+        (unit(self.0[0] ^ shift[0]), unit(self.0[1] ^ shift[1]))
+    }
 }
 
 /// Shirley–Chiu concentric map of [0, 1)² onto the unit disk (area preserving).
