@@ -32,6 +32,9 @@ uniform sampler2D uSlice15;
 #endif
 uniform vec4 uQuarterSize;  // (qw, qh, 1/qw, 1/qh)
 uniform float uFirstSlice;
+// The output's size, unused here: declared for the WGSL port (wgsl/hbao_reinterleave.frag.wgsl),
+// which needs the height to turn WebGPU's y-down position into the y-up pixel.
+uniform vec4 uSize;
 
 #include "interleave.glsl"
 

@@ -12,6 +12,9 @@ precision highp float;
 #else
 precision mediump float;
 #endif
+// The output's size, unused here: declared for the WGSL port (wgsl/slice_ids.frag.wgsl), which
+// needs the height to turn WebGPU's y-down position into the y-up pixel.
+uniform vec4 uSize;
 
 #include "interleave.glsl"
 

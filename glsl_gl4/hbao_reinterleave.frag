@@ -5,6 +5,9 @@
 uniform sampler2DArray uResults;
 uniform vec4 uQuarterSize;
 uniform float uFirstSlice;
+// The output's size, unused here: declared for the WGSL port (wgsl/hbao_reinterleave.frag.wgsl),
+// which needs the height to turn WebGPU's y-down position into the y-up pixel.
+uniform vec4 uSize;
 out vec4 oAo;
 
 #include "interleave.glsl"

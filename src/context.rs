@@ -144,7 +144,8 @@ impl Headless {
     /// ES 3.0 (or later) for `webgl2`.
     pub fn create(&self, profile: ProfileKind) -> Result<GlContext> {
         let (api_bit, context_api, gl_profile) = match profile {
-            ProfileKind::Gl4 => (
+            // webgpu runs naga's GLSL 4.30 translation of its WGSL on the desktop context.
+            ProfileKind::Gl4 | ProfileKind::Webgpu => (
                 Api::OPENGL,
                 ContextApi::OpenGl(Some(Version::new(4, 5))),
                 Some(GlProfile::Core),
@@ -179,7 +180,7 @@ impl Headless {
                     "cannot create the {} context ({}) on {}: {e}; the driver may lack it — {INSTALL_HINT}",
                     profile.name(),
                     match profile {
-                        ProfileKind::Gl4 => "OpenGL 4.5 core",
+                        ProfileKind::Gl4 | ProfileKind::Webgpu => "OpenGL 4.5 core",
                         ProfileKind::Webgl1 => "OpenGL ES 2.0",
                         ProfileKind::Webgl2 => "OpenGL ES 3.0",
                     },
@@ -206,7 +207,8 @@ impl Headless {
             )
         };
         let v = gl.version();
-        if profile == ProfileKind::Gl4 && (v.major, v.minor) < (4, 5) {
+        if matches!(profile, ProfileKind::Gl4 | ProfileKind::Webgpu) && (v.major, v.minor) < (4, 5)
+        {
             anyhow::bail!(
                 "the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core"
             );

@@ -108,6 +108,9 @@ pub struct BenchAoArgs {
     /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
     #[arg(long, value_parser = crate::webgl2::tier::parse_webgl2_tier_arg)]
     pub webgl2_tier: Vec<crate::webgl2::Webgl2Tier>,
+    /// Time webgpu too, at this WebGPU tier (repeatable; `default`, or a tier TOML file).
+    #[arg(long, value_parser = crate::webgpu::tier::WebgpuTier::parse_arg)]
+    pub webgpu_tier: Vec<crate::webgpu::tier::WebgpuTier>,
     /// Timed frames per (profile, method) and round.
     #[arg(long, default_value_t = 3)]
     pub frames: usize,
@@ -283,9 +286,15 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
     let setup = SceneSetup::new(scene)?;
     let mut subjects = Vec::new();
     for mut rig in Rig::open_all(Under::each(
-        &[ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
+        &[
+            ProfileKind::Gl4,
+            ProfileKind::Webgl1,
+            ProfileKind::Webgl2,
+            ProfileKind::Webgpu,
+        ],
         &args.tier,
         &args.webgl2_tier,
+        &args.webgpu_tier,
     ))? {
         let drawn = DrawnScene::new(&mut rig, &setup).with_context(|| rig.label())?;
         subjects.push(Subject {

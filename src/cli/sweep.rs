@@ -42,6 +42,9 @@ pub struct SweepArgs {
     /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
     #[arg(long, value_parser = parse_webgl2_tier_arg)]
     pub webgl2_tier: Vec<Webgl2Tier>,
+    /// Sweep webgpu too, at this WebGPU tier (repeatable; `default`, or a tier TOML file).
+    #[arg(long, value_parser = crate::webgpu::tier::WebgpuTier::parse_arg)]
+    pub webgpu_tier: Vec<crate::webgpu::tier::WebgpuTier>,
     /// A built-in scene, a scene TOML file or an OBJ mesh.
     #[arg(long, default_value = "hall", value_parser = Scene::resolve)]
     pub scene: Scene,
@@ -202,9 +205,15 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
     let (width, height) = setup.size();
     let configs = configurations(args.ao, &args.ao_params);
     let unders = Under::each(
-        &[ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
+        &[
+            ProfileKind::Gl4,
+            ProfileKind::Webgl1,
+            ProfileKind::Webgl2,
+            ProfileKind::Webgpu,
+        ],
         &args.tier,
         &args.webgl2_tier,
+        &args.webgpu_tier,
     );
     progress.say(format!(
         "sweep {} on `{}` at {width}x{height}: {} configurations under {}",

@@ -54,6 +54,9 @@ pub struct TessArgs {
     /// WebGL 2 tier (with --profile webgl2 or all): desktop, min, or a tier TOML file.
     #[arg(long, default_value = "desktop", value_parser = crate::webgl2::tier::parse_webgl2_tier_arg)]
     pub webgl2_tier: crate::webgl2::Webgl2Tier,
+    /// WebGPU tier (with --profile webgpu or all): default, or a tier TOML file.
+    #[arg(long, default_value = "default", value_parser = crate::webgpu::tier::WebgpuTier::parse_arg)]
+    pub webgpu_tier: crate::webgpu::tier::WebgpuTier,
     /// Render size WxH.
     #[arg(long, default_value = "1280x720", value_name = "WxH")]
     pub size: Size,
@@ -160,6 +163,7 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
         &args.profile.profiles(),
         std::slice::from_ref(&args.tier),
         std::slice::from_ref(&args.webgl2_tier),
+        std::slice::from_ref(&args.webgpu_tier),
     );
     let mut rows = Vec::new();
     for mut rig in Rig::open_all(unders)? {
@@ -181,6 +185,9 @@ pub fn tess_table(mesh: &Mesh, frame: &FrameParams, args: &TessArgs) -> Result<V
         } else if let Some(gpu) = rig.webgl2() {
             let levels = levels_or(&args.level, &DEFAULT_WEBGL1_LEVELS);
             webgl2_rows(gpu, mesh, frame, &levels, args)?
+        } else if let Some(gpu) = rig.webgpu() {
+            let levels = levels_or(&args.level, &DEFAULT_WEBGL1_LEVELS);
+            webgpu_rows(gpu, mesh, frame, &levels, args)?
         } else {
             vec![]
         };
@@ -487,6 +494,75 @@ fn webgl2_rows(
             agree_pos_rms_rel: Some(agreement.pos_rms_rel),
             agree_normal_max_deg: Some(agreement.normal_max_deg),
             note: None,
+        });
+    }
+    geometry.delete(gpu);
+    Ok(rows)
+}
+
+/// webgpu: the WGSL compute pass evaluates the lattice into a storage buffer (read back and
+/// uploaded: `time_ms` is compute, read-back and upload, the cost of a level change); the draw
+/// is the geometry pass over the tessellated mesh; agreement is the computed points against the
+/// CPU PN module.
+fn webgpu_rows(
+    gpu: &mut NativeGpu,
+    mesh: &Mesh,
+    frame: &FrameParams,
+    levels: &[f32],
+    args: &TessArgs,
+) -> Result<Vec<TessRow>> {
+    let geometry = GeometryPass::new(gpu, frame.width, frame.height)?;
+    let patch_mesh = tessellate::patch_mesh(mesh);
+    let mut rows = Vec::new();
+    for &requested in levels {
+        let level = crate::tess::lattice_level(requested)?;
+        let compute_ms = time_median(args.frames, || {
+            gpu.finish();
+            let m = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+            let uploaded = gpu.upload_mesh(&m)?;
+            gpu.finish();
+            gpu.delete_mesh(uploaded);
+            Ok(())
+        })?;
+        let tessellated = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+        let uploaded = gpu.upload_mesh(&tessellated)?;
+        let draw_ms = time_median(args.frames, || {
+            gpu.finish();
+            geometry.draw_surface(gpu, &uploaded, frame, &Surface::Triangles)?;
+            gpu.finish();
+            Ok(())
+        })?;
+        gpu.delete_mesh(uploaded);
+        let points_per_patch = tess_vs::lattice_coords(level).len();
+        let capture = tess_vs::VsCapture {
+            level,
+            points_per_patch,
+            positions: tessellated.positions.clone(),
+            normals: tessellated.normals.clone(),
+            unwritten: 0,
+        };
+        let agreement = tess_vs::capture_agreement(mesh, &capture);
+        // The lattice's own error against the PN surface (the same lattice as the CPU's).
+        let out = crate::tess::tessellate(mesh, &TessOptions::new(level))?;
+        let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
+        rows.push(TessRow {
+            profile: ProfileKind::Webgpu,
+            tier: gpu.webgpu_tier().map(|t| t.name.clone()),
+            mode: "compute (WGSL, storage buffer)",
+            level: level as f32,
+            triangles: tessellated.triangle_count(),
+            vertices: tessellated.positions.len(),
+            time_ms: compute_ms,
+            cpu_ms: None,
+            upload_ms: Some(compute_ms),
+            draw_ms,
+            err_max_rel: err.max_rel,
+            triangles_nonfinite: err.nonfinite,
+            err_rms_rel: err.rms_rel,
+            agree_pos_max_rel: Some(agreement.pos_max_rel),
+            agree_pos_rms_rel: Some(agreement.pos_rms_rel),
+            agree_normal_max_deg: Some(agreement.normal_max_deg),
+            note: Some("time = compute + read-back + upload".into()),
         });
     }
     geometry.delete(gpu);

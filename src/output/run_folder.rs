@@ -70,6 +70,8 @@ struct ProfileRecord<'a> {
     tier: Option<&'a Tier>,
     #[serde(skip_serializing_if = "Option::is_none")]
     webgl2_tier: Option<&'a Webgl2Tier>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    webgpu_tier: Option<&'a crate::webgpu::tier::WebgpuTier>,
     /// webgl1: `tier` (the tier's float model) or `fp32` (`run --precision fp32`).
     #[serde(skip_serializing_if = "Option::is_none")]
     precision: Option<PrecisionSwitch>,
@@ -411,6 +413,10 @@ fn profile_record<'a>(
         tier: run.under.tier(),
         webgl2_tier: match &run.under {
             Under::Webgl2(t) => Some(t),
+            _ => None,
+        },
+        webgpu_tier: match &run.under {
+            Under::Webgpu(t) => Some(t),
             _ => None,
         },
         precision: run.precision,

@@ -1,6 +1,7 @@
 //! The profiles portloss renders under: gl4 (the desktop original), webgl1 (emulated through the
-//! WebGL 1 gate) and webgl2 (the driver's OpenGL ES 3.2 behind the WebGL 2 gate). WebGPU has
-//! only its shader check so far ([`crate::webgpu`]).
+//! WebGL 1 gate), webgl2 (the driver's OpenGL ES 3.2 behind the WebGL 2 gate) and webgpu (the
+//! passes written in WGSL, validated by naga with WebGPU's rules and run through naga's GLSL on
+//! the OpenGL 4.5 context: [`crate::webgpu`]).
 
 pub mod import;
 pub mod tier;
@@ -22,6 +23,8 @@ pub enum ProfileKind {
     Webgl1,
     /// OpenGL ES 3.0 restricted to what a WebGL 2.0 page may use ([`crate::webgl2`]).
     Webgl2,
+    /// The passes in WGSL under WebGPU's limits ([`crate::webgpu`]).
+    Webgpu,
 }
 
 impl ProfileKind {
@@ -30,6 +33,7 @@ impl ProfileKind {
             ProfileKind::Gl4 => "gl4",
             ProfileKind::Webgl1 => "webgl1",
             ProfileKind::Webgl2 => "webgl2",
+            ProfileKind::Webgpu => "webgpu",
         }
     }
 
@@ -39,6 +43,7 @@ impl ProfileKind {
         match self {
             ProfileKind::Gl4 | ProfileKind::Webgl2 => "glsl_gl4",
             ProfileKind::Webgl1 => "glsl_es2",
+            ProfileKind::Webgpu => "wgsl",
         }
     }
 }
@@ -55,9 +60,10 @@ pub enum ProfileChoice {
     Gl4,
     Webgl1,
     Webgl2,
+    Webgpu,
     /// gl4 and webgl1: the thesis' pair.
     Both,
-    /// Every profile that renders: gl4, webgl1, webgl2.
+    /// Every profile: gl4, webgl1, webgl2, webgpu.
     All,
 }
 
@@ -68,8 +74,14 @@ impl ProfileChoice {
             ProfileChoice::Gl4 => vec![ProfileKind::Gl4],
             ProfileChoice::Webgl1 => vec![ProfileKind::Webgl1],
             ProfileChoice::Webgl2 => vec![ProfileKind::Webgl2],
+            ProfileChoice::Webgpu => vec![ProfileKind::Webgpu],
             ProfileChoice::Both => vec![ProfileKind::Gl4, ProfileKind::Webgl1],
-            ProfileChoice::All => vec![ProfileKind::Gl4, ProfileKind::Webgl1, ProfileKind::Webgl2],
+            ProfileChoice::All => vec![
+                ProfileKind::Gl4,
+                ProfileKind::Webgl1,
+                ProfileKind::Webgl2,
+                ProfileKind::Webgpu,
+            ],
         }
     }
 }

@@ -49,6 +49,9 @@ pub(super) fn create_texture_array(
             "{layers} layers is outside 1..=GL_MAX_ARRAY_TEXTURE_LAYERS {max_layers}"
         )));
     }
+    if let Some(tier) = gpu.webgpu_tier() {
+        super::webgpu_native::check_texture(tier, width, height, layers)?;
+    }
     let gl = gpu.gl();
     unsafe {
         let texture = gl
@@ -83,6 +86,9 @@ pub(super) fn create_layer_target(
 ) -> Result<LayerTarget> {
     gpu.check_attachments(count as usize)?;
     gpu.check_renderable(array.format, "a texture array's layer target")?;
+    if let Some(tier) = gpu.webgpu_tier() {
+        super::webgpu_native::check_attachments(tier, &vec![array.format; count as usize])?;
+    }
     if first_layer + count > array.layers {
         bail!(
             "{}: layers {first_layer}..{} are outside the {}-layer array",
@@ -152,6 +158,8 @@ pub(super) fn create_data_texture(
     height: u32,
     texels: DataTexels<'_>,
 ) -> Result<glow::NativeTexture> {
+    // On webgpu too the rows go up as given: a data table is addressed by its rows as uploaded
+    // (wgsl/texel.wgsl, loadTable), not as an image.
     let (bytes, float) = texels.bytes(gpu.profile().name(), width, height)?;
     let (internal, ty) = if float {
         (glow::RGBA32F, glow::FLOAT)

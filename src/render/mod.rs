@@ -12,6 +12,7 @@ pub mod include;
 pub mod native;
 pub mod shaders;
 pub mod webgl1;
+pub mod webgpu_native;
 
 use crate::thesis::faults::ThesisFaults;
 pub use include::ShaderSource;

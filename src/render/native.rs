@@ -2,7 +2,9 @@
 //! restrictions beyond the driver's; for webgl2 (an OpenGL ES 3.2 context) the WebGL 2 gate's
 //! checks first ([`crate::webgl2`]): every shader through ANGLE's WebGL 2 validator, every
 //! target, array and draw-buffer count against the tier, no tessellation, float targets only
-//! with EXT_color_buffer_float. Past those checks both profiles run the same code.
+//! with EXT_color_buffer_float. Past those checks both profiles run the same code. For webgpu
+//! (an OpenGL 4.5 core context) the programs are WGSL, translated by naga, with uniform buffers,
+//! and every target and array is checked against the WebGPU tier ([`super::webgpu_native`]).
 
 use super::{
     include, shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, ShaderSource,
@@ -13,6 +15,7 @@ use crate::scene::Mesh;
 use crate::thesis::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::Stage;
 use crate::webgl2::{self, Webgl2Extension, Webgl2Tier};
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{anyhow, bail, Result};
 use glow::HasContext;
 use std::collections::HashMap;
@@ -28,6 +31,8 @@ pub struct NativeGpu {
     faults: ThesisFaults,
     /// The WebGL 2 tier this backend checks against: Some for webgl2, None for gl4.
     webgl2: Option<Webgl2Tier>,
+    /// webgpu's tier and WGSL programs: Some for webgpu.
+    webgpu: Option<super::webgpu_native::WebgpuState>,
 }
 
 impl NativeGpu {
@@ -41,6 +46,13 @@ impl NativeGpu {
         NativeGpu::open(gl, Some(tier))
     }
 
+    /// The webgpu backend, on an OpenGL 4.5 core context, its WGSL checked against `tier`.
+    pub fn webgpu(gl: Arc<glow::Context>, tier: WebgpuTier) -> Result<NativeGpu> {
+        let mut gpu = NativeGpu::open(gl, None)?;
+        gpu.webgpu = Some(super::webgpu_native::WebgpuState::new(tier));
+        Ok(gpu)
+    }
+
     fn open(gl: Arc<glow::Context>, webgl2: Option<Webgl2Tier>) -> Result<NativeGpu> {
         let vao =
             unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
@@ -51,7 +63,21 @@ impl NativeGpu {
             declared: HashMap::new(),
             faults: ThesisFaults::NONE,
             webgl2,
+            webgpu: None,
         })
+    }
+
+    /// The WebGPU tier (None but on webgpu).
+    pub fn webgpu_tier(&self) -> Option<&WebgpuTier> {
+        self.webgpu.as_ref().map(|w| &w.tier)
+    }
+
+    pub(super) fn webgpu_state(&mut self) -> Option<&mut super::webgpu_native::WebgpuState> {
+        self.webgpu.as_mut()
+    }
+
+    pub(super) fn gl_arc(&self) -> Arc<glow::Context> {
+        self.gl.clone()
     }
 
     /// The WebGL 2 tier (None on gl4).
@@ -87,6 +113,9 @@ impl NativeGpu {
     /// What is beyond a limit (size, layers, attachments): on webgl2 a refusal citing WebGL 2's
     /// limits rule, the tier's limits being the ones checked; on gl4 the driver's.
     pub(super) fn beyond_limit(&self, message: String) -> anyhow::Error {
+        if let Some(tier) = self.webgpu_tier() {
+            return super::webgpu_native::refusal(tier, &message);
+        }
         match &self.webgl2 {
             Some(tier) => {
                 webgl2::refusal(format!("{message} (tier `{}`)", tier.name), &webgl2::LIMIT)
@@ -114,6 +143,14 @@ impl NativeGpu {
         match self.webgl2 {
             Some(_) => Err(webgl2::refusal(what, &webgl2::NO_TESSELLATION)),
             None => Ok(()),
+        }
+    }
+
+    /// Rows of an image read back or uploaded, in GL's bottom-up order: a webgpu pass stores the
+    /// image's top row first ([`crate::webgpu::program`]), so its rows are reversed.
+    pub(super) fn rows_as_gl<T: Copy>(&self, data: &mut [T], row_len: usize) {
+        if self.webgpu.is_some() {
+            super::webgpu_native::flip_rows(data, row_len);
         }
     }
 
@@ -257,6 +294,7 @@ impl NativeGpu {
 
     /// Every draw of `mesh` as `mode` (TRIANGLES, or PATCHES of 3), `instances` times.
     pub fn draw_indexed(&mut self, mesh: &GpuMesh, mode: u32, instances: u32) {
+        self.wgsl_flush();
         for draw in &mesh.draws {
             unsafe {
                 self.gl.bind_buffer(glow::ARRAY_BUFFER, Some(draw.vertices));
@@ -299,9 +337,10 @@ impl Gpu for NativeGpu {
     }
 
     fn profile(&self) -> ProfileKind {
-        match self.webgl2 {
-            Some(_) => ProfileKind::Webgl2,
-            None => ProfileKind::Gl4,
+        match (&self.webgl2, &self.webgpu) {
+            (Some(_), _) => ProfileKind::Webgl2,
+            (None, Some(_)) => ProfileKind::Webgpu,
+            (None, None) => ProfileKind::Gl4,
         }
     }
 
@@ -311,6 +350,9 @@ impl Gpu for NativeGpu {
         fragment: &ShaderSource,
         attributes: &[&str],
     ) -> Result<Program> {
+        if self.webgpu.is_some() {
+            return self.link_wgsl(vertex, fragment, attributes, &[]);
+        }
         self.link(
             &[
                 (glow::VERTEX_SHADER, vertex),
@@ -319,6 +361,21 @@ impl Gpu for NativeGpu {
             attributes,
             &[],
         )
+    }
+
+    fn program_with_defines(
+        &mut self,
+        vertex: &str,
+        fragment: &str,
+        attributes: &[&str],
+        defines: &[(&str, String)],
+    ) -> Result<Program> {
+        if self.webgpu.is_some() {
+            return self.link_wgsl_files(vertex, fragment, attributes, defines);
+        }
+        let vs = shaders::load(self.profile(), vertex, defines)?;
+        let fs = shaders::load(self.profile(), fragment, defines)?;
+        self.link_program(&vs, &fs, attributes)
     }
 
     fn tess_program(&mut self, spacing: Spacing) -> Result<Program> {
@@ -381,6 +438,10 @@ impl Gpu for NativeGpu {
         self.check_attachments(colors.len())?;
         for &format in colors {
             self.check_renderable(format, "a render target")?;
+        }
+        if let Some(tier) = self.webgpu_tier() {
+            super::webgpu_native::check_texture(tier, width, height, 1)?;
+            super::webgpu_native::check_attachments(tier, colors)?;
         }
         unsafe {
             let framebuffer = self
@@ -489,9 +550,13 @@ impl Gpu for NativeGpu {
 
     fn use_program(&mut self, program: &Program) {
         unsafe { self.gl.use_program(Some(program.raw)) };
+        self.wgsl_use(program);
     }
 
     fn set_uniform(&mut self, program: &Program, name: &str, value: Uniform) -> Result<()> {
+        if self.webgpu.is_some() {
+            return self.wgsl_set_uniform(program, name, value);
+        }
         unsafe {
             let loc = self.gl.get_uniform_location(program.raw, name);
             if loc.is_none() {
@@ -548,6 +613,7 @@ impl Gpu for NativeGpu {
         } else {
             1
         };
+        self.wgsl_flush();
         for _ in 0..draws {
             unsafe {
                 self.gl.disable_vertex_attrib_array(0);
@@ -574,6 +640,7 @@ impl Gpu for NativeGpu {
                 glow::PixelPackData::Slice(Some(&mut out)),
             );
         }
+        self.rows_as_gl(&mut out, target.width as usize * 4);
         Ok(out)
     }
 
@@ -593,6 +660,7 @@ impl Gpu for NativeGpu {
                 glow::PixelPackData::Slice(Some(crate::webgl1::gate::bytemuck_f32(&mut out))),
             );
         }
+        self.rows_as_gl(&mut out, target.width as usize * 4);
         Ok(out)
     }
 
@@ -695,6 +763,7 @@ impl Gpu for NativeGpu {
     }
 
     fn delete_program(&mut self, program: Program) {
+        self.wgsl_delete(&program);
         self.declared.remove(&program.raw);
         unsafe { self.gl.delete_program(program.raw) };
     }

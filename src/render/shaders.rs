@@ -1,6 +1,8 @@
 //! Shader sources, embedded at build time so the binary runs from anywhere: each profile's entry
-//! files (`glsl_gl4/`, `glsl_es2/`) and the shared library they `#include` (`glsl_shared/`).
-//! Labels are the repository paths, for error messages.
+//! files (`glsl_gl4/`, `glsl_es2/`) and the shared library they `#include` (`glsl_shared/`);
+//! webgpu's WGSL entry files and their library, both in `wgsl/` (an entry `NAME.vert` or
+//! `NAME.frag` is `wgsl/NAME.vert.wgsl`, `wgsl/NAME.frag.wgsl`). Labels are the repository
+//! paths, for error messages.
 //!
 //! webgl2 has no folder of its own: it compiles gl4's entry files (all but the tessellation
 //! stages) as GLSL ES 3.00, their `#version 450 core` line replaced by `#version 300 es` and the
@@ -51,6 +53,85 @@ const SHARED: Table = shader_table!("glsl_shared":
     "ssao.glsl", "horizon.glsl", "blur.glsl", "pn.glsl",
 );
 
+/// webgpu's entry files (name as the passes ask for it, label, WGSL).
+const WGSL_ENTRIES: Table = &[
+    (
+        "geometry.vert",
+        "wgsl/geometry.vert.wgsl",
+        include_str!("../../wgsl/geometry.vert.wgsl"),
+    ),
+    (
+        "geometry.frag",
+        "wgsl/geometry.frag.wgsl",
+        include_str!("../../wgsl/geometry.frag.wgsl"),
+    ),
+    (
+        "fullscreen.vert",
+        "wgsl/fullscreen.vert.wgsl",
+        include_str!("../../wgsl/fullscreen.vert.wgsl"),
+    ),
+    (
+        "shade.frag",
+        "wgsl/shade.frag.wgsl",
+        include_str!("../../wgsl/shade.frag.wgsl"),
+    ),
+    (
+        "linearize.frag",
+        "wgsl/linearize.frag.wgsl",
+        include_str!("../../wgsl/linearize.frag.wgsl"),
+    ),
+    (
+        "ssao.frag",
+        "wgsl/ssao.frag.wgsl",
+        include_str!("../../wgsl/ssao.frag.wgsl"),
+    ),
+    (
+        "hbao.frag",
+        "wgsl/hbao.frag.wgsl",
+        include_str!("../../wgsl/hbao.frag.wgsl"),
+    ),
+    (
+        "hbao_deinterleave.frag",
+        "wgsl/hbao_deinterleave.frag.wgsl",
+        include_str!("../../wgsl/hbao_deinterleave.frag.wgsl"),
+    ),
+    (
+        "hbao_layer.frag",
+        "wgsl/hbao_layer.frag.wgsl",
+        include_str!("../../wgsl/hbao_layer.frag.wgsl"),
+    ),
+    (
+        "hbao_reinterleave.frag",
+        "wgsl/hbao_reinterleave.frag.wgsl",
+        include_str!("../../wgsl/hbao_reinterleave.frag.wgsl"),
+    ),
+    (
+        "blur.frag",
+        "wgsl/blur.frag.wgsl",
+        include_str!("../../wgsl/blur.frag.wgsl"),
+    ),
+    (
+        "composite.frag",
+        "wgsl/composite.frag.wgsl",
+        include_str!("../../wgsl/composite.frag.wgsl"),
+    ),
+    (
+        "slice_ids.frag",
+        "wgsl/slice_ids.frag.wgsl",
+        include_str!("../../wgsl/slice_ids.frag.wgsl"),
+    ),
+    (
+        "slice_check.frag",
+        "wgsl/slice_check.frag.wgsl",
+        include_str!("../../wgsl/slice_check.frag.wgsl"),
+    ),
+];
+
+/// The WGSL library webgpu's entry files `#include`.
+const WGSL_LIBRARY: Table = shader_table!("wgsl":
+    "texel.wgsl", "packing.wgsl", "gbuffer.wgsl", "view.wgsl", "lighting.wgsl", "interleave.wgsl", "ssao.wgsl", "horizon.wgsl", "blur.wgsl",
+);
+
 /// gl4's tessellation stages, which webgl2 does not have.
 const TESSELLATION_FILES: [&str; 3] = ["pn.vert", "pn.tesc", "pn.tese"];
 
@@ -74,6 +155,7 @@ fn table(
         ProfileKind::Gl4 => (GL4, &[]),
         ProfileKind::Webgl1 => (ES2, &[]),
         ProfileKind::Webgl2 => (GL4, &TESSELLATION_FILES),
+        ProfileKind::Webgpu => (WGSL_ENTRIES, &[]),
     };
     files
         .iter()
@@ -105,6 +187,19 @@ pub fn resolve_library(_including: &str, name: &str) -> Option<(String, String)>
     library(name).map(|(label, text)| (label.to_string(), text.to_string()))
 }
 
+/// Resolves `#include "name.wgsl"` against the embedded WGSL library.
+pub fn resolve_wgsl_library(_including: &str, name: &str) -> Option<(String, String)> {
+    WGSL_LIBRARY
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, label, text)| (label.to_string(), text.to_string()))
+}
+
+/// Every WGSL library file: (name, label, text).
+pub fn wgsl_library_files() -> impl Iterator<Item = (&'static str, &'static str, &'static str)> {
+    WGSL_LIBRARY.iter().copied()
+}
+
 /// Entry file `file` of a profile with its includes expanded and `defines` inserted after the
 /// `#version` line: what the compiler gets, with its line map.
 pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Result<ShaderSource> {
@@ -115,6 +210,16 @@ pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Res
         ),
         _ => anyhow!("{}/{file}: no such shader", profile.shader_dir()),
     })?;
+    if profile == ProfileKind::Webgpu {
+        // WGSL has no preprocessor: a pass's constants are pipeline constants, which the
+        // backend sets when it builds the stage (crate::webgpu::program::translate).
+        if !defines.is_empty() {
+            anyhow::bail!(
+                "{label}: WGSL takes the pass's constants as pipeline constants, not as #define lines"
+            );
+        }
+        return ShaderSource::expand(label, text, &resolve_wgsl_library);
+    }
     let expanded = ShaderSource::expand(label, text, &resolve_library)?;
     let expanded = match profile {
         ProfileKind::Webgl2 => expanded.as_dialect(
@@ -166,6 +271,7 @@ pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
     let (label, text) = library(name).ok_or_else(|| anyhow!("glsl_shared/{name}: no such file"))?;
     let (defines, functions) = library_needs(text);
     let mut src = match profile {
+        ProfileKind::Webgpu => anyhow::bail!("{label}: a GLSL library file; webgpu's is wgsl/"),
         ProfileKind::Gl4 => "#version 450 core\n".to_string(),
         ProfileKind::Webgl2 => format!("#version 300 es\n{}\n", WEBGL2_HEADER.join("\n")),
         ProfileKind::Webgl1 => {

@@ -68,6 +68,9 @@ pub struct ProfileData {
     /// webgl2's tier.
     #[serde(default)]
     pub webgl2_tier: Option<Webgl2Tier>,
+    /// webgpu's tier.
+    #[serde(default)]
+    pub webgpu_tier: Option<crate::webgpu::tier::WebgpuTier>,
     pub extensions_enabled: Vec<String>,
     pub passes_run: Vec<PassRecordData>,
     pub times: Vec<TimeData>,
@@ -87,10 +90,15 @@ impl ProfileData {
         }
     }
 
-    /// The name of the profile's tier (webgl1's or webgl2's; None for gl4).
+    /// The name of the profile's tier (webgl1's, webgl2's or webgpu's; None for gl4).
     pub fn tier_name(&self) -> Option<&str> {
         let webgl2 = self.webgl2_tier.as_ref().map(|t| t.name.as_str());
-        self.tier.as_ref().map(|t| t.name.as_str()).or(webgl2)
+        let webgpu = self.webgpu_tier.as_ref().map(|t| t.name.as_str());
+        self.tier
+            .as_ref()
+            .map(|t| t.name.as_str())
+            .or(webgl2)
+            .or(webgpu)
     }
 
     /// The image of the profile named `name` ("final.png", "normals.png", "depth.png").

@@ -21,14 +21,17 @@ use crate::thesis::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
 use crate::webgl2::Webgl2Tier;
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{Context, Result};
 
-/// What a rig renders under: gl4, webgl1 at a tier, or webgl2 at a WebGL 2 tier.
+/// What a rig renders under: gl4, webgl1 at a tier, webgl2 at a WebGL 2 tier, or webgpu at a
+/// WebGPU tier.
 #[derive(Debug, Clone)]
 pub enum Under {
     Gl4,
     Webgl1(Tier),
     Webgl2(Webgl2Tier),
+    Webgpu(WebgpuTier),
 }
 
 impl Under {
@@ -37,6 +40,7 @@ impl Under {
             Under::Gl4 => ProfileKind::Gl4,
             Under::Webgl1(_) => ProfileKind::Webgl1,
             Under::Webgl2(_) => ProfileKind::Webgl2,
+            Under::Webgpu(_) => ProfileKind::Webgpu,
         }
     }
 
@@ -44,7 +48,7 @@ impl Under {
     pub fn tier(&self) -> Option<&Tier> {
         match self {
             Under::Webgl1(t) => Some(t),
-            Under::Gl4 | Under::Webgl2(_) => None,
+            Under::Gl4 | Under::Webgl2(_) | Under::Webgpu(_) => None,
         }
     }
 
@@ -54,6 +58,7 @@ impl Under {
             Under::Gl4 => None,
             Under::Webgl1(t) => Some(t.name.clone()),
             Under::Webgl2(t) => Some(t.name.clone()),
+            Under::Webgpu(t) => Some(t.name.clone()),
         }
     }
 
@@ -65,9 +70,14 @@ impl Under {
         }
     }
 
-    /// gl4, then webgl1 at each of `tiers`, then webgl2 at each of `webgl2`; `profiles` picks
-    /// which.
-    pub fn each(profiles: &[ProfileKind], tiers: &[Tier], webgl2: &[Webgl2Tier]) -> Vec<Under> {
+    /// gl4, then webgl1 at each of `tiers`, then webgl2 at each of `webgl2`, then webgpu at
+    /// each of `webgpu`; `profiles` picks which.
+    pub fn each(
+        profiles: &[ProfileKind],
+        tiers: &[Tier],
+        webgl2: &[Webgl2Tier],
+        webgpu: &[WebgpuTier],
+    ) -> Vec<Under> {
         let mut out = Vec::new();
         if profiles.contains(&ProfileKind::Gl4) {
             out.push(Under::Gl4);
@@ -78,6 +88,9 @@ impl Under {
         if profiles.contains(&ProfileKind::Webgl2) {
             out.extend(webgl2.iter().cloned().map(Under::Webgl2));
         }
+        if profiles.contains(&ProfileKind::Webgpu) {
+            out.extend(webgpu.iter().cloned().map(Under::Webgpu));
+        }
         out
     }
 }
@@ -87,6 +100,7 @@ enum Backend {
     // Boxed: the gate is large beside the gl4 backend.
     Webgl1(Box<Webgl1Gpu>),
     Webgl2(NativeGpu),
+    Webgpu(NativeGpu),
 }
 
 /// One profile (and tier) ready to render: its EGL context and the backend the passes draw
@@ -116,6 +130,9 @@ impl Rig {
             Under::Gl4 => Backend::Gl4(NativeGpu::new(context.gl.clone())?),
             Under::Webgl2(tier) => {
                 Backend::Webgl2(NativeGpu::webgl2(context.gl.clone(), tier.clone())?)
+            }
+            Under::Webgpu(tier) => {
+                Backend::Webgpu(NativeGpu::webgpu(context.gl.clone(), tier.clone())?)
             }
             Under::Webgl1(tier) => {
                 let (gl, tier) = (context.gl.clone(), tier.clone());
@@ -201,7 +218,7 @@ impl Rig {
 
     pub fn gpu(&mut self) -> &mut dyn Gpu {
         match &mut self.backend {
-            Backend::Gl4(g) | Backend::Webgl2(g) => g,
+            Backend::Gl4(g) | Backend::Webgl2(g) | Backend::Webgpu(g) => g,
             Backend::Webgl1(g) => g.as_mut(),
         }
     }
@@ -211,7 +228,16 @@ impl Rig {
     pub fn gl4(&mut self) -> Option<&mut NativeGpu> {
         match &mut self.backend {
             Backend::Gl4(g) => Some(g),
-            Backend::Webgl1(_) | Backend::Webgl2(_) => None,
+            Backend::Webgl1(_) | Backend::Webgl2(_) | Backend::Webgpu(_) => None,
+        }
+    }
+
+    /// The webgpu backend (the native one running naga's GLSL of the WGSL passes), for its
+    /// compute passes; None on the other profiles.
+    pub fn webgpu(&mut self) -> Option<&mut NativeGpu> {
+        match &mut self.backend {
+            Backend::Webgpu(g) => Some(g),
+            _ => None,
         }
     }
 
@@ -220,14 +246,14 @@ impl Rig {
     pub fn webgl2(&mut self) -> Option<&mut NativeGpu> {
         match &mut self.backend {
             Backend::Webgl2(g) => Some(g),
-            Backend::Gl4(_) | Backend::Webgl1(_) => None,
+            Backend::Gl4(_) | Backend::Webgl1(_) | Backend::Webgpu(_) => None,
         }
     }
 
     /// The webgl1 backend (its gate, the vertex-shader tessellation); None on gl4.
     pub fn webgl1(&mut self) -> Option<&mut Webgl1Gpu> {
         match &mut self.backend {
-            Backend::Gl4(_) | Backend::Webgl2(_) => None,
+            Backend::Gl4(_) | Backend::Webgl2(_) | Backend::Webgpu(_) => None,
             Backend::Webgl1(g) => Some(g),
         }
     }
@@ -248,7 +274,7 @@ impl Rig {
     /// The extensions the webgl1 gate enabled (none on gl4).
     pub fn extensions_enabled(&self) -> Vec<Extension> {
         match &self.backend {
-            Backend::Gl4(_) | Backend::Webgl2(_) => vec![],
+            Backend::Gl4(_) | Backend::Webgl2(_) | Backend::Webgpu(_) => vec![],
             Backend::Webgl1(g) => g.gate_ref().enabled_extensions(),
         }
     }

@@ -24,6 +24,7 @@ use crate::thesis::faults::ThesisFaults;
 use crate::truth::Truth;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
@@ -43,6 +44,10 @@ pub struct RunArgs {
     /// (tiers/webgl2/).
     #[arg(long, default_value = "desktop", value_parser = parse_webgl2_tier_arg)]
     pub webgl2_tier: Webgl2Tier,
+    /// WebGPU tier (with --profile webgpu or all): default (the WebGPU specification's
+    /// default limits), or a tier TOML file (tiers/webgpu/).
+    #[arg(long, default_value = "default", value_parser = WebgpuTier::parse_arg)]
+    pub webgpu_tier: WebgpuTier,
     /// Output size WxH (default: the scene's, 1920x1080 for built-ins).
     #[arg(long, value_name = "WxH")]
     pub size: Option<Size>,
@@ -249,6 +254,7 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
             &args.profile.profiles(),
             std::slice::from_ref(&args.tier),
             std::slice::from_ref(&args.webgl2_tier),
+            std::slice::from_ref(&args.webgpu_tier),
         ),
         ao_methods,
         pass_plan,

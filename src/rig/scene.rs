@@ -227,6 +227,38 @@ fn webgl2_tessellation(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tes
     })
 }
 
+/// webgpu: the PN patches evaluated on the lattice by the WGSL compute pass
+/// (`wgsl/pn_compute.wgsl`), what a WebGPU port does without tessellation stages; the mesh is
+/// read back and uploaded as the vertex buffer (a port binds the storage buffer as its vertex
+/// buffer: the same vertices, without the round trip).
+fn webgpu_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
+    let start = Instant::now();
+    let tessellated = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(Tessellation {
+        record: PassRecord {
+            pass: PassId::Tessellate,
+            fallback: Some(
+                "WebGPU has no tessellation stages: PN evaluated by a WGSL compute pass on the \
+                 lattice, written to a storage buffer"
+                    .into(),
+            ),
+            params: serde_json::json!({
+                "path": "WGSL compute pass (wgsl/pn_compute.wgsl through naga's GLSL 4.30): one \
+                         invocation per (patch, lattice point) into a storage buffer, read back and \
+                         uploaded as the vertex buffer",
+                "level": level,
+                "lattice_triangles_per_patch": 4u64.pow(level),
+                "triangles": tessellated.triangle_count(),
+                "compute_and_readback_ms": ms,
+            }),
+        },
+        mesh: tessellated,
+        surface: Surface::Triangles,
+        level_change: vec![],
+    })
+}
+
 /// The thesis' webgl1 mesh (its fault `vvtvn-split`): the OBJ's vertices as the loader splits
 /// them by reference, with the file's normals (face normals where it has none), not welded.
 fn file_split_mesh(path: &std::path::Path) -> Result<Mesh> {
@@ -273,6 +305,9 @@ impl SceneGeometry {
                 ProfileKind::Gl4 => gl4_tessellation(rig.gl4().expect("a gl4 rig"), mesh, level)?,
                 ProfileKind::Webgl1 => webgl1_tessellation(mesh, level, cpu_runs, edge_search)?,
                 ProfileKind::Webgl2 => webgl2_tessellation(rig.gpu(), mesh, level)?,
+                ProfileKind::Webgpu => {
+                    webgpu_tessellation(rig.webgpu().expect("a webgpu rig"), mesh, level)?
+                }
             }),
         };
         let gpu = rig.gpu();

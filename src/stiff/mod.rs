@@ -92,7 +92,7 @@ pub fn run_cases(cases: &[Case], tier_filter: &[String], progress: Progress) -> 
             .collect();
         // gl4's G-buffer, rendered once per case for the webgl1 rows that compare with it.
         let mut gl4_gbuffer: Option<Result<GBufferData, String>> = None;
-        for under in Under::each(&case.profiles, &tiers, &[]) {
+        for under in Under::each(&case.profiles, &tiers, &[], &[]) {
             progress.say(format_args!("stiff: {} under {}", case.name, under.label()));
             let outcome = match case.test {
                 CaseTest::Render => render_case(case, &under, &mut gl4_gbuffer),
@@ -352,6 +352,7 @@ fn tess_case(case: &Case, under: &Under) -> Result<Observation> {
             ProfileKind::Gl4 => ProfileChoice::Gl4,
             ProfileKind::Webgl1 => ProfileChoice::Webgl1,
             ProfileKind::Webgl2 => ProfileChoice::Webgl2,
+            ProfileKind::Webgpu => ProfileChoice::Webgpu,
         },
         tess_mode: TessPath::Oneshot,
         spacing: Spacing::EqualSpacing,
@@ -359,6 +360,10 @@ fn tess_case(case: &Case, under: &Under) -> Result<Observation> {
         webgl2_tier: match under {
             Under::Webgl2(t) => t.clone(),
             _ => crate::webgl2::Webgl2Tier::desktop(),
+        },
+        webgpu_tier: match under {
+            Under::Webgpu(t) => t.clone(),
+            _ => crate::webgpu::tier::WebgpuTier::default_tier(),
         },
         size: Size { width, height },
         frames: 1,

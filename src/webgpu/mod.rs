@@ -4,4 +4,6 @@
 //! is no `webgpu` profile yet: the other passes are not written in WGSL.
 
 pub mod pn;
+pub mod program;
+pub mod tier;
 pub mod wgsl;

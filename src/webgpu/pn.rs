@@ -58,6 +58,48 @@ pub fn glsl() -> Result<String> {
     Ok(out)
 }
 
+/// The patches of a patch mesh ([`crate::passes::tessellate::patch_mesh`]: one patch a
+/// triangle, sanitized unit normals) as the pass takes them: corners and normals.
+pub fn patches(patch_mesh: &crate::scene::Mesh) -> Vec<([Vec3; 3], [Vec3; 3])> {
+    patch_mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| {
+            let [a, b, c] = [0, 1, 2].map(|k| t[k] as usize);
+            let (p, n) = (&patch_mesh.positions, &patch_mesh.normals);
+            ([p[a], p[b], p[c]], [n[a], n[b], n[c]])
+        })
+        .collect()
+}
+
+/// The tessellated mesh of `mesh` at lattice level `level`, evaluated by the pass on `gpu`:
+/// every patch's lattice points (in [`crate::tess::cpu::Lattice`] order, the barycentrics of
+/// [`crate::passes::tess_vs::lattice_coords`]) and the lattice's triangles over them.
+pub fn tessellated_mesh(
+    gpu: &mut NativeGpu,
+    mesh: &crate::scene::Mesh,
+    level: u32,
+) -> Result<crate::scene::Mesh> {
+    let patches = patches(&crate::passes::tessellate::patch_mesh(mesh));
+    let coords = crate::passes::tess_vs::lattice_coords(level);
+    let capture = evaluate(gpu, &patches, &coords)?;
+    let lattice = crate::tess::cpu::Lattice::new(level);
+    let per = capture.points_per_patch as u32;
+    let indices = (0..patches.len() as u32)
+        .flat_map(|p| {
+            lattice
+                .triangles
+                .iter()
+                .flat_map(move |t| t.map(|id| p * per + id as u32))
+        })
+        .collect();
+    Ok(crate::scene::Mesh {
+        positions: capture.positions,
+        normals: capture.normals,
+        indices,
+    })
+}
+
 /// What the pass wrote: slot `patch · points_per_patch + point`.
 #[derive(Debug, Clone)]
 pub struct ComputeCapture {

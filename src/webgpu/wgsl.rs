@@ -9,6 +9,8 @@
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::path::Path;
 
+use crate::render::ShaderSource;
+
 /// Why a WGSL file was refused.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WgslError {
@@ -47,11 +49,7 @@ fn validator() -> Validator {
 pub fn check_source(file: &str, source: &str) -> Result<WgslModule, WgslError> {
     let (module, _) = validated(file, source)?;
     Ok(WgslModule {
-        entry_points: module
-            .entry_points
-            .iter()
-            .map(|ep| format!("{} {}", stage_name(ep.stage), ep.name))
-            .collect(),
+        entry_points: entry_points(&module),
     })
 }
 
@@ -84,17 +82,55 @@ pub fn validated(
     Ok((module, info))
 }
 
-/// Read and check one file.
+/// An expanded source (its `#include "name.wgsl"` lines replaced by the library files, as
+/// [`ShaderSource::expand`] does for GLSL) validated, with errors placed in the file and line
+/// they came from.
+pub fn validated_expanded(
+    source: &ShaderSource,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), WgslError> {
+    validated(&source.label, &source.text).map_err(|mut e| {
+        if let Some((file, line)) = e.line.and_then(|l| source.lines.origin(l)) {
+            e.file = file.to_string();
+            e.line = Some(line);
+        }
+        e
+    })
+}
+
+/// Read and check one file, its `#include`s resolved in its own folder (where the library
+/// files of `wgsl/` sit beside the entry files).
 pub fn check_file(path: &Path) -> Result<WgslModule, WgslError> {
     let file = path.display().to_string();
-    let source = std::fs::read_to_string(path).map_err(|e| WgslError {
+    let unreadable = |e: String| WgslError {
         file: file.clone(),
         line: None,
         column: None,
-        message: format!("cannot read: {e}"),
+        message: e,
         rule: "none (the file could not be read)",
-    })?;
-    check_source(&file, &source)
+    };
+    let text =
+        std::fs::read_to_string(path).map_err(|e| unreadable(format!("cannot read: {e}")))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let resolve = |_: &str, name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p)
+            .ok()
+            .map(|t| (p.display().to_string(), t))
+    };
+    let source =
+        ShaderSource::expand(&file, &text, &resolve).map_err(|e| unreadable(format!("{e:#}")))?;
+    let (module, _) = validated_expanded(&source)?;
+    Ok(WgslModule {
+        entry_points: entry_points(&module),
+    })
+}
+
+fn entry_points(module: &naga::Module) -> Vec<String> {
+    module
+        .entry_points
+        .iter()
+        .map(|ep| format!("{} {}", stage_name(ep.stage), ep.name))
+        .collect()
 }
 
 fn stage_name(stage: naga::ShaderStage) -> &'static str {

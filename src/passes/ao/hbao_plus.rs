@@ -23,7 +23,8 @@
 use super::hbao::{horizon_defines, horizon_json, horizon_uniforms};
 use super::tables::AoTables;
 use super::{
-    fullscreen_program, set_uniforms, size_vec4, AoParams, DepthStorage, Storage, ViewUniforms,
+    fullscreen_program, set_uniforms, size_vec4, target_size, AoParams, DepthStorage, Storage,
+    ViewUniforms,
 };
 use crate::passes::{PassId, PassRecord};
 use crate::render::{ColorFormat, Gpu, LayerTarget, Program, Target, TextureArray, Uniform};
@@ -323,6 +324,7 @@ impl HbaoPlusPass {
                 &[
                     ("uQuarterSize", Uniform::Vec4(self.quarter_size())),
                     ("uFirstSlice", Uniform::Float(first as f32)),
+                    target_size(&self.output),
                 ],
             )?;
             gpu.draw_fullscreen()?;
@@ -474,6 +476,8 @@ pub fn reinterleave_slice_ids(gpu: &mut dyn Gpu, width: u32, height: u32) -> Res
     let ids = fullscreen_program(gpu, &storage, "slice_ids.frag", &[])?;
     gpu.bind_target(&source)?;
     gpu.use_program(&ids);
+    let (name, size) = target_size(&source);
+    gpu.set_uniform(&ids, name, size)?;
     gpu.draw_fullscreen()?;
     pass.deinterleave(gpu, source.colors[0].0)?;
     let check = fullscreen_program(gpu, &storage, "slice_check.frag", &[])?;

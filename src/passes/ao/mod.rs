@@ -186,7 +186,8 @@ impl Storage {
         let profile = gpu.profile();
         let (depth, ao, normals_packed) = match profile {
             // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule).
-            ProfileKind::Gl4 | ProfileKind::Webgl2 => {
+            // webgpu: r32float is colour-renderable in WebGPU's core.
+            ProfileKind::Gl4 | ProfileKind::Webgl2 | ProfileKind::Webgpu => {
                 (DepthStorage::R32F, ColorFormat::R32F, false)
             }
             ProfileKind::Webgl1 if gpu.float_targets() => {
@@ -224,6 +225,11 @@ impl Storage {
     /// The shader variants this storage selects, given to both dialects (gl4's storage is all
     /// float: 0, 0, 0).
     pub fn defines(&self) -> Vec<(&'static str, String)> {
+        // The WGSL passes have one storage (float everywhere) and no thesis faults: no variants
+        // to select (a pipeline constant the module does not declare is an error in WebGPU).
+        if self.profile == ProfileKind::Webgpu {
+            return Vec::new();
+        }
         let flag = |b: bool| if b { "1" } else { "0" }.to_string();
         let mut defines = vec![
             (
@@ -329,6 +335,10 @@ impl Storage {
                      highp is fp32, and the outputs are written as on gl4: this machine's Mesa \
                      keeps an ES 3.00 output written in a branch at fp32 (a test pins it), unlike \
                      webgl1's gl_FragColor"
+                }
+                ProfileKind::Webgpu => {
+                    "the target's format (r32float: fp32); WGSL's f32 is fp32 (it has no lower \
+                     precision but the optional f16 type, which the passes do not use)"
                 }
                 ProfileKind::Webgl1 => {
                     "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are \

@@ -328,7 +328,9 @@ fn geometry_depths(tier: Tier) -> (Vec<f32>, Vec<f32>) {
         let mut gpu: Box<dyn Gpu> = match profile {
             ProfileKind::Gl4 => Box::new(NativeGpu::new(ctx.gl.clone()).unwrap()),
             ProfileKind::Webgl1 => Box::new(Webgl1Gpu::new(ctx.gl.clone(), tier.clone()).unwrap()),
-            ProfileKind::Webgl2 => unreachable!("only gl4 and webgl1 are compared here"),
+            ProfileKind::Webgl2 | ProfileKind::Webgpu => {
+                unreachable!("only gl4 and webgl1 are compared here")
+            }
         };
         let mesh = gpu.upload_mesh(&scene.mesh).unwrap();
         let pass = GeometryPass::new(gpu.as_mut(), w, h).unwrap();

@@ -1,0 +1,34 @@
+// Composite: the shade pass's lighting (lighting.wgsl) times the blurred AO, textureLoad.
+// Overrides: PACKED_NORMALS (the G-buffer layout; WebGPU's is float: 0), and the thesis' fault
+// THESIS_AO_SQUARED (GLSL #ifdef; src/passes/ao/mod.rs defines it as 1 only when reproduced).
+// The pixel is made y up from uSize.y, the height of the output (texel.wgsl).
+
+override PACKED_NORMALS: i32 = 0;
+override THESIS_AO_SQUARED: i32 = 0;
+
+struct FragmentUniforms {
+    uSize: vec4f,          // (w, h, 1/w, 1/h): glsl_es2's texture2D needs it; here the y flip
+}
+@group(1) @binding(0) var<uniform> u: FragmentUniforms;
+@group(1) @binding(1) var uGBuffer: texture_2d<f32>;
+@group(1) @binding(2) var uAo: texture_2d<f32>;
+
+#include "texel.wgsl"
+#include "gbuffer.wgsl"
+#include "lighting.wgsl"
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4f) -> @location(0) vec4f {
+    let p = vec2i(yUpPixel(pos, u.uSize.y));
+    let g = loadUp(uGBuffer, p);
+    if (!gbufferCovered(g)) {
+        return vec4f(kBackground, 1.0);
+    }
+    var ao = loadUp(uAo, p).x;
+    if (THESIS_AO_SQUARED != 0) {
+        // The thesis' fault (src/thesis/faults.rs): its composite multiply-blended the AO and
+        // was drawn twice, so the frame shows AO squared.
+        ao *= ao;
+    }
+    return vec4f(lit(gbufferNormal(g)) * ao, 1.0);
+}
