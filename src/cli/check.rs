@@ -105,7 +105,7 @@ pub fn execute(args: &CheckArgs) -> Result<ExitCode> {
 }
 
 /// One `.wgsl` file's line: `PATH: ok (wgsl, WebGPU baseline: vertex vs, fragment fs)` or
-/// `PATH: rejected: line L, column C: why [rule: ...]`. Whether it was accepted.
+/// `PATH: rejected: line L[ of LIBRARY], column C: why [rule: ...]`. Whether it was accepted.
 fn check_wgsl(path: &std::path::Path, out: &mut impl std::io::Write) -> Result<bool> {
     match crate::webgpu::wgsl::check_file(path) {
         Ok(m) => {
@@ -122,8 +122,14 @@ fn check_wgsl(path: &std::path::Path, out: &mut impl std::io::Write) -> Result<b
             Ok(true)
         }
         Err(e) => {
+            // An error in an included library file names that file.
+            let of = if e.file == path.display().to_string() {
+                String::new()
+            } else {
+                format!(" of {}", e.file)
+            };
             let at = match (e.line, e.column) {
-                (Some(l), Some(c)) => format!("line {l}, column {c}: "),
+                (Some(l), Some(c)) => format!("line {l}{of}, column {c}: "),
                 _ => String::new(),
             };
             writeln!(

@@ -368,3 +368,83 @@ impl Bindings {
         Ok(None)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::ProfileKind;
+    use crate::render::shaders;
+
+    fn stage_of(file: &str) -> (naga::ShaderStage, &'static str) {
+        if file.ends_with(".vert") {
+            (naga::ShaderStage::Vertex, "vs_main")
+        } else {
+            (naga::ShaderStage::Fragment, "fs_main")
+        }
+    }
+
+    #[test]
+    fn every_wgsl_entry_validates_and_translates_to_glsl_430() {
+        let mut n = 0;
+        for (file, label) in shaders::entries(ProfileKind::Webgpu) {
+            let source = shaders::load(ProfileKind::Webgpu, file, &[]).unwrap();
+            let (stage, entry) = stage_of(file);
+            let glsl =
+                translate(&source, stage, entry, &[]).unwrap_or_else(|e| panic!("{label}: {e:#}"));
+            assert!(glsl.source.text.starts_with("#version 430 core"), "{label}");
+            // The convention the backend relies on: vertex uniforms in group 0, fragment ones
+            // in group 1, one struct a group.
+            let want = if stage == naga::ShaderStage::Vertex {
+                0
+            } else {
+                1
+            };
+            for b in &glsl.uniform_buffers {
+                assert_eq!(b.group, want, "{label}: {}", b.wgsl_name);
+            }
+            n += 1;
+        }
+        assert_eq!(n, 14);
+    }
+
+    #[test]
+    fn a_pass_constant_sets_the_override_and_a_uniform_of_the_wrong_kind_is_refused() {
+        let source = shaders::load(ProfileKind::Webgpu, "ssao.frag", &[]).unwrap();
+        let (stage, entry) = stage_of("ssao.frag");
+        let s = translate(&source, stage, entry, &[("SAMPLES", "32".into())]).unwrap();
+        assert_eq!(s.constants, ["SAMPLES"]);
+        // Not declared here: left for the other stage (the program checks it is someone's).
+        let other = translate(&source, stage, entry, &[("NOPE", "1".into())]).unwrap();
+        assert!(other.constants.is_empty());
+        let names: Vec<&str> = s.textures.iter().map(|(w, _)| w.as_str()).collect();
+        assert_eq!(names, ["uDepth", "uKernel", "uNoise", "uNormals"]);
+        let mut b = Bindings::of(&[&s]).unwrap();
+        assert!(b.set("uSize", Uniform::Vec4([1.0; 4])).unwrap().is_none());
+        assert!(b.set("uDepth", Uniform::Int(0)).unwrap().is_some());
+        let e = b.set("uSize", Uniform::Float(1.0)).unwrap_err();
+        assert!(
+            format!("{e}").contains("is vec4f in the WGSL, the pass set a float"),
+            "{e}"
+        );
+        let e = b.set("uNope", Uniform::Float(1.0)).unwrap_err();
+        assert!(format!("{e}").contains("not declared"), "{e}");
+        let e = translate(&source, stage, entry, &[("SAMPLES", "many".into())]).unwrap_err();
+        assert!(
+            format!("{e}").contains("a pipeline constant is a number"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_mat3_member_is_written_with_its_columns_padded() {
+        let bytes = MemberType::Mat3
+            .bytes(Uniform::Mat3([1., 2., 3., 4., 5., 6., 7., 8., 9.]))
+            .unwrap();
+        let floats: Vec<f32> = bytes
+            .chunks(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(floats, [1., 2., 3., 0., 4., 5., 6., 0., 7., 8., 9., 0.]);
+        assert!(MemberType::Vec3.bytes(Uniform::Vec4([0.0; 4])).is_none());
+    }
+}

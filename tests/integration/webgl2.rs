@@ -2,38 +2,18 @@
 //! (ANGLE's WebGL 2 validator, the tier's limits), beside gl4 and webgl1 in one run; and what the
 //! gate refuses, each with its rule.
 
-use portloss::cli::run::{run, RunArgs, RunSummary};
+use crate::support::run_all;
 use portloss::passes::PassId;
 use portloss::render::{ColorFormat, ShaderSource};
 use portloss::rig::{Rig, Under};
-use portloss::scene::{AoMethod, Scene, Size};
+use portloss::scene::AoMethod;
 use portloss::webgl2::Webgl2Tier;
 use std::process::Command;
 
-/// `portloss run --profile all` on built-in `scene` at `size` with `extra` flags, no truth, one
-/// frame, into `out`.
-fn run_all(scene: &str, (w, h): (u32, u32), extra: &[&str], out: &std::path::Path) -> RunSummary {
-    let mut argv = vec![
-        "--profile",
-        "all",
-        "--no-truth",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--quiet",
-    ];
-    argv.extend_from_slice(extra);
-    let mut args: RunArgs = portloss::rig::args_from(&argv).unwrap();
-    args.scene = Scene::builtin(scene);
-    args.size = Some(Size::new(w, h).unwrap());
-    args.out = out.to_path_buf();
-    run(&args).unwrap()
-}
-
-/// HBAO+ under webgl2 against gl4's, after the blur, on `hall` at 640x360: the bound.
-/// Measured here (Mesa 22.3 llvmpipe, ES 3.2 context): FLIP 0.0000, the AO images equal to the
-/// bit; webgl2 runs gl4's shaders as GLSL ES 3.00 with gl4's texture-array path.
+/// HBAO+ under webgl2 (and webgpu) against gl4's, after the blur, on `hall` at 640x360: the
+/// issue's bound. Measured here (Mesa 22.3 llvmpipe): webgl2 (ES 3.2 context) FLIP 0.0000, the AO
+/// images equal to the bit (gl4's shaders as GLSL ES 3.00, gl4's texture-array path); webgpu
+/// (naga's GLSL of the WGSL passes on the 4.5 context) FLIP mean 0.000035, p99 0.00059.
 const HBAO_PLUS_FLIP_VS_GL4: f64 = 0.01;
 
 #[test]
@@ -42,7 +22,15 @@ fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
     let out = dir.path().join("out");
     let summary = run_all("hall", (640, 360), &["--ao", "hbao+"], &out);
     let labels: Vec<String> = summary.profiles.iter().map(|p| p.under.label()).collect();
-    assert_eq!(labels, ["gl4", "webgl1 (desktop)", "webgl2 (desktop)"]);
+    assert_eq!(
+        labels,
+        [
+            "gl4",
+            "webgl1 (desktop)",
+            "webgl2 (desktop)",
+            "webgpu (default)"
+        ]
+    );
     let webgl2 = &summary.profiles[2];
     assert!(webgl2.context.contains("OpenGL ES 3"), "{}", webgl2.context);
 
@@ -58,6 +46,19 @@ fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
         vs_gl4.flip_mean <= HBAO_PLUS_FLIP_VS_GL4,
         "FLIP {}",
         vs_gl4.flip_mean
+    );
+    let webgpu = summary.ao[3][0]
+        .vs_gl4
+        .as_ref()
+        .expect("webgpu hbao+ against gl4");
+    println!(
+        "webgpu hbao+ vs gl4: FLIP mean {:.6}, p99 {:.6}, PSNR {:?}",
+        webgpu.flip_mean, webgpu.flip_p99, webgpu.psnr_db
+    );
+    assert!(
+        webgpu.flip_mean <= HBAO_PLUS_FLIP_VS_GL4,
+        "FLIP {}",
+        webgpu.flip_mean
     );
     // What WebGL 2 has, used: the texture-array HBAO+ and gl4's single-channel float targets, so
     // none of webgl1's fallbacks; only the tessellation (none in hall) would fall back.
@@ -81,18 +82,22 @@ fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
         .iter()
         .map(|d| d["compared"].as_str().unwrap())
         .collect();
-    assert_eq!(compared, ["webgl1", "webgl2"]);
+    assert_eq!(compared, ["webgl1", "webgl2", "webgpu"]);
     assert_eq!(
         record["differences"][1]["heat_map"],
         "diff/webgl2/final-heat.png"
     );
     assert!(out.join("diff/webgl2/final-heat.png").is_file());
     assert_eq!(record["profiles"][2]["webgl2_tier"]["name"], "desktop");
+    assert_eq!(record["profiles"][3]["webgpu_tier"]["name"], "default");
+    assert!(out.join("diff/webgpu/final-heat.png").is_file());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     for column in [
         "<th>webgl1 ms</th>",
         "<th>webgl2 ms</th>",
         "<th>webgl2 / gl4</th>",
+        "<th>webgpu ms</th>",
+        "<th>webgpu / gl4</th>",
     ] {
         assert!(html.contains(column), "verdict lacks {column}");
     }

@@ -148,7 +148,6 @@ const PAGE_SCRIPT: &str = r#"
     ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
 )]
 fn the_wgsl_compute_pn_in_chromiums_webgpu_agrees_with_the_cpu_pn_module() {
-    use std::io::{BufRead, BufReader};
     let mesh = Scene::builtin("blob").unwrap().load_mesh().unwrap().mesh;
     let pm = patch_mesh(&mesh);
     let (lo, hi) = mesh.bounds();
@@ -173,13 +172,31 @@ fn the_wgsl_compute_pn_in_chromiums_webgpu_agrees_with_the_cpu_pn_module() {
         "expected": expected,
         "diagonal": diagonal,
     });
+    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{PAGE_SCRIPT}"));
+    println!("Chromium WebGPU, blob L3: {result}");
+    assert!(result.get("error").is_none(), "{result}");
+    assert_eq!(result["messages"], serde_json::json!([]), "{result}");
+    assert_eq!(
+        result["points"],
+        (pm.indices.len() / 3 * coords.len()) as u64
+    );
+    assert!(
+        result["pos_max_rel"].as_f64().unwrap() <= POSITION_REL,
+        "{result}"
+    );
+    assert!(
+        result["normal_max_deg"].as_f64().unwrap() <= NORMAL_DEG,
+        "{result}"
+    );
+}
+
+/// Load a page running `script` in headless Chromium with WebGPU on SwiftShader (the flags that
+/// start it here) and return what the script logged after `PORTLOSS_RESULT ` (JSON).
+fn in_chromiums_webgpu(script: &str) -> serde_json::Value {
+    use std::io::{BufRead, BufReader};
     let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("webgpu-pn.html");
-    std::fs::write(
-        &page,
-        format!("<!doctype html><script>const DATA = {data};\n{PAGE_SCRIPT}</script>"),
-    )
-    .unwrap();
+    let page = dir.path().join("webgpu.html");
+    std::fs::write(&page, format!("<!doctype html><script>{script}</script>")).unwrap();
     let mut child = std::process::Command::new(portloss::browser::chromium::locate(None).unwrap())
         .args(portloss::browser::chromium::COMMON_FLAGS)
         .args([
@@ -227,19 +244,296 @@ fn the_wgsl_compute_pn_in_chromiums_webgpu_agrees_with_the_cpu_pn_module() {
     };
     child.kill().ok();
     child.wait().ok();
-    println!("Chromium WebGPU, blob L3: {result}");
-    assert!(result.get("error").is_none(), "{result}");
-    assert_eq!(result["messages"], serde_json::json!([]), "{result}");
-    assert_eq!(
-        result["points"],
-        (pm.indices.len() / 3 * coords.len()) as u64
+    result
+}
+
+/// The page for [`every_wgsl_pass_compiles_in_chromiums_webgpu`]: each module through
+/// `createShaderModule` (its compilation messages), then each pass's render pipeline (vertex and
+/// fragment module, the pass's target formats) through `createRenderPipelineAsync`, which makes
+/// Tint and SwiftShader compile the stages; every validation error is logged.
+const PIPELINES_SCRIPT: &str = r#"
+(async () => {
+  const r = {modules: 0, pipelines: 0, errors: []};
+  try {
+    const adapter = await navigator.gpu.requestAdapter();
+    const device = await adapter.requestDevice();
+    const modules = {};
+    for (const [label, code] of Object.entries(DATA.modules)) {
+      device.pushErrorScope('validation');
+      const m = device.createShaderModule({label, code});
+      for (const msg of (await m.getCompilationInfo()).messages) {
+        r.errors.push(`${label}:${msg.lineNum}:${msg.linePos}: ${msg.type}: ${msg.message}`);
+      }
+      const e = await device.popErrorScope();
+      if (e) r.errors.push(`${label}: ${e.message}`);
+      modules[label] = m;
+      r.modules++;
+    }
+    for (const p of DATA.pipelines) {
+      device.pushErrorScope('validation');
+      try {
+        await device.createRenderPipelineAsync({layout: 'auto',
+          vertex: {module: modules[p.vertex], entryPoint: 'vs_main', buffers: p.buffers},
+          fragment: {module: modules[p.fragment], entryPoint: 'fs_main',
+            targets: p.targets.map(format => ({format}))},
+          depthStencil: p.depth ? {format: 'depth24plus', depthWriteEnabled: true,
+            depthCompare: 'less'} : undefined});
+        r.pipelines++;
+      } catch (e) { r.errors.push(`${p.vertex} + ${p.fragment}: ${e.message}`); }
+      const e = await device.popErrorScope();
+      if (e) r.errors.push(`${p.vertex} + ${p.fragment}: ${e.message}`);
+    }
+  } catch (e) { r.errors.push(String(e)); }
+  console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
+})();
+"#;
+
+/// Every WGSL entry file, as portloss expands it, is a module Chromium's WebGPU (Tint) accepts,
+/// and every pass's pipeline (its two modules, its target formats, at the overrides' defaults)
+/// is created without a validation error: the passes are WebGPU's, not only naga's. Measured
+/// here (Chromium 156, SwiftShader): 14 modules, 13 pipelines, no message.
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn every_wgsl_pass_compiles_in_chromiums_webgpu() {
+    use portloss::profile::ProfileKind;
+    use portloss::render::shaders;
+    let modules: serde_json::Map<String, serde_json::Value> = shaders::entries(ProfileKind::Webgpu)
+        .map(|(file, _)| {
+            let source = shaders::load(ProfileKind::Webgpu, file, &[]).unwrap();
+            (file.to_string(), source.text.into())
+        })
+        .collect();
+    let mesh_buffers = serde_json::json!([{"arrayStride": 24, "attributes": [
+        {"shaderLocation": 0, "offset": 0, "format": "float32x3"},
+        {"shaderLocation": 1, "offset": 12, "format": "float32x3"}]}]);
+    let fullscreen = |fragment: &str, targets: &[&str]| {
+        serde_json::json!({"vertex": "fullscreen.vert", "fragment": fragment, "buffers": [],
+            "targets": targets, "depth": false})
+    };
+    let r32 = ["r32float"];
+    let pipelines = serde_json::json!([
+        {"vertex": "geometry.vert", "fragment": "geometry.frag", "buffers": mesh_buffers,
+         "targets": ["rgba32float"], "depth": true},
+        fullscreen("shade.frag", &["rgba8unorm"]),
+        fullscreen("linearize.frag", &r32),
+        fullscreen("ssao.frag", &r32),
+        fullscreen("hbao.frag", &r32),
+        fullscreen("hbao_deinterleave.frag", &["r32float"; 8]),
+        fullscreen("hbao_layer.frag", &r32),
+        fullscreen("hbao_reinterleave.frag", &r32),
+        fullscreen("blur.frag", &r32),
+        fullscreen("composite.frag", &["rgba8unorm"]),
+        fullscreen("slice_ids.frag", &r32),
+        fullscreen("slice_check.frag", &r32),
+        fullscreen("composite.frag", &["rgba8unorm"]),
+    ]);
+    let data = serde_json::json!({"modules": modules, "pipelines": pipelines});
+    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{PIPELINES_SCRIPT}"));
+    println!("Chromium WebGPU, the WGSL passes: {result}");
+    assert_eq!(result["errors"], serde_json::json!([]), "{result}");
+    assert_eq!(result["modules"], 14, "{result}");
+    assert_eq!(result["pipelines"], 13, "{result}");
+}
+
+/// webgpu tessellates with the WGSL compute pass on the lattice, webgl1 on the CPU, both the
+/// lattice of L splits of the same PN patch: their G-buffers agree to rounding (the webgl2
+/// lattice test's bounds). Measured on the blob at L3, 320x180 (Mesa 22.3 llvmpipe): see the
+/// printed line.
+#[test]
+fn webgpus_compute_lattice_draws_webgl1s_cpu_lattice() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = crate::support::run_all(
+        "blob",
+        (320, 180),
+        &["--tess", "3"],
+        &dir.path().join("out"),
+    );
+    let (webgl1, webgpu) = (&summary.profiles[1], &summary.profiles[3]);
+    assert_eq!(webgpu.under.label(), "webgpu (default)");
+    let tess = webgpu
+        .passes
+        .iter()
+        .find(|r| r.pass == portloss::passes::PassId::Tessellate)
+        .expect("a tessellate record");
+    assert!(
+        tess.fallback.as_deref().unwrap().contains("compute pass"),
+        "{tess:?}"
+    );
+    assert_eq!(tess.params["lattice_triangles_per_patch"], 64);
+    let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &webgpu.gbuffer);
+    println!("webgpu compute lattice vs webgl1 CPU lattice, blob L3: {d:?}");
+    assert!(d.normal_mean_deg <= 1e-3, "{d:?}");
+    assert!(d.depth_max_rel <= 1e-5, "{d:?}");
+    assert!(d.coverage_mismatch <= 4, "{d:?}");
+}
+
+/// `tess --profile webgpu`: rows from the compute pass, the lattice's triangles, the computed
+/// points within the issue's 1e-6 of the diagonal of the CPU PN module.
+#[test]
+fn tess_gives_webgpu_rows_from_the_compute_pass() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .args([
+            "tess",
+            "--profile",
+            "webgpu",
+            "--scene",
+            "blob",
+            "--level",
+            "2",
+            "--size",
+            "160x90",
+            "--frames",
+            "1",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let row = &rows[0];
+    assert_eq!(row["profile"], "webgpu", "{rows}");
+    assert_eq!(row["tier"], "default");
+    assert_eq!(row["mode"], "compute (WGSL, storage buffer)");
+    // 980 patches, 16 triangles each at L2.
+    assert_eq!(row["triangles"], 980 * 16);
+    assert!(
+        row["agree_pos_max_rel"].as_f64().unwrap() < POSITION_REL,
+        "{row}"
     );
     assert!(
-        result["pos_max_rel"].as_f64().unwrap() <= POSITION_REL,
-        "{result}"
+        row["agree_normal_max_deg"].as_f64().unwrap() < NORMAL_DEG,
+        "{row}"
     );
+}
+
+/// The webgpu backend refuses what the tier's limits do not allow, naming the limit and the
+/// rule, and a run stops with that message and a non-zero exit.
+#[test]
+fn the_webgpu_backend_refuses_past_its_tiers_limits_with_the_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let default = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tiers/webgpu/default.toml"),
+    )
+    .unwrap();
+    let tier = |name: &str, field: &str, value: u32| {
+        let text: String = default
+            .lines()
+            .map(|l| match l.split_once(" = ") {
+                Some(("name", _)) => format!("name = \"{name}\""),
+                Some((k, _)) if k == field => format!("{k} = {value}"),
+                _ => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let path = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    for (path, ao, expected) in [
+        (
+            tier("four", "max_color_attachments", 4),
+            "hbao+",
+            "maxColorAttachments is 4",
+        ),
+        (
+            tier("narrow", "max_color_attachment_bytes_per_sample", 16),
+            "hbao+",
+            "maxColorAttachmentBytesPerSample is 16",
+        ),
+        (
+            tier("small", "max_texture_dimension_2d", 256),
+            "ssao",
+            "maxTextureDimension2D 256",
+        ),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_portloss"))
+            .args([
+                "run",
+                "--profile",
+                "webgpu",
+                "--scene",
+                "hall",
+                "--size",
+                "320x180",
+            ])
+            .args(["--ao", ao, "--no-truth", "--frames", "1", "--warmup", "0"])
+            .arg("--webgpu-tier")
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{}: {stderr}", path.display());
+        assert!(stderr.contains(expected), "{stderr}");
+        assert!(stderr.contains("webgpu-limit"), "{stderr}");
+    }
+}
+
+/// A pass constant no stage declares is refused with WebGPU's rule; the default tier runs.
+#[test]
+fn a_pass_constant_no_wgsl_stage_declares_is_refused() {
+    let mut rig = Rig::open_one(Under::Webgpu(
+        portloss::webgpu::tier::WebgpuTier::default_tier(),
+    ))
+    .unwrap();
+    let gpu = rig.gpu();
+    let ok = gpu
+        .program_with_defines(
+            "fullscreen.vert",
+            "ssao.frag",
+            &[],
+            &[("SAMPLES", "8".to_string())],
+        )
+        .unwrap();
+    gpu.delete_program(ok);
+    let e = gpu
+        .program_with_defines(
+            "fullscreen.vert",
+            "ssao.frag",
+            &[],
+            &[("SAMPLE_COUNT", "8".to_string())],
+        )
+        .unwrap_err();
+    let text = format!("{e:#}");
+    assert!(text.contains("declares `override SAMPLE_COUNT`"), "{text}");
+    assert!(text.contains("WebGPU § 10.1.2"), "{text}");
+}
+
+/// `portloss check` on a WGSL entry file expands its `#include`s from its folder, and an error
+/// in the included library names that file and its line, with the rule.
+#[test]
+fn check_names_the_library_file_and_line_of_a_wgsl_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("lib.wgsl"),
+        "fn f() -> f32 {\n    return 1.0 +;\n}\n",
+    )
+    .unwrap();
+    let entry = dir.path().join("entry.frag.wgsl");
+    std::fs::write(
+        &entry,
+        "#include \"lib.wgsl\"\n@fragment fn fs_main() -> @location(0) vec4f {\n    return vec4f(f());\n}\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .arg("check")
+        .arg(&entry)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let lib = dir.path().join("lib.wgsl");
     assert!(
-        result["normal_max_deg"].as_f64().unwrap() <= NORMAL_DEG,
-        "{result}"
+        stdout.contains(&format!("line 2 of {}", lib.display())),
+        "{stdout}"
     );
+    assert!(stdout.contains("[rule: WGSL grammar"), "{stdout}");
 }

@@ -6,3 +6,32 @@ pub mod ao;
 pub mod browser_page;
 pub mod tolerance;
 pub mod truth;
+
+use portloss::cli::run::{run, RunArgs, RunSummary};
+use portloss::scene::{Scene, Size};
+
+/// `portloss run --profile all` on built-in `scene` at `size` with `extra` flags, no truth, one
+/// frame, into `out`.
+pub fn run_all(
+    scene: &str,
+    (w, h): (u32, u32),
+    extra: &[&str],
+    out: &std::path::Path,
+) -> RunSummary {
+    let mut argv = vec![
+        "--profile",
+        "all",
+        "--no-truth",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--quiet",
+    ];
+    argv.extend_from_slice(extra);
+    let mut args: RunArgs = portloss::rig::args_from(&argv).unwrap();
+    args.scene = Scene::builtin(scene);
+    args.size = Some(Size::new(w, h).unwrap());
+    args.out = out.to_path_buf();
+    run(&args).unwrap()
+}
