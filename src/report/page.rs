@@ -55,7 +55,7 @@ const CHANGES: [(&str, &[&str]); 7] = [
     ("float targets → values packed into RGBA8", &["RGBA8"]),
     ("one-channel R32F → four-channel RGBA float", &["R32F"]),
     (
-        "tessellation shaders → PN evaluated on the CPU or in the vertex shader",
+        "tessellation shaders → PN evaluated on the CPU, in the vertex shader or in a compute pass",
         &["tessellation shaders", "no instancing"],
     ),
     (
@@ -63,6 +63,16 @@ const CHANGES: [(&str, &[&str]); 7] = [
         &["constant loop bound"],
     ),
 ];
+
+/// What every pass changes under webgpu, beside the fallbacks the table lists.
+const WEBGPU_CHANGES: &str = "Under webgpu every pass is its WGSL port (wgsl/, the same math as \
+    glsl_shared/, validated by naga with WebGPU's rules and run here through naga's GLSL on the \
+    OpenGL 4.5 context): texelFetch → textureLoad; loose uniforms → one uniform buffer a stage \
+    (a bind group); #define constants → pipeline-overridable constants; WebGPU's framebuffer and \
+    textures count rows from the top, so each entry file turns @builtin(position) into gl4's y-up \
+    pixel and reads textures at flipped rows (wgsl/texel.wgsl); clip-space depth is [0, w], so \
+    the geometry pass's vertex stage maps gl4's projection onto it. The timings are naga's GLSL on \
+    this machine's driver, not a browser's WebGPU.";
 
 /// One run as the page uses it.
 #[derive(Clone, Copy)]
@@ -566,6 +576,7 @@ fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String
             let why = if r.passes(None).contains(&PassId::Tessellate) {
                 let on = match kind {
                     ProfileKind::Webgl2 => "in the vertex shader on the lattice",
+                    ProfileKind::Webgpu => "in a WGSL compute pass on the lattice",
                     _ => "on the CPU lattice",
                 };
                 format!(
@@ -1298,6 +1309,12 @@ fn port_changes(runs: &[Run]) -> String {
                 }
             ));
         }
+    }
+    if runs
+        .iter()
+        .any(|r| r.profile(ProfileKind::Webgpu).is_some())
+    {
+        s += &para(WEBGPU_CHANGES);
     }
     if t.is_empty() {
         return para("Every web profile ran every pass as gl4 does: no fallback was needed.") + &s;

@@ -239,7 +239,7 @@ fn webgpu_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, level: u32) -> Result<T
         record: PassRecord {
             pass: PassId::Tessellate,
             fallback: Some(
-                "WebGPU has no tessellation stages: PN evaluated by a WGSL compute pass on the \
+                "WebGPU has no tessellation shaders: PN evaluated by a WGSL compute pass on the \
                  lattice, written to a storage buffer"
                     .into(),
             ),

@@ -435,8 +435,8 @@ fn bad_choices_are_clap_errors_with_the_valid_values() {
     let dir = tempfile::tempdir().unwrap();
     for (args, values) in [
         (
-            &["run", "--profile", "webgpu"][..],
-            "[possible values: gl4, webgl1, webgl2, both, all]",
+            &["run", "--profile", "vulkan"][..],
+            "[possible values: gl4, webgl1, webgl2, webgpu, both, all]",
         ),
         (
             &["run", "--ao", "ssao,gtao"][..],
