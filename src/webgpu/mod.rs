@@ -1,7 +1,8 @@
-//! The WebGPU side of portloss (issue 13, begun): WGSL validated as a WebGPU page's
-//! `createShaderModule` would take it ([`wgsl`], `portloss check FILE.wgsl`), and the first
-//! WGSL pass, PN tessellation as a compute pass ([`pn`]), run through naga's GLSL output. There
-//! is no `webgpu` profile yet: the other passes are not written in WGSL.
+//! The WebGPU side of portloss: WGSL validated as a WebGPU page's `createShaderModule` would
+//! take it ([`wgsl`], `portloss check FILE.wgsl`), a stage made ready for the OpenGL 4.5 context
+//! by naga's GLSL back end with its bindings ([`program`]), WebGPU's limits as tier data
+//! ([`tier`]) and PN tessellation as a compute pass ([`pn`]). The `webgpu` profile runs every pass
+//! from `wgsl/` through them ([`crate::render::webgpu_native`]).
 
 pub mod pn;
 pub mod program;
