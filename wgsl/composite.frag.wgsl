@@ -1,10 +1,7 @@
 // Composite: the shade pass's lighting (lighting.wgsl) times the blurred AO, textureLoad.
-// Overrides: PACKED_NORMALS (the G-buffer layout; WebGPU's is float: 0), and the thesis' fault
-// THESIS_AO_SQUARED (GLSL #ifdef; src/passes/ao/mod.rs defines it as 1 only when reproduced).
+// WebGPU's G-buffer is float (gbuffer.wgsl); the thesis' doubled composite is gl4's and
+// webgl1's fault only.
 // The pixel is made y up from uSize.y, the height of the output (texel.wgsl).
-
-override PACKED_NORMALS: i32 = 0;
-override THESIS_AO_SQUARED: i32 = 0;
 
 struct FragmentUniforms {
     uSize: vec4f,          // (w, h, 1/w, 1/h): glsl_es2's texture2D needs it; here the y flip
@@ -24,11 +21,6 @@ fn fs_main(@builtin(position) pos: vec4f) -> @location(0) vec4f {
     if (!gbufferCovered(g)) {
         return vec4f(kBackground, 1.0);
     }
-    var ao = loadUp(uAo, p).x;
-    if (THESIS_AO_SQUARED != 0) {
-        // The thesis' fault (src/thesis/faults.rs): its composite multiply-blended the AO and
-        // was drawn twice, so the frame shows AO squared.
-        ao *= ao;
-    }
+    let ao = loadUp(uAo, p).x;
     return vec4f(lit(gbufferNormal(g)) * ao, 1.0);
 }

@@ -1,25 +1,14 @@
-// Reading a texel g of the geometry pass's G-buffer (src/passes/geometry.rs): the float layout
-// (view-space normal, linear depth; depth 0 = background) or the RGBA8 one (n * 0.5 + 0.5,
-// alpha 1 where covered; the depth is packed in a second target). WebGPU's G-buffer is always
-// float (float-renderable targets): PACKED_NORMALS is 0 there; the RGBA8 branch is kept only so
-// that the library matches glsl_shared/gbuffer.glsl.
+// Reading a texel g of the geometry pass's G-buffer (src/passes/geometry.rs): (view-space unit
+// normal, linear depth; depth 0 = background). WebGPU renders into float targets in its core,
+// so there is only glsl_shared/gbuffer.glsl's float layout here (webgl1's RGBA8 packing is not
+// ported: no WebGPU tier needs it).
 //
-// Before the #include, the entry file defines:
-//   override PACKED_NORMALS: i32    1: the RGBA8 layout; 0: the float one (WebGPU: 0)
+// Needs nothing from the entry file.
 
-#include "packing.wgsl"
-
-// The normal as stored (unit within the storage's precision).
 fn gbufferNormal(g: vec4f) -> vec3f {
-    if (PACKED_NORMALS != 0) {
-        return unpackNormal(g);
-    }
     return g.xyz;
 }
 
 fn gbufferCovered(g: vec4f) -> bool {
-    if (PACKED_NORMALS != 0) {
-        return g.w > 0.5;
-    }
     return g.w > 0.0;
 }

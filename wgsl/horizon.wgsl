@@ -13,14 +13,10 @@
 //                                          0 = background
 //   fn cellDepthAt(cell: vec2f) -> f32     linear view depth at a cell of the march grid (below)
 //
-// The thesis' faults (src/thesis/faults.rs), GLSL #ifdef switches that src/passes/ao/mod.rs
-// defines as 1 only when reproduced, are declared here (0: the correct pass):
-//   THESIS_FLOOR_FOR_ROUND, THESIS_LINEAR_PACKED_DEPTH.
+// The thesis' faults (src/thesis/faults.rs) are glsl_shared/horizon.glsl's only: they are of
+// its GL code, and webgpu reproduces none.
 
 #include "view.wgsl"
-
-override THESIS_FLOOR_FOR_ROUND: i32 = 0;
-override THESIS_LINEAR_PACKED_DEPTH: i32 = 0;
 
 // The grid the march steps over, cell c being pixel c * scale + offset: HBAO's cells are the
 // full-resolution pixels (size = the image's, scale 1, offset 0); HBAO+'s the texels of one
@@ -59,11 +55,8 @@ fn reconstructNormal(P: vec3f, pix: vec2f, size: vec4f, proj: vec4f) -> vec3f {
 }
 
 // A sample's offset snapped to the grid: rounded (floor(x + 0.5), as the GLSL writes it: GLSL
-// ES 1.00 has no round), or, reproducing the thesis' fault (src/thesis/faults.rs), floored.
+// ES 1.00 has no round).
 fn snapOffset(v: vec2f) -> vec2f {
-    if (THESIS_FLOOR_FOR_ROUND != 0) {
-        return floor(v);
-    }
     return floor(v + 0.5);
 }
 
@@ -152,13 +145,7 @@ fn horizonAo(pix: vec2f, cell: vec2f, d: f32, jit: vec3f, grid: Grid, size: vec4
             let rayPx = max(t * t * radiusCells * grid.scale, 1.0);
             let sp = pix + snapOffset(rayPx * dir);
             if (inside(sp, size)) {
-                var sd: f32;
-                if (THESIS_LINEAR_PACKED_DEPTH != 0) {
-                    sd = depthAt(pix + rayPx * dir);
-                } else {
-                    sd = depthAt(sp);
-                }
-                addSample(sp, sd, P, N, Vv, n, npLen, R2, bias, size, proj, &top, &gTop, &occDir,
+                addSample(sp, depthAt(sp), P, N, Vv, n, npLen, R2, bias, size, proj, &top, &gTop, &occDir,
                           &vvPrev);
             }
         }
@@ -171,16 +158,7 @@ fn horizonAo(pix: vec2f, cell: vec2f, d: f32, jit: vec3f, grid: Grid, size: vec4
             if (!inside(sc, grid.size)) { continue; }
             let sp = cellPixel(sc, grid);
             if (!inside(sp, size)) { continue; }
-            var sd: f32;
-            if (THESIS_LINEAR_PACKED_DEPTH != 0) {
-                // The thesis' fault (src/thesis/faults.rs): the packed depth read at the
-                // sample's own position through a LINEAR sampler, which blends neighbouring
-                // texels' bytes.
-                sd = cellDepthAt(cell + ray * dir);
-            } else {
-                sd = cellDepthAt(sc);
-            }
-            addSample(sp, sd, P, N, Vv, n, npLen, R2, bias, size, proj, &top, &gTop, &occDir,
+            addSample(sp, cellDepthAt(sc), P, N, Vv, n, npLen, R2, bias, size, proj, &top, &gTop, &occDir,
                       &vvPrev);
         }
         occ += npLen * occDir;

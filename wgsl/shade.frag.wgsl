@@ -1,8 +1,6 @@
 // Plain shading from the G-buffer (lighting.wgsl), textureLoad.
-// Overrides: PACKED_NORMALS (the G-buffer layout; WebGPU's is float: 0).
+// WebGPU's G-buffer is float (gbuffer.wgsl).
 // The pixel is made y up from uSize.y, the height of the output (texel.wgsl).
-
-override PACKED_NORMALS: i32 = 0;
 
 struct FragmentUniforms {
     uSize: vec4f,          // (w, h, 1/w, 1/h): glsl_es2's texture2D needs it; here the y flip

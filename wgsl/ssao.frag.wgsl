@@ -1,12 +1,11 @@
 // SSAO (ssao.wgsl), textureLoad: depth from R32F, normals from the float G-buffer, kernel and
 // noise from float textures.
-// Overrides: SAMPLES, PACKED_NORMALS (WebGPU's G-buffer is float: 0).
+// Overrides: SAMPLES. WebGPU's G-buffer is float (gbuffer.wgsl).
 // Defaults when the pipeline sets no constants: the AoParams defaults.
 // The pixel is made y up from uSize.y, the height of the output (texel.wgsl); the kernel and
 // the noise are CPU tables, read by their rows as uploaded (texel.wgsl loadTable).
 
 override SAMPLES: i32 = 16;
-override PACKED_NORMALS: i32 = 0;
 
 struct FragmentUniforms {
     uSize: vec4f,          // (w, h, 1/w, 1/h)

@@ -5,6 +5,7 @@ use super::ao::size_vec4;
 use super::geometry::{GBufferLayout, GeometryPass};
 use super::{PassId, PassRecord};
 use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
+use crate::profile::ProfileKind;
 use anyhow::{bail, Result};
 use serde_json::json;
 
@@ -20,11 +21,16 @@ impl ShadePass {
     /// capability query (float targets or not).
     pub fn new(gpu: &mut dyn Gpu, width: u32, height: u32) -> Result<ShadePass> {
         let packed_normals = !gpu.float_targets();
+        // The WGSL pass has one G-buffer layout (float: wgsl/gbuffer.wgsl), nothing to choose.
+        let defines = match gpu.profile() {
+            ProfileKind::Webgpu => vec![],
+            _ => vec![("PACKED_NORMALS", u8::from(packed_normals).to_string())],
+        };
         let program = gpu.program_with_defines(
             "fullscreen.vert",
             "shade.frag",
             &FULLSCREEN_ATTRIBUTES,
-            &[("PACKED_NORMALS", u8::from(packed_normals).to_string())],
+            &defines,
         )?;
         let output = gpu.create_target(width, height, &[ColorFormat::Rgba8], false)?;
         Ok(ShadePass {

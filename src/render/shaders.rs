@@ -129,7 +129,7 @@ const WGSL_ENTRIES: Table = &[
 
 /// The WGSL library webgpu's entry files `#include`.
 const WGSL_LIBRARY: Table = shader_table!("wgsl":
-    "texel.wgsl", "packing.wgsl", "gbuffer.wgsl", "view.wgsl", "lighting.wgsl", "interleave.wgsl", "ssao.wgsl", "horizon.wgsl", "blur.wgsl",
+    "texel.wgsl", "gbuffer.wgsl", "view.wgsl", "lighting.wgsl", "interleave.wgsl", "ssao.wgsl", "horizon.wgsl", "blur.wgsl",
 );
 
 /// gl4's tessellation stages, which webgl2 does not have.
