@@ -4,8 +4,8 @@
 use super::ao::size_vec4;
 use super::geometry::{GBufferLayout, GeometryPass};
 use super::{PassId, PassRecord};
-use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
 use crate::profile::ProfileKind;
+use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
 use anyhow::{bail, Result};
 use serde_json::json;
 

@@ -537,3 +537,144 @@ fn check_names_the_library_file_and_line_of_a_wgsl_error() {
     );
     assert!(stdout.contains("[rule: WGSL grammar"), "{stdout}");
 }
+
+/// The page for [`the_wgsl_ssao_pass_in_chromiums_webgpu_gives_portloss_webgpu_image`]: the
+/// SSAO pass (`fullscreen.vert` + `ssao.frag`, the pass's SAMPLES as a pipeline constant) drawn
+/// into an r32float target from the inputs portloss's webgpu rig gave it (linear depth, G-buffer,
+/// kernel, noise, uniforms), read back and compared with what that rig's pass wrote.
+const SSAO_SCRIPT: &str = r#"
+(async () => {
+  const r = {};
+  try {
+    const adapter = await navigator.gpu.requestAdapter();
+    const device = await adapter.requestDevice();
+    device.pushErrorScope('validation');
+    const [w, h] = [DATA.width, DATA.height];
+    const texture = (tw, th, format, floats, channels) => {
+      const t = device.createTexture({size: [tw, th], format,
+        usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST});
+      device.queue.writeTexture({texture: t}, new Float32Array(floats),
+        {bytesPerRow: tw * channels * 4}, [tw, th]);
+      return t;
+    };
+    const depth = texture(w, h, 'r32float', DATA.depth, 1);
+    const gbuffer = texture(w, h, 'rgba32float', DATA.gbuffer, 4);
+    const kernel = texture(DATA.kernel[0], DATA.kernel[1], 'rgba32float', DATA.kernel[2], 4);
+    const noise = texture(DATA.noise[0], DATA.noise[1], 'rgba32float', DATA.noise[2], 4);
+    const uniforms = device.createBuffer({size: 48,
+      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
+    device.queue.writeBuffer(uniforms, 0, new Float32Array(DATA.uniforms));
+    const module = code => device.createShaderModule({code});
+    const pipeline = device.createRenderPipeline({layout: 'auto',
+      vertex: {module: module(DATA.vertex), entryPoint: 'vs_main'},
+      fragment: {module: module(DATA.fragment), entryPoint: 'fs_main',
+        constants: {SAMPLES: DATA.samples}, targets: [{format: 'r32float'}]}});
+    const group0 = device.createBindGroup({layout: pipeline.getBindGroupLayout(0), entries: []});
+    const group1 = device.createBindGroup({layout: pipeline.getBindGroupLayout(1), entries: [
+      {binding: 0, resource: {buffer: uniforms}},
+      {binding: 1, resource: depth.createView()},
+      {binding: 2, resource: gbuffer.createView()},
+      {binding: 3, resource: kernel.createView()},
+      {binding: 4, resource: noise.createView()}]});
+    const target = device.createTexture({size: [w, h], format: 'r32float',
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC});
+    const read = device.createBuffer({size: w * h * 4,
+      usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST});
+    const enc = device.createCommandEncoder();
+    const pass = enc.beginRenderPass({colorAttachments: [{view: target.createView(),
+      loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0]}]});
+    pass.setPipeline(pipeline);
+    pass.setBindGroup(0, group0);
+    pass.setBindGroup(1, group1);
+    pass.draw(3);
+    pass.end();
+    enc.copyTextureToBuffer({texture: target}, {buffer: read, bytesPerRow: w * 4}, [w, h]);
+    device.queue.submit([enc.finish()]);
+    await read.mapAsync(GPUMapMode.READ);
+    const got = new Float32Array(read.getMappedRange());
+    let maxAbs = 0, differing = 0, sum = 0;
+    for (let i = 0; i < got.length; i++) {
+      const d = Math.abs(got[i] - DATA.expected[i]);
+      maxAbs = Math.max(maxAbs, d);
+      if (d > 0) differing++;
+      sum += d;
+    }
+    const e = await device.popErrorScope();
+    if (e) r.error = e.message;
+    Object.assign(r, {pixels: got.length, max_abs: maxAbs, differing, mean_abs: sum / got.length});
+  } catch (e) { r.error = String(e); }
+  console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
+})();
+"#;
+
+/// The raw SSAO image of a real browser's WebGPU against portloss's webgpu profile: the same WGSL
+/// and the same inputs, Tint on SwiftShader against naga's GLSL on llvmpipe. Measured here
+/// (Chromium 156, hall at 320x180, 16 samples): all 57 600 pixels equal to the bit.
+const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn the_wgsl_ssao_pass_in_chromiums_webgpu_gives_portloss_webgpu_image() {
+    use portloss::passes::ao::tables::AoTables;
+    use portloss::passes::ao::{AoParams, ViewUniforms};
+    use portloss::passes::FrameParams;
+    use portloss::profile::ProfileKind;
+    use portloss::render::shaders;
+    use portloss::scene::AoMethod;
+    let (w, h) = (320, 180);
+    let (mesh, camera) = crate::support::ao::hall();
+    let params = AoParams::default();
+    let run = crate::support::ao::with_gpu(
+        &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
+        |gpu| {
+            crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), AoMethod::Ssao, &params, 1)
+        },
+    )
+    .unwrap();
+    // The G-buffer texel: view normal, linear depth (rows top-down, as WebGPU stores them).
+    let gbuffer: Vec<f32> = run
+        .gbuffer
+        .normals
+        .iter()
+        .zip(&run.gbuffer.depth)
+        .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
+        .collect();
+    let tables = AoTables::new(&params);
+    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
+    let uniforms: Vec<f32> = view
+        .size
+        .iter()
+        .chain(&view.proj_info)
+        .copied()
+        .chain([
+            params.radius,
+            params.ssao_bias_px,
+            params.intensity,
+            view.far,
+        ])
+        .collect();
+    // Not a trivial image: the hall's occlusion is there to be computed alike.
+    let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / run.unblurred.len() as f64;
+    assert!(mean < 0.95, "mean raw SSAO {mean}");
+    assert!(run.unblurred.iter().any(|&v| v < 0.5));
+    let source = |file| shaders::load(ProfileKind::Webgpu, file, &[]).unwrap().text;
+    let data = serde_json::json!({
+        "width": w, "height": h,
+        "depth": run.depth, "gbuffer": gbuffer,
+        "kernel": tables.kernel_f32(), "noise": tables.noise_f32(),
+        "uniforms": uniforms, "samples": params.ssao_samples,
+        "vertex": source("fullscreen.vert"), "fragment": source("ssao.frag"),
+        "expected": run.unblurred,
+    });
+    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{SSAO_SCRIPT}"));
+    println!("Chromium WebGPU vs portloss webgpu, raw SSAO, hall {w}x{h}: {result}");
+    assert!(result.get("error").is_none(), "{result}");
+    assert_eq!(result["pixels"], (w * h) as u64);
+    assert!(
+        result["max_abs"].as_f64().unwrap() <= SSAO_BROWSER_MAX_ABS,
+        "{result}"
+    );
+}
