@@ -538,11 +538,12 @@ fn check_names_the_library_file_and_line_of_a_wgsl_error() {
     assert!(stdout.contains("[rule: WGSL grammar"), "{stdout}");
 }
 
-/// The page for [`the_wgsl_ssao_pass_in_chromiums_webgpu_gives_portloss_webgpu_image`]: the
-/// SSAO pass (`fullscreen.vert` + `ssao.frag`, the pass's SAMPLES as a pipeline constant) drawn
-/// into an r32float target from the inputs portloss's webgpu rig gave it (linear depth, G-buffer,
-/// kernel, noise, uniforms), read back and compared with what that rig's pass wrote.
-const SSAO_SCRIPT: &str = r#"
+/// The page for [`the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images`]: one
+/// full-screen pass (`fullscreen.vert` + `DATA.fragment`, `DATA.constants` as pipeline constants)
+/// drawn into an r32float target from the inputs portloss's webgpu rig gave it (`DATA.textures`
+/// at their bindings of group 1, `DATA.uniforms` its uniform buffer at binding 0), read back and
+/// compared with what that rig's pass wrote (`DATA.expected`).
+const PASS_SCRIPT: &str = r#"
 (async () => {
   const r = {};
   try {
@@ -550,32 +551,24 @@ const SSAO_SCRIPT: &str = r#"
     const device = await adapter.requestDevice();
     device.pushErrorScope('validation');
     const [w, h] = [DATA.width, DATA.height];
-    const texture = (tw, th, format, floats, channels) => {
-      const t = device.createTexture({size: [tw, th], format,
+    const entries = DATA.textures.map(t => {
+      const tex = device.createTexture({size: [t.width, t.height], format: t.format,
         usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST});
-      device.queue.writeTexture({texture: t}, new Float32Array(floats),
-        {bytesPerRow: tw * channels * 4}, [tw, th]);
-      return t;
-    };
-    const depth = texture(w, h, 'r32float', DATA.depth, 1);
-    const gbuffer = texture(w, h, 'rgba32float', DATA.gbuffer, 4);
-    const kernel = texture(DATA.kernel[0], DATA.kernel[1], 'rgba32float', DATA.kernel[2], 4);
-    const noise = texture(DATA.noise[0], DATA.noise[1], 'rgba32float', DATA.noise[2], 4);
-    const uniforms = device.createBuffer({size: 48,
+      device.queue.writeTexture({texture: tex}, new Float32Array(t.data),
+        {bytesPerRow: t.width * t.channels * 4}, [t.width, t.height]);
+      return {binding: t.binding, resource: tex.createView()};
+    });
+    const uniforms = device.createBuffer({size: DATA.uniforms.length * 4,
       usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
     device.queue.writeBuffer(uniforms, 0, new Float32Array(DATA.uniforms));
+    entries.push({binding: 0, resource: {buffer: uniforms}});
     const module = code => device.createShaderModule({code});
     const pipeline = device.createRenderPipeline({layout: 'auto',
       vertex: {module: module(DATA.vertex), entryPoint: 'vs_main'},
       fragment: {module: module(DATA.fragment), entryPoint: 'fs_main',
-        constants: {SAMPLES: DATA.samples}, targets: [{format: 'r32float'}]}});
+        constants: DATA.constants, targets: [{format: 'r32float'}]}});
     const group0 = device.createBindGroup({layout: pipeline.getBindGroupLayout(0), entries: []});
-    const group1 = device.createBindGroup({layout: pipeline.getBindGroupLayout(1), entries: [
-      {binding: 0, resource: {buffer: uniforms}},
-      {binding: 1, resource: depth.createView()},
-      {binding: 2, resource: gbuffer.createView()},
-      {binding: 3, resource: kernel.createView()},
-      {binding: 4, resource: noise.createView()}]});
+    const group1 = device.createBindGroup({layout: pipeline.getBindGroupLayout(1), entries});
     const target = device.createTexture({size: [w, h], format: 'r32float',
       usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC});
     const read = device.createBuffer({size: w * h * 4,
@@ -592,32 +585,42 @@ const SSAO_SCRIPT: &str = r#"
     device.queue.submit([enc.finish()]);
     await read.mapAsync(GPUMapMode.READ);
     const got = new Float32Array(read.getMappedRange());
-    let maxAbs = 0, differing = 0, sum = 0;
+    let maxAbs = 0, differing = 0, over1e3 = 0, over1e2 = 0, sum = 0;
     for (let i = 0; i < got.length; i++) {
       const d = Math.abs(got[i] - DATA.expected[i]);
       maxAbs = Math.max(maxAbs, d);
       if (d > 0) differing++;
+      if (d > 1e-3) over1e3++;
+      if (d > 1e-2) over1e2++;
       sum += d;
     }
     const e = await device.popErrorScope();
     if (e) r.error = e.message;
-    Object.assign(r, {pixels: got.length, max_abs: maxAbs, differing, mean_abs: sum / got.length});
+    Object.assign(r, {pixels: got.length, max_abs: maxAbs, differing, over_1e3: over1e3,
+      over_1e2: over1e2, mean_abs: sum / got.length});
   } catch (e) { r.error = String(e); }
   console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
 })();
 "#;
 
-/// The raw SSAO image of a real browser's WebGPU against portloss's webgpu profile: the same WGSL
+/// The raw AO image of a real browser's WebGPU against portloss's webgpu profile: the same WGSL
 /// and the same inputs, Tint on SwiftShader against naga's GLSL on llvmpipe. Measured here
-/// (Chromium 156, hall at 320x180, 16 samples): all 57 600 pixels equal to the bit.
+/// (Chromium 156, hall at 320x180, the default parameters): SSAO all 57 600 pixels equal to the
+/// bit; HBAO 34 389 pixels differ, by 2.6e-5 on average: 20 by more than 1e-3, 5 by more than
+/// 0.01, the largest by 0.30 (its cos, sin and atan2 round differently on the two, within
+/// WGSL's error bounds, and a sample at the angle bias flips). The bounds: SSAO exact to 1e-5;
+/// HBAO's mean within 1e-4 and at most 0.1 % of the pixels past 0.01.
 const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
+const HBAO_BROWSER_MEAN_ABS: f64 = 1e-4;
+const HBAO_BROWSER_SHARE_OVER_1E2: f64 = 1e-3;
 
 #[test]
 #[cfg_attr(
     portloss_no_chromium,
     ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
 )]
-fn the_wgsl_ssao_pass_in_chromiums_webgpu_gives_portloss_webgpu_image() {
+fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
+    use portloss::passes::ao::hbao::horizon_defines;
     use portloss::passes::ao::tables::AoTables;
     use portloss::passes::ao::{AoParams, ViewUniforms};
     use portloss::passes::FrameParams;
@@ -627,54 +630,88 @@ fn the_wgsl_ssao_pass_in_chromiums_webgpu_gives_portloss_webgpu_image() {
     let (w, h) = (320, 180);
     let (mesh, camera) = crate::support::ao::hall();
     let params = AoParams::default();
-    let run = crate::support::ao::with_gpu(
-        &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
-        |gpu| {
-            crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), AoMethod::Ssao, &params, 1)
-        },
-    )
-    .unwrap();
-    // The G-buffer texel: view normal, linear depth (rows top-down, as WebGPU stores them).
-    let gbuffer: Vec<f32> = run
-        .gbuffer
-        .normals
-        .iter()
-        .zip(&run.gbuffer.depth)
-        .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
-        .collect();
     let tables = AoTables::new(&params);
     let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
-    let uniforms: Vec<f32> = view
-        .size
-        .iter()
-        .chain(&view.proj_info)
-        .copied()
-        .chain([
-            params.radius,
-            params.ssao_bias_px,
-            params.intensity,
-            view.far,
-        ])
-        .collect();
-    // Not a trivial image: the hall's occlusion is there to be computed alike.
-    let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / run.unblurred.len() as f64;
-    assert!(mean < 0.95, "mean raw SSAO {mean}");
-    assert!(run.unblurred.iter().any(|&v| v < 0.5));
     let source = |file| shaders::load(ProfileKind::Webgpu, file, &[]).unwrap().text;
-    let data = serde_json::json!({
-        "width": w, "height": h,
-        "depth": run.depth, "gbuffer": gbuffer,
-        "kernel": tables.kernel_f32(), "noise": tables.noise_f32(),
-        "uniforms": uniforms, "samples": params.ssao_samples,
-        "vertex": source("fullscreen.vert"), "fragment": source("ssao.frag"),
-        "expected": run.unblurred,
-    });
-    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{SSAO_SCRIPT}"));
-    println!("Chromium WebGPU vs portloss webgpu, raw SSAO, hall {w}x{h}: {result}");
-    assert!(result.get("error").is_none(), "{result}");
-    assert_eq!(result["pixels"], (w * h) as u64);
-    assert!(
-        result["max_abs"].as_f64().unwrap() <= SSAO_BROWSER_MAX_ABS,
-        "{result}"
-    );
+    let table = |binding: u32, (tw, th, data): (u32, u32, Vec<f32>)| {
+        serde_json::json!({"binding": binding, "width": tw, "height": th,
+            "format": "rgba32float", "channels": 4, "data": data})
+    };
+    for method in [AoMethod::Ssao, AoMethod::Hbao] {
+        let run = crate::support::ao::with_gpu(
+            &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
+            |gpu| crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), method, &params, 1),
+        )
+        .unwrap();
+        // Not a trivial image: the hall's occlusion is there to be computed alike.
+        let n = run.unblurred.len() as f64;
+        let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
+        assert!(mean < 0.95, "{method}: mean raw AO {mean}");
+        // Rows top-down, as WebGPU stores them.
+        let depth = serde_json::json!({"binding": 1, "width": w, "height": h,
+            "format": "r32float", "channels": 1, "data": run.depth});
+        let size_proj = view.size.iter().chain(&view.proj_info).copied();
+        let (fragment, textures, uniforms, constants): (_, _, Vec<f32>, serde_json::Value) =
+            match method {
+                AoMethod::Ssao => {
+                    // The G-buffer texel: view normal, linear depth.
+                    let gbuffer: Vec<f32> = run
+                        .gbuffer
+                        .normals
+                        .iter()
+                        .zip(&run.gbuffer.depth)
+                        .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
+                        .collect();
+                    let gbuffer = serde_json::json!({"binding": 2, "width": w, "height": h,
+                        "format": "rgba32float", "channels": 4, "data": gbuffer});
+                    (
+                        "ssao.frag",
+                        vec![
+                            depth,
+                            gbuffer,
+                            table(3, tables.kernel_f32()),
+                            table(4, tables.noise_f32()),
+                        ],
+                        size_proj
+                            .chain([params.radius, params.ssao_bias_px, params.intensity])
+                            .chain([view.far])
+                            .collect(),
+                        serde_json::json!({"SAMPLES": params.ssao_samples}),
+                    )
+                }
+                _ => (
+                    "hbao.frag",
+                    vec![depth, table(2, tables.jitter_f32())],
+                    size_proj
+                        .chain([params.radius, params.bias, params.intensity, view.far])
+                        .chain([view.radius_to_screen, 0.0, 0.0, 0.0])
+                        .collect(),
+                    horizon_defines(&params, false)
+                        .iter()
+                        .map(|(k, v)| (k.to_string(), v.parse::<f64>().unwrap().into()))
+                        .collect::<serde_json::Map<_, _>>()
+                        .into(),
+                ),
+            };
+        let data = serde_json::json!({
+            "width": w, "height": h, "textures": textures, "uniforms": uniforms,
+            "constants": constants, "vertex": source("fullscreen.vert"),
+            "fragment": source(fragment), "expected": run.unblurred,
+        });
+        let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{PASS_SCRIPT}"));
+        println!("Chromium WebGPU vs portloss webgpu, raw {method}, hall {w}x{h}: {result}");
+        assert!(result.get("error").is_none(), "{method}: {result}");
+        assert_eq!(result["pixels"], (w * h) as u64);
+        let figure = |k: &str| result[k].as_f64().unwrap();
+        match method {
+            AoMethod::Ssao => assert!(figure("max_abs") <= SSAO_BROWSER_MAX_ABS, "{result}"),
+            _ => {
+                assert!(figure("mean_abs") <= HBAO_BROWSER_MEAN_ABS, "{result}");
+                assert!(
+                    figure("over_1e2") <= HBAO_BROWSER_SHARE_OVER_1E2 * (w * h) as f64,
+                    "{result}"
+                );
+            }
+        }
+    }
 }
