@@ -166,9 +166,7 @@ pub trait Gpu {
         attributes: &[&str],
         defines: &[(&str, String)],
     ) -> Result<Program> {
-        let vs = shaders::load(self.profile(), vertex, defines)?;
-        let fs = shaders::load(self.profile(), fragment, defines)?;
-        self.link_program(&vs, &fs, attributes)
+        load_and_link(self, vertex, fragment, attributes, defines)
     }
 
     /// The PN tessellation program (`pn.vert`, `pn.tesc`, `pn.tese`, `geometry.frag`) with the
@@ -317,6 +315,20 @@ pub trait Gpu {
     /// Free a layer target's framebuffer (not the array; gl4; nothing on webgl1, which never
     /// has one).
     fn delete_layer_target(&mut self, target: LayerTarget);
+}
+
+/// What [`Gpu::program_with_defines`] does unless a backend says otherwise: both entry files of
+/// the profile loaded with the defines inserted, and linked.
+pub fn load_and_link<G: Gpu + ?Sized>(
+    gpu: &mut G,
+    vertex: &str,
+    fragment: &str,
+    attributes: &[&str],
+    defines: &[(&str, String)],
+) -> Result<Program> {
+    let vs = shaders::load(gpu.profile(), vertex, defines)?;
+    let fs = shaders::load(gpu.profile(), fragment, defines)?;
+    gpu.link_program(&vs, &fs, attributes)
 }
 
 /// A 2D texture array (gl4 only).

@@ -370,12 +370,11 @@ impl Gpu for NativeGpu {
         attributes: &[&str],
         defines: &[(&str, String)],
     ) -> Result<Program> {
+        // WGSL takes the defines as pipeline constants, not as text.
         if self.webgpu.is_some() {
             return self.link_wgsl_files(vertex, fragment, attributes, defines);
         }
-        let vs = shaders::load(self.profile(), vertex, defines)?;
-        let fs = shaders::load(self.profile(), fragment, defines)?;
-        self.link_program(&vs, &fs, attributes)
+        super::load_and_link(self, vertex, fragment, attributes, defines)
     }
 
     fn tess_program(&mut self, spacing: Spacing) -> Result<Program> {

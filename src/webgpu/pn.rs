@@ -13,7 +13,6 @@
 use anyhow::{anyhow, bail, Context, Result};
 use glam::Vec3;
 use glow::HasContext;
-use naga::back::glsl;
 
 use crate::render::native::NativeGpu;
 use crate::render::{Gpu, ShaderSource};
@@ -27,35 +26,16 @@ const WORKGROUP: u32 = 64;
 const CORNER_FLOATS: usize = 18;
 const OUTPUT_FLOATS: usize = 6;
 
-/// The WGSL translated by naga into GLSL 4.30 for its compute entry point `main`.
+/// The WGSL translated by naga into GLSL 4.30 for its compute entry point `main` (its three
+/// storage buffers at bindings 0-2), labelled `LABEL (naga GLSL)`.
+fn compute_stage() -> Result<ShaderSource> {
+    let source = ShaderSource::expand(LABEL, SOURCE, &|_, _| None)?;
+    Ok(super::program::translate(&source, naga::ShaderStage::Compute, "main", &[])?.source)
+}
+
+/// [`compute_stage`]'s GLSL text.
 pub fn glsl() -> Result<String> {
-    let (module, info) = super::wgsl::validated(LABEL, SOURCE).map_err(|e| anyhow!("{e}"))?;
-    let binding_map = (0..3)
-        .map(|binding| (naga::ResourceBinding { group: 0, binding }, binding as u8))
-        .collect();
-    let options = glsl::Options {
-        version: glsl::Version::Desktop(430),
-        writer_flags: glsl::WriterFlags::empty(),
-        binding_map,
-        zero_initialize_workgroup_memory: true,
-    };
-    let pipeline = glsl::PipelineOptions {
-        shader_stage: naga::ShaderStage::Compute,
-        entry_point: "main".into(),
-        multiview: None,
-    };
-    let mut out = String::new();
-    glsl::Writer::new(
-        &mut out,
-        &module,
-        &info,
-        &options,
-        &pipeline,
-        naga::proc::BoundsCheckPolicies::default(),
-    )
-    .and_then(|mut w| w.write())
-    .map_err(|e| anyhow!("{LABEL}: naga's GLSL back end: {e}"))?;
-    Ok(out)
+    Ok(compute_stage()?.text)
 }
 
 /// The patches of a patch mesh ([`crate::passes::tessellate::patch_mesh`]: one patch a
@@ -130,7 +110,7 @@ pub fn evaluate(
             lattice.len()
         );
     }
-    let source = ShaderSource::expand(&format!("{LABEL} (naga GLSL)"), &glsl()?, &|_, _| None)?;
+    let source = compute_stage()?;
     let program = gpu
         .link(&[(glow::COMPUTE_SHADER, &source)], &[], &[])
         .context("the PN compute pass")?;

@@ -301,18 +301,20 @@ fn sweep_adds_webgl2_rows() {
     }
 }
 
-/// webgl2 tessellates in the vertex shader (glsl_gl4/pn_lattice.vert, instanced a patch), webgl1
-/// on the CPU, both on the lattice of L splits of the same original PN patch: their G-buffers
-/// agree to rounding. Measured on the blob at L3, 320x180 (Mesa 22.3 llvmpipe): normals mean
-/// 6.3e-4° (max 0.034°), depth max 6.3e-7 relative, coverage identical. A lattice point on a
-/// patch edge is evaluated by each of its patches in the vertex shader and once on the CPU, so a
-/// silhouette pixel may fall on either side (the coverage bound).
+/// webgl2 tessellates in the vertex shader (glsl_gl4/pn_lattice.vert, instanced a patch), webgpu
+/// in a WGSL compute pass, webgl1 on the CPU, all on the lattice of L splits of the same
+/// original PN patch: their G-buffers agree to rounding. Measured on the blob at L3, 320x180
+/// (Mesa 22.3 llvmpipe), against webgl1's: webgl2 normals mean 6.3e-4° (max 0.034°), depth max
+/// 6.3e-7 relative; webgpu normals mean 4.3e-4° (max 0.028°), depth max 2.5e-6 (its raster is
+/// flipped: WebGPU's rows run top-down); coverage identical. A lattice point on a patch edge is
+/// evaluated by each of its patches on the GPU and once on the CPU, so a silhouette pixel may
+/// fall on either side (the coverage bound).
 const LATTICE_NORMAL_MEAN_DEG: f64 = 1e-3;
 const LATTICE_DEPTH_MAX_REL: f64 = 1e-5;
 const LATTICE_COVERAGE_PX: usize = 4;
 
 #[test]
-fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
+fn the_webgl2_and_webgpu_lattices_draw_webgl1s_cpu_lattice() {
     let dir = tempfile::tempdir().unwrap();
     let summary = run_all(
         "blob",
@@ -320,25 +322,28 @@ fn webgl2s_vertex_shader_lattice_draws_webgl1s_cpu_lattice() {
         &["--tess", "3"],
         &dir.path().join("out"),
     );
-    let (webgl1, webgl2) = (&summary.profiles[1], &summary.profiles[2]);
-    let tess = webgl2
-        .passes
-        .iter()
-        .find(|r| r.pass == PassId::Tessellate)
-        .expect("a tessellate record");
-    assert!(
-        tess.fallback
-            .as_deref()
-            .unwrap()
-            .contains("in the vertex shader"),
-        "{tess:?}"
-    );
-    assert_eq!(tess.params["triangles_per_patch"], 64);
-    let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &webgl2.gbuffer);
-    println!("webgl2 VS lattice vs webgl1 CPU lattice, blob L3: {d:?}");
-    assert!(d.normal_mean_deg <= LATTICE_NORMAL_MEAN_DEG, "{d:?}");
-    assert!(d.depth_max_rel <= LATTICE_DEPTH_MAX_REL, "{d:?}");
-    assert!(d.coverage_mismatch <= LATTICE_COVERAGE_PX, "{d:?}");
+    let webgl1 = &summary.profiles[1];
+    for (k, path, triangles) in [
+        (2, "in the vertex shader", "triangles_per_patch"),
+        (3, "compute pass", "lattice_triangles_per_patch"),
+    ] {
+        let web = &summary.profiles[k];
+        let tess = web
+            .passes
+            .iter()
+            .find(|r| r.pass == PassId::Tessellate)
+            .expect("a tessellate record");
+        assert!(tess.fallback.as_deref().unwrap().contains(path), "{tess:?}");
+        assert_eq!(tess.params[triangles], 64, "{tess:?}");
+        let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &web.gbuffer);
+        println!(
+            "{} lattice vs webgl1 CPU lattice, blob L3: {d:?}",
+            web.under.label()
+        );
+        assert!(d.normal_mean_deg <= LATTICE_NORMAL_MEAN_DEG, "{d:?}");
+        assert!(d.depth_max_rel <= LATTICE_DEPTH_MAX_REL, "{d:?}");
+        assert!(d.coverage_mismatch <= LATTICE_COVERAGE_PX, "{d:?}");
+    }
 }
 
 /// `tess --profile all`: webgl2's rows are its vertex-shader lattice, the same triangles as

@@ -338,38 +338,6 @@ fn every_wgsl_pass_compiles_in_chromiums_webgpu() {
     assert_eq!(result["pipelines"], 13, "{result}");
 }
 
-/// webgpu tessellates with the WGSL compute pass on the lattice, webgl1 on the CPU, both the
-/// lattice of L splits of the same PN patch: their G-buffers agree to rounding (the webgl2
-/// lattice test's bounds). Measured on the blob at L3, 320x180 (Mesa 22.3 llvmpipe): see the
-/// printed line.
-#[test]
-fn webgpus_compute_lattice_draws_webgl1s_cpu_lattice() {
-    let dir = tempfile::tempdir().unwrap();
-    let summary = crate::support::run_all(
-        "blob",
-        (320, 180),
-        &["--tess", "3"],
-        &dir.path().join("out"),
-    );
-    let (webgl1, webgpu) = (&summary.profiles[1], &summary.profiles[3]);
-    assert_eq!(webgpu.under.label(), "webgpu (default)");
-    let tess = webgpu
-        .passes
-        .iter()
-        .find(|r| r.pass == portloss::passes::PassId::Tessellate)
-        .expect("a tessellate record");
-    assert!(
-        tess.fallback.as_deref().unwrap().contains("compute pass"),
-        "{tess:?}"
-    );
-    assert_eq!(tess.params["lattice_triangles_per_patch"], 64);
-    let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &webgpu.gbuffer);
-    println!("webgpu compute lattice vs webgl1 CPU lattice, blob L3: {d:?}");
-    assert!(d.normal_mean_deg <= 1e-3, "{d:?}");
-    assert!(d.depth_max_rel <= 1e-5, "{d:?}");
-    assert!(d.coverage_mismatch <= 4, "{d:?}");
-}
-
 /// `tess --profile webgpu`: rows from the compute pass, the lattice's triangles, the computed
 /// points within the 1e-6 of the diagonal of the CPU PN module.
 #[test]
