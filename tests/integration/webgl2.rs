@@ -392,3 +392,406 @@ fn tess_gives_webgl2_rows_on_the_lattice() {
     assert!(w2["agree_pos_max_rel"].as_f64().unwrap() < 1e-6, "{w2}");
     assert!(w2["agree_normal_max_deg"].as_f64().unwrap() < 1e-3, "{w2}");
 }
+
+/// The flags that give Chromium a WebGL 2 context headless here: ANGLE on SwiftShader.
+const WEBGL2_FLAGS: [&str; 2] = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
+
+/// The page for [`every_webgl2_program_compiles_and_links_in_chromiums_webgl2`]: each shader
+/// through `compileShader`, each program through `linkProgram`, on a `webgl2` context; every
+/// failure with its info log.
+const PROGRAMS_SCRIPT: &str = r#"
+(() => {
+  const r = {compiled: 0, linked: 0, errors: []};
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (!gl) throw new Error('no WebGL 2 context');
+    const shaders = {};
+    for (const [label, source] of Object.entries(DATA.shaders)) {
+      const s = gl.createShader(label.endsWith('.vert') ? gl.VERTEX_SHADER : gl.FRAGMENT_SHADER);
+      gl.shaderSource(s, source);
+      gl.compileShader(s);
+      if (gl.getShaderParameter(s, gl.COMPILE_STATUS)) r.compiled++;
+      else r.errors.push(`${label}: ${gl.getShaderInfoLog(s)}`);
+      shaders[label] = s;
+    }
+    for (const [vertex, fragment] of DATA.programs) {
+      const p = gl.createProgram();
+      gl.attachShader(p, shaders[vertex]);
+      gl.attachShader(p, shaders[fragment]);
+      gl.linkProgram(p);
+      if (gl.getProgramParameter(p, gl.LINK_STATUS)) r.linked++;
+      else r.errors.push(`${vertex} + ${fragment}: ${gl.getProgramInfoLog(p)}`);
+    }
+  } catch (e) { r.errors.push(String(e)); }
+  console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
+})();
+"#;
+
+/// Every webgl2 entry file, as portloss gives it to the driver (gl4's source as GLSL ES 3.00
+/// with the webgl2 header), compiles in Chromium's WebGL 2, and every pass's program links: the
+/// sources are a WebGL 2 page's, not only ANGLE-in-portloss's. Measured here (Chromium 156,
+/// ANGLE on SwiftShader): 15 shaders compiled, 13 programs linked, no message.
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn every_webgl2_program_compiles_and_links_in_chromiums_webgl2() {
+    use portloss::profile::ProfileKind;
+    use portloss::render::shaders;
+    let shaders: serde_json::Map<String, serde_json::Value> = shaders::entries(ProfileKind::Webgl2)
+        .map(|(file, _)| {
+            let source = shaders::load(ProfileKind::Webgl2, file, &[]).unwrap();
+            (file.to_string(), source.text.into())
+        })
+        .collect();
+    let fragments = [
+        "shade.frag",
+        "linearize.frag",
+        "ssao.frag",
+        "hbao.frag",
+        "hbao_deinterleave.frag",
+        "hbao_layer.frag",
+        "hbao_reinterleave.frag",
+        "blur.frag",
+        "composite.frag",
+        "slice_ids.frag",
+        "slice_check.frag",
+    ];
+    let mut programs = vec![
+        ("geometry.vert", "geometry.frag"),
+        ("pn_lattice.vert", "geometry.frag"),
+    ];
+    programs.extend(fragments.iter().map(|f| ("fullscreen.vert", *f)));
+    for (v, f) in &programs {
+        assert!(
+            shaders.contains_key(*v) && shaders.contains_key(*f),
+            "{v} + {f}"
+        );
+    }
+    let data = serde_json::json!({"shaders": shaders, "programs": programs});
+    let result = crate::support::browser_page::script_result(
+        &format!("const DATA = {data};\n{PROGRAMS_SCRIPT}"),
+        &WEBGL2_FLAGS,
+    );
+    println!("Chromium WebGL 2, portloss's webgl2 sources: {result}");
+    assert_eq!(result["errors"], serde_json::json!([]), "{result}");
+    assert_eq!(result["compiled"], shaders.len() as u64, "{result}");
+    assert_eq!(result["linked"], programs.len() as u64, "{result}");
+}
+
+/// What the AO pages below share, on a `webgl2` context with EXT_color_buffer_float: a program
+/// from two sources, uniforms set by name (a number array of 1, 2 or 4 floats), R32F/RGBA32F
+/// textures and arrays (NEAREST: the passes use texelFetch; a float texture is not filterable
+/// in WebGL 2 core), a framebuffer on texture layers, and the comparison of an R32F read-back
+/// with portloss's image.
+const GL_LIBRARY: &str = r#"
+const gl = document.createElement('canvas').getContext('webgl2');
+if (!gl) throw new Error('no WebGL 2 context');
+if (!gl.getExtension('EXT_color_buffer_float')) throw new Error('no EXT_color_buffer_float');
+function program(vertex, fragment) {
+  const p = gl.createProgram();
+  for (const [type, source] of [[gl.VERTEX_SHADER, vertex], [gl.FRAGMENT_SHADER, fragment]]) {
+    const s = gl.createShader(type);
+    gl.shaderSource(s, source);
+    gl.compileShader(s);
+    if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
+    gl.attachShader(p, s);
+  }
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+  gl.useProgram(p);
+  return p;
+}
+// Uniforms a program declares but does not use have no location (GLSL ES 3.00 § 4.3.5): listed
+// in `inactive`, reported with the result.
+const inactive = [];
+function uniforms(p, values) {
+  for (const [name, v] of Object.entries(values)) {
+    const at = gl.getUniformLocation(p, name);
+    if (at === null) { inactive.push(name); continue; }
+    if (v.length === 4) gl.uniform4fv(at, v);
+    else if (v.length === 2) gl.uniform2fv(at, v);
+    else gl.uniform1f(at, v[0]);
+  }
+}
+function sampler(p, name, unit) {
+  const at = gl.getUniformLocation(p, name);
+  if (at === null) throw new Error(`no sampler ${name}`);
+  gl.uniform1i(at, unit);
+}
+function nearest(target) {
+  for (const k of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER])
+    gl.texParameteri(target, k, gl.NEAREST);
+  for (const k of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T])
+    gl.texParameteri(target, k, gl.CLAMP_TO_EDGE);
+}
+function texture(unit, width, height, channels, data) {
+  const t = gl.createTexture();
+  gl.activeTexture(gl.TEXTURE0 + unit);
+  gl.bindTexture(gl.TEXTURE_2D, t);
+  const [internal, format] = channels === 4 ? [gl.RGBA32F, gl.RGBA] : [gl.R32F, gl.RED];
+  gl.texImage2D(gl.TEXTURE_2D, 0, internal, width, height, 0, format, gl.FLOAT,
+    data === null ? null : new Float32Array(data));
+  nearest(gl.TEXTURE_2D);
+  return t;
+}
+function r32fArray(unit, width, height, layers) {
+  const t = gl.createTexture();
+  gl.activeTexture(gl.TEXTURE0 + unit);
+  gl.bindTexture(gl.TEXTURE_2D_ARRAY, t);
+  gl.texStorage3D(gl.TEXTURE_2D_ARRAY, 1, gl.R32F, width, height, layers);
+  nearest(gl.TEXTURE_2D_ARRAY);
+  return t;
+}
+// A framebuffer on `attach`: a 2D texture, or [array, first layer, count] (a layer an attachment).
+function framebuffer(attach) {
+  const fb = gl.createFramebuffer();
+  gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+  if (Array.isArray(attach)) {
+    const [array, first, count] = attach;
+    const buffers = [];
+    for (let i = 0; i < count; i++) {
+      gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + i, array, 0, first + i);
+      buffers.push(gl.COLOR_ATTACHMENT0 + i);
+    }
+    gl.drawBuffers(buffers);
+  } else {
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, attach, 0);
+  }
+  if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) !== gl.FRAMEBUFFER_COMPLETE)
+    throw new Error('an incomplete framebuffer');
+  return fb;
+}
+// Channel 0 of the bound R32F framebuffer against `expected`: the statistics of the difference.
+function compare(w, h, expected) {
+  const rgba = new Float32Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, rgba);
+  const error = gl.getError();
+  if (error !== gl.NO_ERROR) throw new Error(`getError ${error}`);
+  let maxAbs = 0, differing = 0, over1e3 = 0, over1e2 = 0, sum = 0;
+  for (let i = 0; i < w * h; i++) {
+    const d = Math.abs(rgba[4 * i] - expected[i]);
+    maxAbs = Math.max(maxAbs, d);
+    if (d > 0) differing++;
+    if (d > 1e-3) over1e3++;
+    if (d > 1e-2) over1e2++;
+    sum += d;
+  }
+  return {pixels: w * h, inactive, max_abs: maxAbs, differing, over_1e3: over1e3, over_1e2: over1e2,
+    mean_abs: sum / (w * h)};
+}
+"#;
+
+/// One full-screen pass (SSAO, HBAO): its inputs as textures on units in the order given, its
+/// uniforms, drawn into an R32F target.
+const PASS_SCRIPT: &str = r#"
+const [w, h] = [DATA.width, DATA.height];
+const p = program(DATA.vertex, DATA.fragment);
+DATA.textures.forEach((t, unit) => {
+  texture(unit, t.width, t.height, t.channels, t.data);
+  sampler(p, t.name, unit);
+});
+uniforms(p, DATA.uniforms);
+framebuffer(texture(DATA.textures.length, w, h, 1, null));
+gl.viewport(0, 0, w, h);
+gl.drawArrays(gl.TRIANGLES, 0, 3);
+return compare(w, h, DATA.expected);
+"#;
+
+/// HBAO+ as portloss's webgl2 runs it: the depth deinterleaved into a 16-layer R32F array by two
+/// draws of 8 targets (`framebufferTextureLayer` per attachment), AO on each slice into a layer
+/// of a second array (16 draws), the reinterleave into a full-resolution R32F target.
+const HBAO_PLUS_SCRIPT: &str = r#"
+const [w, h, qw, qh] = [DATA.width, DATA.height, DATA.quarter[0], DATA.quarter[1]];
+texture(0, w, h, 1, DATA.depth);
+const slices = r32fArray(1, qw, qh, 16);
+const results = r32fArray(2, qw, qh, 16);
+const de = program(DATA.vertex, DATA.deinterleave);
+sampler(de, 'uDepth', 0);
+gl.viewport(0, 0, qw, qh);
+for (const first of [0, 8]) {
+  framebuffer([slices, first, 8]);
+  uniforms(de, {uSize: DATA.size, uFirstSlice: [first]});
+  gl.drawArrays(gl.TRIANGLES, 0, 3);
+}
+const layer = program(DATA.vertex, DATA.layer);
+sampler(layer, 'uSliceDepth', 1);
+sampler(layer, 'uDepth', 0);
+uniforms(layer, DATA.horizon);
+DATA.slices.forEach((s, k) => {
+  framebuffer([results, k, 1]);
+  uniforms(layer, {uLayer: [k], uJitter: s.jitter, uOffset: s.offset});
+  gl.drawArrays(gl.TRIANGLES, 0, 3);
+});
+const re = program(DATA.vertex, DATA.reinterleave);
+sampler(re, 'uResults', 2);
+uniforms(re, {uQuarterSize: DATA.horizon.uQuarterSize, uFirstSlice: [0], uSize: DATA.size});
+framebuffer(texture(3, w, h, 1, null));
+gl.viewport(0, 0, w, h);
+gl.drawArrays(gl.TRIANGLES, 0, 3);
+return compare(w, h, DATA.expected);
+"#;
+
+/// A page that runs [`GL_LIBRARY`] and `body` on `data` and logs the body's result (or the error
+/// that stopped it).
+fn in_chromiums_webgl2(body: &str, data: &serde_json::Value) -> serde_json::Value {
+    crate::support::browser_page::script_result(
+        &format!(
+            "const DATA = {data};\nlet r;\ntry {{ r = (() => {{\n{GL_LIBRARY}\n{body}\n}})(); }} \
+             catch (e) {{ r = {{error: String(e)}}; }}\nconsole.log('PORTLOSS_RESULT ' + \
+             JSON.stringify(r));"
+        ),
+        &WEBGL2_FLAGS,
+    )
+}
+
+/// The raw AO image of a real browser's WebGL 2 against portloss's webgl2 profile: the same
+/// GLSL ES 3.00, the same inputs and (HBAO+) the same texture-array passes, ANGLE on
+/// SwiftShader against Mesa's ES 3.2 on llvmpipe. Measured here (Chromium 156, hall at 320x180,
+/// the default parameters): SSAO all 57 600 pixels equal to the bit; HBAO 34 397 differ, by
+/// 2.6e-5 on average, 20 by more than 1e-3, 5 by more than 0.01, the largest by 0.30 (cos, sin
+/// and atan differ in their last bits on the two, and a sample at the angle bias flips); HBAO+
+/// 33 999 differ, by 1.8e-5 on average, 5 by more than 1e-3, 2 by more than 0.01, the largest
+/// by 0.11. The bounds are webgpu's browser bounds (tests/integration/webgpu.rs).
+const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
+const HBAO_BROWSER_MEAN_ABS: f64 = 1e-4;
+const HBAO_BROWSER_SHARE_OVER_1E2: f64 = 1e-3;
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
+    use portloss::passes::ao::hbao::{horizon_defines, horizon_uniforms};
+    use portloss::passes::ao::hbao_plus::{slice_offset, SLICES};
+    use portloss::passes::ao::tables::AoTables;
+    use portloss::passes::ao::{AoParams, ViewUniforms};
+    use portloss::passes::FrameParams;
+    use portloss::profile::ProfileKind;
+    use portloss::render::{shaders, Uniform};
+    use serde_json::{json, Value};
+    let (w, h) = (320, 180);
+    let (mesh, camera) = crate::support::ao::hall();
+    let params = AoParams::default();
+    let tables = AoTables::new(&params);
+    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
+    let table = |name: &str, (tw, th, data): (u32, u32, Vec<f32>)| json!({"name": name, "width": tw, "height": th, "channels": 4, "data": data});
+    let source = |file, defines: &[(&str, String)]| {
+        shaders::load(ProfileKind::Webgl2, file, defines)
+            .unwrap()
+            .text
+    };
+    // portloss reads images back top-down; a GL texture's first row is its bottom one.
+    let bottom_up = |values: &[f32], channels: usize| -> Vec<f32> {
+        values
+            .chunks(w as usize * channels)
+            .rev()
+            .flatten()
+            .copied()
+            .collect()
+    };
+    // The horizon uniforms as the page sets them: name, then 1 or 4 floats.
+    let mut horizon = serde_json::Map::new();
+    for (name, value) in horizon_uniforms(&params, &view) {
+        let floats = match value {
+            Uniform::Vec4(v) => v.to_vec(),
+            Uniform::Float(f) => vec![f],
+            other => panic!("{name}: {other:?}"),
+        };
+        horizon.insert(name.to_string(), json!(floats));
+    }
+    horizon.insert("uSize".to_string(), json!(view.size));
+    for method in [AoMethod::Ssao, AoMethod::Hbao, AoMethod::HbaoPlus] {
+        let run = crate::support::ao::with_gpu(&Under::Webgl2(Webgl2Tier::desktop()), |gpu| {
+            crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), method, &params, 1)
+        })
+        .unwrap();
+        // Not a trivial image: the hall's occlusion is there to be computed alike.
+        let n = run.unblurred.len() as f64;
+        let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
+        assert!(mean < 0.95, "{method}: mean raw AO {mean}");
+        let depth = bottom_up(&run.depth, 1);
+        let depth_texture =
+            json!({"name": "uDepth", "width": w, "height": h, "channels": 1, "data": depth});
+        let expected = bottom_up(&run.unblurred, 1);
+        let vertex = source("fullscreen.vert", &[]);
+        let (script, data) = match method {
+            AoMethod::Ssao => {
+                // The float G-buffer texel: view normal, linear depth.
+                let gbuffer: Vec<f32> = run
+                    .gbuffer
+                    .normals
+                    .iter()
+                    .zip(&run.gbuffer.depth)
+                    .flat_map(|(n, d)| [n.x, n.y, n.z, *d])
+                    .collect();
+                let textures = [
+                    depth_texture,
+                    json!({"name": "uNormals", "width": w, "height": h, "channels": 4,
+                        "data": bottom_up(&gbuffer, 4)}),
+                    table("uKernel", tables.kernel_f32()),
+                    table("uNoise", tables.noise_f32()),
+                ];
+                let uniforms = json!({"uSize": view.size, "uProjInfo": view.proj_info,
+                    "uParams": [params.radius, params.ssao_bias_px, params.intensity, view.far]});
+                let samples = [("SAMPLES", params.ssao_samples.to_string())];
+                let fragment = source("ssao.frag", &samples);
+                (
+                    PASS_SCRIPT,
+                    json!({"width": w, "height": h, "textures": textures, "uniforms": uniforms,
+                        "vertex": vertex, "fragment": fragment, "expected": expected}),
+                )
+            }
+            AoMethod::Hbao => {
+                let textures = [depth_texture, table("uJitter", tables.jitter_f32())];
+                let fragment = source("hbao.frag", &horizon_defines(&params, false));
+                (
+                    PASS_SCRIPT,
+                    json!({"width": w, "height": h, "textures": textures, "uniforms": horizon,
+                        "vertex": vertex, "fragment": fragment, "expected": expected}),
+                )
+            }
+            AoMethod::HbaoPlus => {
+                let (qw, qh) = (w.div_ceil(4), h.div_ceil(4));
+                let quarter = [qw as f32, qh as f32, 1.0 / qw as f32, 1.0 / qh as f32];
+                let mut layer_uniforms = horizon.clone();
+                layer_uniforms.insert("uQuarterSize".to_string(), json!(quarter));
+                let slices: Vec<Value> = (0..SLICES)
+                    .map(|k| {
+                        let j = tables.hbao_jitter[k as usize];
+                        let (ox, oy) = slice_offset(k);
+                        json!({"jitter": [j[0], j[1], j[2], 0.0],
+                            "offset": [ox as f32, oy as f32]})
+                    })
+                    .collect();
+                (
+                    HBAO_PLUS_SCRIPT,
+                    json!({"width": w, "height": h, "quarter": [qw, qh], "size": view.size,
+                        "depth": depth, "horizon": layer_uniforms, "slices": slices,
+                        "vertex": vertex,
+                        "deinterleave": source("hbao_deinterleave.frag", &[]),
+                        "layer": source("hbao_layer.frag", &horizon_defines(&params, true)),
+                        "reinterleave": source("hbao_reinterleave.frag", &[]),
+                        "expected": expected}),
+                )
+            }
+        };
+        let result = in_chromiums_webgl2(script, &data);
+        println!("Chromium WebGL 2 vs portloss webgl2, raw {method}, hall {w}x{h}: {result}");
+        assert!(result.get("error").is_none(), "{method}: {result}");
+        assert_eq!(result["pixels"], (w * h) as u64);
+        let figure = |k: &str| result[k].as_f64().unwrap();
+        match method {
+            AoMethod::Ssao => assert!(figure("max_abs") <= SSAO_BROWSER_MAX_ABS, "{result}"),
+            _ => {
+                assert!(figure("mean_abs") <= HBAO_BROWSER_MEAN_ABS, "{result}");
+                assert!(
+                    figure("over_1e2") <= HBAO_BROWSER_SHARE_OVER_1E2 * (w * h) as f64,
+                    "{result}"
+                );
+            }
+        }
+    }
+}

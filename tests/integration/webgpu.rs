@@ -190,61 +190,16 @@ fn the_wgsl_compute_pn_in_chromiums_webgpu_agrees_with_the_cpu_pn_module() {
     );
 }
 
-/// Load a page running `script` in headless Chromium with WebGPU on SwiftShader (the flags that
-/// start it here) and return what the script logged after `PORTLOSS_RESULT ` (JSON).
+/// The flags that start Chromium's WebGPU headless here: SwiftShader's Vulkan adapter.
+const WEBGPU_FLAGS: [&str; 3] = [
+    "--enable-unsafe-webgpu",
+    "--use-webgpu-adapter=swiftshader",
+    "--enable-unsafe-swiftshader",
+];
+
+/// What `script` logged in headless Chromium with WebGPU on SwiftShader.
 fn in_chromiums_webgpu(script: &str) -> serde_json::Value {
-    use std::io::{BufRead, BufReader};
-    let dir = tempfile::tempdir().unwrap();
-    let page = dir.path().join("webgpu.html");
-    std::fs::write(&page, format!("<!doctype html><script>{script}</script>")).unwrap();
-    let mut child = std::process::Command::new(portloss::browser::chromium::locate(None).unwrap())
-        .args(portloss::browser::chromium::COMMON_FLAGS)
-        .args([
-            "--enable-unsafe-webgpu",
-            "--use-webgpu-adapter=swiftshader",
-            "--enable-unsafe-swiftshader",
-        ])
-        .arg(format!(
-            "--user-data-dir={}",
-            dir.path().join("profile").display()
-        ))
-        .arg(format!("file://{}", page.display()))
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let mut log = Vec::new();
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-    let result = loop {
-        let left = deadline.saturating_duration_since(std::time::Instant::now());
-        match rx.recv_timeout(left) {
-            Ok(line) => {
-                if let Some(at) = line.find("PORTLOSS_RESULT ") {
-                    let json = &line[at + 16..];
-                    let json = &json[..json.rfind("\", source:").unwrap_or(json.len())];
-                    break serde_json::from_str::<serde_json::Value>(json).unwrap();
-                }
-                log.push(line);
-            }
-            Err(_) => {
-                child.kill().ok();
-                panic!("no result from the page:\n{}", log.join("\n"));
-            }
-        }
-    };
-    child.kill().ok();
-    child.wait().ok();
-    result
+    crate::support::browser_page::script_result(script, &WEBGPU_FLAGS)
 }
 
 /// The page for [`every_wgsl_pass_compiles_in_chromiums_webgpu`]: each module through

@@ -1,5 +1,6 @@
-//! Loading a report page in headless Chromium and reading back what a script in the page found:
-//! how many images decoded, which failed, how many plots were drawn (report.rs, thesis.rs).
+//! Loading a page in headless Chromium and reading back what a script in it found: for a report
+//! page, how many images decoded, which failed, how many plots were drawn (report.rs,
+//! thesis.rs); for a script's own page, the JSON it logs (webgl2.rs, webgpu.rs).
 
 use portloss::browser::chromium::{self, COMMON_FLAGS};
 use std::path::Path;
@@ -106,4 +107,57 @@ pub fn assert_loads_cleanly(html: &str, dir: &Path, name: &str, min_plots: u64) 
         "console: {:?}",
         messages.warnings
     );
+}
+
+/// Load a page running `script` in headless Chromium started with `flags` beside the common
+/// ones, and return what the script logged after `PORTLOSS_RESULT ` (JSON).
+pub fn script_result(script: &str, flags: &[&str]) -> serde_json::Value {
+    use std::io::{BufRead, BufReader};
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("page.html");
+    std::fs::write(&page, format!("<!doctype html><script>{script}</script>")).unwrap();
+    let mut child = Command::new(chromium::locate(None).unwrap())
+        .args(COMMON_FLAGS)
+        .args(flags)
+        .arg(format!(
+            "--user-data-dir={}",
+            dir.path().join("profile").display()
+        ))
+        .arg(format!("file://{}", page.display()))
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut log = Vec::new();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let result = loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(line) => {
+                if let Some(at) = line.find("PORTLOSS_RESULT ") {
+                    let json = &line[at + 16..];
+                    let json = &json[..json.rfind("\", source:").unwrap_or(json.len())];
+                    break serde_json::from_str::<serde_json::Value>(json).unwrap();
+                }
+                log.push(line);
+            }
+            Err(_) => {
+                child.kill().ok();
+                panic!("no result from the page:\n{}", log.join("\n"));
+            }
+        }
+    };
+    child.kill().ok();
+    child.wait().ok();
+    result
 }
