@@ -50,7 +50,7 @@ pub enum Command {
     /// Replay a run's trace (`run --trace`) in headless Chromium and compare every pass with the
     /// emulator's (exit 1 on any WebGL error or warning, 2 when the page cannot run).
     BrowserCheck(browser_check::BrowserCheckArgs),
-    /// Run the stiff-case catalogue (assets/stiff.toml) under both profiles and every tier, each
+    /// Run the stiff-case catalogue (assets/stiff.toml) under every profile and tier, each
     /// case against its expectation (exit 1 if any breaks it).
     Stiff(stiff::StiffArgs),
     /// Reproduce the 2017 thesis' Chapter 5 (Suzanne with and without tessellation, Sibenik;

@@ -1,5 +1,5 @@
-//! `portloss stiff`: the stiff-case catalogue ([`crate::stiff`]) under both profiles and every
-//! tier, one row per case, profile and tier; exit 1 when any case breaks its expectation.
+//! `portloss stiff`: the stiff-case catalogue ([`crate::stiff`]) under every profile and tier,
+//! one row per case, profile and tier; exit 1 when any case breaks its expectation.
 
 use crate::output::StagedDir;
 use crate::rig::Progress;
@@ -14,7 +14,8 @@ pub struct StiffArgs {
     /// Only the cases that draw this built-in scene or stiff mesh (e.g. blob, sliver).
     #[arg(long)]
     pub scene: Option<String>,
-    /// Only these webgl1 tiers (repeatable; default: each case's tiers).
+    /// Only these tiers of the web profiles, by name (repeatable; default: each case's tiers):
+    /// `min` keeps webgl1's min, `desktop` webgl1's and webgl2's, `default` webgpu's.
     #[arg(long = "tier")]
     pub tier: Vec<String>,
     /// A catalogue file instead of the built-in assets/stiff.toml.
@@ -53,7 +54,13 @@ pub fn execute(args: &StiffArgs) -> Result<ExitCode> {
     let known: Vec<&str> = catalogue
         .cases
         .iter()
-        .flat_map(|c| c.tiers.iter().map(|t| t.name.as_str()))
+        .flat_map(|c| {
+            let webgl1 = c.tiers.iter().map(|t| t.name.as_str());
+            let webgl2 = c.webgl2_tiers.iter().map(|t| t.name.as_str());
+            webgl1
+                .chain(webgl2)
+                .chain(c.webgpu_tiers.iter().map(|t| t.name.as_str()))
+        })
         .collect();
     if let Some(t) = args.tier.iter().find(|t| !known.contains(&t.as_str())) {
         bail!(

@@ -5,6 +5,8 @@
 use super::meshes::StiffMesh;
 use crate::profile::{ProfileKind, Tier};
 use crate::scene::{AoMethod, Scene};
+use crate::webgl2::Webgl2Tier;
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Deserialize;
 use std::path::Path;
@@ -43,7 +45,10 @@ pub struct Case {
     /// AO radius R in world units (None: the default).
     pub ao_radius: Option<f32>,
     pub profiles: Vec<ProfileKind>,
+    /// webgl1's tiers.
     pub tiers: Vec<Tier>,
+    pub webgl2_tiers: Vec<Webgl2Tier>,
+    pub webgpu_tiers: Vec<WebgpuTier>,
     pub expect: Expect,
     /// Why this is the expected behaviour (shown with `--json`).
     pub why: String,
@@ -98,7 +103,7 @@ impl CameraChanges {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CaseSize {
     Fixed(u32, u32),
-    /// One pixel wider than MAX_TEXTURE_SIZE (the webgl1 tier's, gl4's context's), one high.
+    /// One pixel wider than the largest 2D texture (the tier's; gl4's context's), one high.
     OverMaxTextureSize,
 }
 
@@ -187,6 +192,18 @@ struct DefaultsToml {
     size: [u32; 2],
     profiles: Vec<ProfileKind>,
     tiers: Vec<String>,
+    #[serde(default = "default_webgl2_tiers")]
+    webgl2_tiers: Vec<String>,
+    #[serde(default = "default_webgpu_tiers")]
+    webgpu_tiers: Vec<String>,
+}
+
+fn default_webgl2_tiers() -> Vec<String> {
+    vec!["desktop".into()]
+}
+
+fn default_webgpu_tiers() -> Vec<String> {
+    vec!["default".into()]
 }
 
 #[derive(Deserialize)]
@@ -206,6 +223,8 @@ struct CaseToml {
     ao_radius: Option<f32>,
     profiles: Option<Vec<ProfileKind>>,
     tiers: Option<Vec<String>>,
+    webgl2_tiers: Option<Vec<String>>,
+    webgpu_tiers: Option<Vec<String>>,
     expect: toml::Value,
     why: String,
 }
@@ -318,6 +337,24 @@ impl CaseToml {
         if profiles.contains(&ProfileKind::Webgl1) && tiers.is_empty() {
             bail!("tiers is empty but the case runs under webgl1");
         }
+        let webgl2_tiers = self
+            .webgl2_tiers
+            .unwrap_or_else(|| defaults.webgl2_tiers.clone())
+            .iter()
+            .map(|t| Webgl2Tier::resolve(t).with_context(|| format!("webgl2_tiers: `{t}`")))
+            .collect::<Result<Vec<_>>>()?;
+        if profiles.contains(&ProfileKind::Webgl2) && webgl2_tiers.is_empty() {
+            bail!("webgl2_tiers is empty but the case runs under webgl2");
+        }
+        let webgpu_tiers = self
+            .webgpu_tiers
+            .unwrap_or_else(|| defaults.webgpu_tiers.clone())
+            .iter()
+            .map(|t| WebgpuTier::resolve(t).with_context(|| format!("webgpu_tiers: `{t}`")))
+            .collect::<Result<Vec<_>>>()?;
+        if profiles.contains(&ProfileKind::Webgpu) && webgpu_tiers.is_empty() {
+            bail!("webgpu_tiers is empty but the case runs under webgpu");
+        }
         let expect = parse_expect(&self.expect)?;
         if let Expect::Bounded { metric, .. } = expect {
             if metric == Metric::DepthRelVsGl4 && profiles != [ProfileKind::Webgl1] {
@@ -350,6 +387,8 @@ impl CaseToml {
             ao_radius: self.ao_radius,
             profiles,
             tiers,
+            webgl2_tiers,
+            webgpu_tiers,
             expect,
             why: self.why,
         })

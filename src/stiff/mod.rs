@@ -1,7 +1,7 @@
 //! Stiff and extreme cases (docs/DESIGN.md §6): a catalogue of cases ([`catalogue`], data in
-//! `assets/stiff.toml`), each run under gl4 and webgl1 at each of its tiers through the code the
-//! commands use (`run`'s frame, [`crate::rig::render`]; `tess`'s table,
-//! [`crate::cli::tess::tess_table`]), and judged against its expectation: finite output, an
+//! `assets/stiff.toml`), each run under its profiles (gl4, webgl1, webgl2, webgpu) at each of
+//! their tiers through the code the commands use (`run`'s frame, [`crate::rig::render`];
+//! `tess`'s table, [`crate::cli::tess::tess_table`]), and judged against its expectation: finite output, an
 //! error bounded against the f64 reference or gl4, or an error message containing a given text.
 
 pub mod catalogue;
@@ -18,6 +18,8 @@ use crate::rig::render::{render_profile, ProfileRun, RenderOptions};
 use crate::rig::scene::SceneSetup;
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{CameraDesc, MeshSource, NormalSource, PreparedMesh, Scene, Size, TessNeeds};
+use crate::webgl2::Webgl2Tier;
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{bail, Result};
 use catalogue::{Case, CaseSize, CaseSource, CaseTest, Expect, Metric};
 
@@ -45,7 +47,7 @@ pub struct StiffRow {
     /// The built-in scene or stiff mesh the case draws.
     pub scene: String,
     pub profile: ProfileKind,
-    /// The webgl1 tier; None (JSON null) for gl4.
+    /// The webgl1, webgl2 or webgpu tier; None (JSON null) for gl4.
     pub tier: Option<String>,
     pub expected: String,
     /// What happened, in words: the NaN/Inf count and the metric, or the error message.
@@ -80,19 +82,33 @@ struct Observation {
 }
 
 /// Run `cases` under their profiles and tiers; `tier_filter`, when not empty, keeps only the
-/// webgl1 tiers it names. One row per case, profile and tier, in catalogue order, gl4 first.
+/// tiers it names (of every web profile: `min` keeps webgl1's min and drops webgl2's desktop).
+/// One row per case, profile and tier, in catalogue order, gl4 first.
 pub fn run_cases(cases: &[Case], tier_filter: &[String], progress: Progress) -> Vec<StiffRow> {
+    let kept = |name: &String| tier_filter.is_empty() || tier_filter.contains(name);
     let mut rows = Vec::new();
     for case in cases {
         let tiers: Vec<Tier> = case
             .tiers
             .iter()
-            .filter(|t| tier_filter.is_empty() || tier_filter.contains(&t.name))
+            .filter(|t| kept(&t.name))
+            .cloned()
+            .collect();
+        let webgl2_tiers: Vec<Webgl2Tier> = case
+            .webgl2_tiers
+            .iter()
+            .filter(|t| kept(&t.name))
+            .cloned()
+            .collect();
+        let webgpu_tiers: Vec<WebgpuTier> = case
+            .webgpu_tiers
+            .iter()
+            .filter(|t| kept(&t.name))
             .cloned()
             .collect();
         // gl4's G-buffer, rendered once per case for the webgl1 rows that compare with it.
         let mut gl4_gbuffer: Option<Result<GBufferData, String>> = None;
-        for under in Under::each(&case.profiles, &tiers, &[], &[]) {
+        for under in Under::each(&case.profiles, &tiers, &webgl2_tiers, &webgpu_tiers) {
             progress.say(format_args!("stiff: {} under {}", case.name, under.label()));
             let outcome = match case.test {
                 CaseTest::Render => render_case(case, &under, &mut gl4_gbuffer),
@@ -148,20 +164,25 @@ fn judge(case: &Case, under: &Under, outcome: Result<Observation>) -> StiffRow {
     row
 }
 
-/// The case's image size under `under`: one pixel over MAX_TEXTURE_SIZE is the tier's limit on
-/// webgl1 and the context's (asked of a gl4 context) on gl4.
+/// The case's image size under `under`: one pixel over the largest 2D texture is the tier's
+/// limit on webgl1, webgl2 and webgpu, and the context's (asked of a gl4 context) on gl4.
 fn case_size(case: &Case, under: &Under) -> Result<(u32, u32)> {
-    match (case.size, under.tier()) {
-        (CaseSize::Fixed(w, h), _) => Ok((w, h)),
-        (CaseSize::OverMaxTextureSize, Some(tier)) => Ok((tier.max_texture_size + 1, 1)),
-        (CaseSize::OverMaxTextureSize, None) => {
+    if let CaseSize::Fixed(w, h) = case.size {
+        return Ok((w, h));
+    }
+    let largest = match under {
+        Under::Webgl1(tier) => tier.max_texture_size,
+        Under::Webgl2(tier) => tier.max_texture_size,
+        Under::Webgpu(tier) => tier.max_texture_dimension_2d,
+        Under::Gl4 => {
             let mut rig = Rig::open_one(Under::Gl4)?;
             let Some(gl4) = rig.gl4() else {
                 bail!("a gl4 rig without its gl4 backend");
             };
-            Ok((gl4.max_texture_size() + 1, 1))
+            gl4.max_texture_size()
         }
-    }
+    };
+    Ok((largest + 1, 1))
 }
 
 /// The case's scene set up: its mesh (a built-in scene's, prepared as `run` prepares it, or a

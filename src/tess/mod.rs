@@ -59,12 +59,14 @@ pub const MAX_LEVEL: u32 = 8;
 /// Levels the webgl1 pipeline offers by default.
 pub const DEFAULT_LEVELS: Range<u32> = 0..4;
 
-/// A requested webgl1 lattice level as the CPU tessellator takes it: a whole number 0 to
-/// [`MAX_LEVEL`]; anything else (negative, fractional, NaN, too high) is an error naming it.
+/// A requested lattice level as the web profiles take it (webgl1's CPU tessellator, webgl2's
+/// vertex shader, webgpu's compute pass): a whole number 0 to [`MAX_LEVEL`]; anything else
+/// (negative, fractional, NaN, too high) is an error naming it.
 pub fn lattice_level(requested: f32) -> anyhow::Result<u32> {
     if !(0.0..=MAX_LEVEL as f32).contains(&requested) || requested.fract() != 0.0 {
         anyhow::bail!(
-            "webgl1 tessellation level {requested}: the lattice takes whole levels 0 to {MAX_LEVEL}"
+            "lattice tessellation level {requested} (webgl1, webgl2, webgpu): the lattice takes \
+             whole levels 0 to {MAX_LEVEL}"
         );
     }
     Ok(requested as u32)

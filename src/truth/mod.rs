@@ -28,8 +28,8 @@
 //!    [`Truth::pixels_at_cap`]. With target 0 every pixel gets the cap (a fixed ray count).
 //!    Stopping on a spread that came out low by chance makes the stated errors of an adaptive
 //!    truth somewhat optimistic: on the hall at the defaults two truths with different seeds
-//!    differ by an RMS 1.19× what their stated errors predict, while the measured error itself
-//!    (RMS 0.0029 a pixel) stays within the target (README, truth paragraph).
+//!    differ by an RMS 1.20× what their stated errors predict, while the measured error itself
+//!    (RMS 0.0030 a pixel) stays at the target (README, truth paragraph).
 //!
 //! The same rays also give the **on-screen truth** (`ao_onscreen`, `occlusion_onscreen`): a hit
 //! within R counts for it only if the hit point projects (with the G-buffer's camera and

@@ -27,7 +27,7 @@ fn write_catalogue(dir: &Path, text: &str) -> String {
 }
 
 #[test]
-fn the_built_in_catalogue_passes_under_both_profiles_and_every_tier() {
+fn the_built_in_catalogue_passes_under_every_profile_and_tier() {
     let out = stiff(&["--json", "--quiet"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     let rows = rows_of(&out);
@@ -40,26 +40,35 @@ fn the_built_in_catalogue_passes_under_both_profiles_and_every_tier() {
         .collect();
     assert_eq!(
         profiles_and_tiers.len(),
-        4,
-        "gl4 and webgl1 at min, desktop, mobile: {profiles_and_tiers:?}"
+        6,
+        "gl4, webgl1 at min, desktop, mobile, webgl2 at desktop, webgpu at default: \
+         {profiles_and_tiers:?}"
     );
     let case = |name: &str| -> Vec<&Value> { rows.iter().filter(|r| r["case"] == name).collect() };
     // Each kind of expectation is exercised, and observed as such.
     let finite = case("offset-1e6");
-    assert_eq!(finite.len(), 4);
+    assert_eq!(finite.len(), 6);
     assert!(finite
         .iter()
         .all(|r| r["nonfinite"] == 0 && r["error"].is_null()));
-    let error = case("size-over-max-texture");
-    assert_eq!(error.len(), 4, "gl4 and webgl1 at each tier");
+    let mut error = case("size-over-max-texture");
+    error.extend(case("size-over-max-texture-webgpu"));
+    assert_eq!(error.len(), 6, "every profile at each tier");
     for r in error {
         let message = r["error"].as_str().unwrap();
-        let named = if r["profile"] == "gl4" {
-            "is outside 1..=GL_MAX_TEXTURE_SIZE"
-        } else {
-            "is larger than MAX_TEXTURE_SIZE"
+        let named = match r["profile"].as_str().unwrap() {
+            "gl4" | "webgl2" => "is outside 1..=GL_MAX_TEXTURE_SIZE",
+            "webgl1" => "is larger than MAX_TEXTURE_SIZE",
+            _ => "is outside 1..=maxTextureDimension2D",
         };
         assert!(message.contains(named), "{r}");
+    }
+    // The web profiles' lattices refuse a level past 8 alike, naming it.
+    let lattice = case("tess-level-64-lattice");
+    assert_eq!(lattice.len(), 5, "webgl1 at each tier, webgl2, webgpu");
+    for r in lattice {
+        let message = r["error"].as_str().unwrap();
+        assert!(message.contains("lattice tessellation level 64"), "{r}");
     }
     for r in case("pn-offset-1e6-vs-f64") {
         let e = r["metric"].as_f64().unwrap();
@@ -173,6 +182,14 @@ fn a_broken_catalogue_is_refused_naming_the_file_the_case_and_the_field() {
         (
             "[[case]]\nname = \"unknown-tier\"\nscene = \"blob\"\ntiers = [\"phone\"]\nexpect = \"finite\"\nwhy = \"x\"\n",
             vec!["case `unknown-tier`", "tiers: `phone`"],
+        ),
+        (
+            "[[case]]\nname = \"unknown-webgl2-tier\"\nscene = \"blob\"\nprofiles = [\"webgl2\"]\nwebgl2_tiers = [\"phone\"]\nexpect = \"finite\"\nwhy = \"x\"\n",
+            vec!["case `unknown-webgl2-tier`", "webgl2_tiers: `phone`"],
+        ),
+        (
+            "[[case]]\nname = \"no-webgpu-tier\"\nscene = \"blob\"\nprofiles = [\"webgpu\"]\nwebgpu_tiers = []\nexpect = \"finite\"\nwhy = \"x\"\n",
+            vec!["case `no-webgpu-tier`", "webgpu_tiers is empty but the case runs under webgpu"],
         ),
     ] {
         let file = write_catalogue(dir.path(), &format!("{head}{case}"));
