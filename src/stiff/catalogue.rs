@@ -329,32 +329,49 @@ impl CaseToml {
         if profiles.is_empty() {
             bail!("profiles is empty");
         }
-        let tier_names = self.tiers.unwrap_or_else(|| defaults.tiers.clone());
-        let tiers = tier_names
-            .iter()
-            .map(|t| Tier::resolve(t).with_context(|| format!("tiers: `{t}`")))
-            .collect::<Result<Vec<_>>>()?;
-        if profiles.contains(&ProfileKind::Webgl1) && tiers.is_empty() {
-            bail!("tiers is empty but the case runs under webgl1");
+        // One profile's tiers: the case's names, else the defaults', each resolved, and at
+        // least one when the case runs under that profile.
+        fn tiers_of<T>(
+            names: Option<Vec<String>>,
+            default: &[String],
+            (field, profile): (&str, ProfileKind),
+            profiles: &[ProfileKind],
+            resolve: fn(&str) -> Result<T>,
+        ) -> Result<Vec<T>> {
+            let tiers = names
+                .unwrap_or_else(|| default.to_vec())
+                .iter()
+                .map(|t| resolve(t).with_context(|| format!("{field}: `{t}`")))
+                .collect::<Result<Vec<_>>>()?;
+            if profiles.contains(&profile) && tiers.is_empty() {
+                bail!(
+                    "{field} is empty but the case runs under {}",
+                    profile.name()
+                );
+            }
+            Ok(tiers)
         }
-        let webgl2_tiers = self
-            .webgl2_tiers
-            .unwrap_or_else(|| defaults.webgl2_tiers.clone())
-            .iter()
-            .map(|t| Webgl2Tier::resolve(t).with_context(|| format!("webgl2_tiers: `{t}`")))
-            .collect::<Result<Vec<_>>>()?;
-        if profiles.contains(&ProfileKind::Webgl2) && webgl2_tiers.is_empty() {
-            bail!("webgl2_tiers is empty but the case runs under webgl2");
-        }
-        let webgpu_tiers = self
-            .webgpu_tiers
-            .unwrap_or_else(|| defaults.webgpu_tiers.clone())
-            .iter()
-            .map(|t| WebgpuTier::resolve(t).with_context(|| format!("webgpu_tiers: `{t}`")))
-            .collect::<Result<Vec<_>>>()?;
-        if profiles.contains(&ProfileKind::Webgpu) && webgpu_tiers.is_empty() {
-            bail!("webgpu_tiers is empty but the case runs under webgpu");
-        }
+        let tiers = tiers_of(
+            self.tiers,
+            &defaults.tiers,
+            ("tiers", ProfileKind::Webgl1),
+            &profiles,
+            Tier::resolve,
+        )?;
+        let webgl2_tiers = tiers_of(
+            self.webgl2_tiers,
+            &defaults.webgl2_tiers,
+            ("webgl2_tiers", ProfileKind::Webgl2),
+            &profiles,
+            Webgl2Tier::resolve,
+        )?;
+        let webgpu_tiers = tiers_of(
+            self.webgpu_tiers,
+            &defaults.webgpu_tiers,
+            ("webgpu_tiers", ProfileKind::Webgpu),
+            &profiles,
+            WebgpuTier::resolve,
+        )?;
         let expect = parse_expect(&self.expect)?;
         if let Expect::Bounded { metric, .. } = expect {
             if metric == Metric::DepthRelVsGl4 && profiles != [ProfileKind::Webgl1] {

@@ -85,27 +85,15 @@ struct Observation {
 /// tiers it names (of every web profile: `min` keeps webgl1's min and drops webgl2's desktop).
 /// One row per case, profile and tier, in catalogue order, gl4 first.
 pub fn run_cases(cases: &[Case], tier_filter: &[String], progress: Progress) -> Vec<StiffRow> {
-    let kept = |name: &String| tier_filter.is_empty() || tier_filter.contains(name);
+    fn kept<T: Clone>(tiers: &[T], name: fn(&T) -> &str, filter: &[String]) -> Vec<T> {
+        let keep = |t: &&T| filter.is_empty() || filter.iter().any(|f| f == name(t));
+        tiers.iter().filter(keep).cloned().collect()
+    }
     let mut rows = Vec::new();
     for case in cases {
-        let tiers: Vec<Tier> = case
-            .tiers
-            .iter()
-            .filter(|t| kept(&t.name))
-            .cloned()
-            .collect();
-        let webgl2_tiers: Vec<Webgl2Tier> = case
-            .webgl2_tiers
-            .iter()
-            .filter(|t| kept(&t.name))
-            .cloned()
-            .collect();
-        let webgpu_tiers: Vec<WebgpuTier> = case
-            .webgpu_tiers
-            .iter()
-            .filter(|t| kept(&t.name))
-            .cloned()
-            .collect();
+        let tiers = kept(&case.tiers, |t: &Tier| &t.name, tier_filter);
+        let webgl2_tiers = kept(&case.webgl2_tiers, |t: &Webgl2Tier| &t.name, tier_filter);
+        let webgpu_tiers = kept(&case.webgpu_tiers, |t: &WebgpuTier| &t.name, tier_filter);
         // gl4's G-buffer, rendered once per case for the webgl1 rows that compare with it.
         let mut gl4_gbuffer: Option<Result<GBufferData, String>> = None;
         for under in Under::each(&case.profiles, &tiers, &webgl2_tiers, &webgpu_tiers) {

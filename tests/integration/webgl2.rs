@@ -437,14 +437,7 @@ const PROGRAMS_SCRIPT: &str = r#"
     ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
 )]
 fn every_webgl2_program_compiles_and_links_in_chromiums_webgl2() {
-    use portloss::profile::ProfileKind;
-    use portloss::render::shaders;
-    let shaders: serde_json::Map<String, serde_json::Value> = shaders::entries(ProfileKind::Webgl2)
-        .map(|(file, _)| {
-            let source = shaders::load(ProfileKind::Webgl2, file, &[]).unwrap();
-            (file.to_string(), source.text.into())
-        })
-        .collect();
+    let shaders = crate::support::entry_sources(portloss::profile::ProfileKind::Webgl2);
     let fragments = [
         "shade.frag",
         "linearize.frag",

@@ -253,14 +253,7 @@ const PIPELINES_SCRIPT: &str = r#"
     ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
 )]
 fn every_wgsl_pass_compiles_in_chromiums_webgpu() {
-    use portloss::profile::ProfileKind;
-    use portloss::render::shaders;
-    let modules: serde_json::Map<String, serde_json::Value> = shaders::entries(ProfileKind::Webgpu)
-        .map(|(file, _)| {
-            let source = shaders::load(ProfileKind::Webgpu, file, &[]).unwrap();
-            (file.to_string(), source.text.into())
-        })
-        .collect();
+    let modules = crate::support::entry_sources(portloss::profile::ProfileKind::Webgpu);
     let mesh_buffers = serde_json::json!([{"arrayStride": 24, "attributes": [
         {"shaderLocation": 0, "offset": 0, "format": "float32x3"},
         {"shaderLocation": 1, "offset": 12, "format": "float32x3"}]}]);

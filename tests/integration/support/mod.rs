@@ -35,3 +35,17 @@ pub fn run_all(
     args.out = out.to_path_buf();
     run(&args).unwrap()
 }
+
+/// Every entry file of `profile` as portloss gives it to the driver (includes expanded, no
+/// defines), by file name: what the browser tests hand a page.
+pub fn entry_sources(
+    profile: portloss::profile::ProfileKind,
+) -> serde_json::Map<String, serde_json::Value> {
+    use portloss::render::shaders;
+    shaders::entries(profile)
+        .map(|(file, _)| {
+            let source = shaders::load(profile, file, &[]).unwrap();
+            (file.to_string(), source.text.into())
+        })
+        .collect()
+}
