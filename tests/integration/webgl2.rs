@@ -646,10 +646,7 @@ fn in_chromiums_webgl2(body: &str, data: &serde_json::Value) -> serde_json::Valu
 /// 2.6e-5 on average, 20 by more than 1e-3, 5 by more than 0.01, the largest by 0.30 (cos, sin
 /// and atan differ in their last bits on the two, and a sample at the angle bias flips); HBAO+
 /// 33 999 differ, by 1.8e-5 on average, 5 by more than 1e-3, 2 by more than 0.01, the largest
-/// by 0.11. The bounds are webgpu's browser bounds (tests/integration/webgpu.rs).
-const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
-const HBAO_BROWSER_MEAN_ABS: f64 = 1e-4;
-const HBAO_BROWSER_SHARE_OVER_1E2: f64 = 1e-3;
+/// by 0.11. The bounds: [`crate::support::browser_page::assert_browser_ao_agrees`].
 
 #[test]
 #[cfg_attr(
@@ -773,18 +770,6 @@ fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
         };
         let result = in_chromiums_webgl2(script, &data);
         println!("Chromium WebGL 2 vs portloss webgl2, raw {method}, hall {w}x{h}: {result}");
-        assert!(result.get("error").is_none(), "{method}: {result}");
-        assert_eq!(result["pixels"], (w * h) as u64);
-        let figure = |k: &str| result[k].as_f64().unwrap();
-        match method {
-            AoMethod::Ssao => assert!(figure("max_abs") <= SSAO_BROWSER_MAX_ABS, "{result}"),
-            _ => {
-                assert!(figure("mean_abs") <= HBAO_BROWSER_MEAN_ABS, "{result}");
-                assert!(
-                    figure("over_1e2") <= HBAO_BROWSER_SHARE_OVER_1E2 * (w * h) as f64,
-                    "{result}"
-                );
-            }
-        }
+        crate::support::browser_page::assert_browser_ao_agrees(method, &result, w * h);
     }
 }

@@ -524,11 +524,8 @@ const PASS_SCRIPT: &str = r#"
 /// (Chromium 156, hall at 320x180, the default parameters): SSAO all 57 600 pixels equal to the
 /// bit; HBAO 34 389 pixels differ, by 2.6e-5 on average: 20 by more than 1e-3, 5 by more than
 /// 0.01, the largest by 0.30 (its cos, sin and atan2 round differently on the two, within
-/// WGSL's error bounds, and a sample at the angle bias flips). The bounds: SSAO exact to 1e-5;
-/// HBAO's mean within 1e-4 and at most 0.1 % of the pixels past 0.01.
-const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
-const HBAO_BROWSER_MEAN_ABS: f64 = 1e-4;
-const HBAO_BROWSER_SHARE_OVER_1E2: f64 = 1e-3;
+/// WGSL's error bounds, and a sample at the angle bias flips). The bounds:
+/// [`crate::support::browser_page::assert_browser_ao_agrees`].
 
 #[test]
 #[cfg_attr(
@@ -616,18 +613,6 @@ fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
         });
         let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{PASS_SCRIPT}"));
         println!("Chromium WebGPU vs portloss webgpu, raw {method}, hall {w}x{h}: {result}");
-        assert!(result.get("error").is_none(), "{method}: {result}");
-        assert_eq!(result["pixels"], (w * h) as u64);
-        let figure = |k: &str| result[k].as_f64().unwrap();
-        match method {
-            AoMethod::Ssao => assert!(figure("max_abs") <= SSAO_BROWSER_MAX_ABS, "{result}"),
-            _ => {
-                assert!(figure("mean_abs") <= HBAO_BROWSER_MEAN_ABS, "{result}");
-                assert!(
-                    figure("over_1e2") <= HBAO_BROWSER_SHARE_OVER_1E2 * (w * h) as f64,
-                    "{result}"
-                );
-            }
-        }
+        crate::support::browser_page::assert_browser_ao_agrees(method, &result, w * h);
     }
 }

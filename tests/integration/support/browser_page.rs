@@ -161,3 +161,30 @@ pub fn script_result(script: &str, flags: &[&str]) -> serde_json::Value {
     child.wait().ok();
     result
 }
+
+/// How far a browser's raw AO may be from portloss's on the same inputs (webgl2.rs, webgpu.rs
+/// print what they measured): SSAO exact to 1e-5 (it is bit-identical here); HBAO and HBAO+,
+/// whose cos, sin and atan may round differently in their last bits so that a sample at the
+/// angle bias flips, within 1e-4 on average with at most 0.1 % of the pixels past 0.01.
+pub const SSAO_BROWSER_MAX_ABS: f64 = 1e-5;
+pub const HBAO_BROWSER_MEAN_ABS: f64 = 1e-4;
+pub const HBAO_BROWSER_SHARE_OVER_1E2: f64 = 1e-3;
+
+/// Assert a page's comparison (`pixels`, `max_abs`, `mean_abs`, `over_1e2`, or `error`) of
+/// `method`'s raw AO over `pixels` pixels is within those bounds.
+pub fn assert_browser_ao_agrees(
+    method: portloss::scene::AoMethod,
+    result: &serde_json::Value,
+    pixels: u32,
+) {
+    assert!(result.get("error").is_none(), "{method}: {result}");
+    assert_eq!(result["pixels"], pixels as u64, "{result}");
+    let figure = |k: &str| result[k].as_f64().unwrap();
+    if method == portloss::scene::AoMethod::Ssao {
+        assert!(figure("max_abs") <= SSAO_BROWSER_MAX_ABS, "{result}");
+    } else {
+        assert!(figure("mean_abs") <= HBAO_BROWSER_MEAN_ABS, "{result}");
+        let share = figure("over_1e2") / pixels as f64;
+        assert!(share <= HBAO_BROWSER_SHARE_OVER_1E2, "{result}");
+    }
+}
