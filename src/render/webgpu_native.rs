@@ -101,6 +101,62 @@ pub fn check_texture(tier: &WebgpuTier, width: u32, height: u32, layers: u32) ->
     Ok(())
 }
 
+/// Refuse a compute dispatch past the tier's workgroup and storage-buffer limits: a workgroup
+/// of `workgroup_size` invocations (along x), `workgroups` of them along x, and storage buffers
+/// of `storage_bytes` each bound to the stage.
+pub fn check_compute(
+    tier: &WebgpuTier,
+    workgroup_size: u32,
+    workgroups: u64,
+    storage_bytes: &[u64],
+) -> Result<()> {
+    if workgroup_size > tier.max_compute_workgroup_size_x
+        || workgroup_size > tier.max_compute_invocations_per_workgroup
+    {
+        return Err(refusal(
+            tier,
+            &format!(
+                "@workgroup_size({workgroup_size}): maxComputeWorkgroupSizeX is {}, \
+                 maxComputeInvocationsPerWorkgroup {}",
+                tier.max_compute_workgroup_size_x, tier.max_compute_invocations_per_workgroup
+            ),
+        ));
+    }
+    let most = tier.max_compute_workgroups_per_dimension;
+    if workgroups == 0 || workgroups > u64::from(most) {
+        return Err(refusal(
+            tier,
+            &format!(
+                "a dispatch of {workgroups} workgroups is outside \
+                 1..=maxComputeWorkgroupsPerDimension {most}"
+            ),
+        ));
+    }
+    if storage_bytes.len() > tier.max_storage_buffers_per_shader_stage as usize {
+        return Err(refusal(
+            tier,
+            &format!(
+                "{} storage buffers in the compute stage: maxStorageBuffersPerShaderStage is {}",
+                storage_bytes.len(),
+                tier.max_storage_buffers_per_shader_stage
+            ),
+        ));
+    }
+    for (binding, &bytes) in storage_bytes.iter().enumerate() {
+        if bytes > u64::from(tier.max_storage_buffer_binding_size) {
+            return Err(refusal(
+                tier,
+                &format!(
+                    "the storage buffer at @binding({binding}) holds {bytes} bytes: \
+                     maxStorageBufferBindingSize is {}",
+                    tier.max_storage_buffer_binding_size
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Refuse a stage past the tier's binding limits.
 fn check_stage(tier: &WebgpuTier, stage: &StageGlsl) -> Result<()> {
     let label = &stage.source.label;
@@ -324,5 +380,31 @@ mod tests {
         assert!(text.contains("webgpu-limit"), "{text}");
         let e = check_texture(&tier, 8193, 16, 1).unwrap_err();
         assert!(format!("{e}").contains("maxTextureDimension2D 8192"), "{e}");
+    }
+
+    #[test]
+    fn a_dispatch_past_the_workgroup_or_storage_limits_is_refused_with_the_rule() {
+        let tier = WebgpuTier::default_tier();
+        assert!(check_compute(&tier, 64, 65535, &[1 << 27; 3]).is_ok());
+        for (size, groups, bytes, named) in [
+            (512, 1, 4, "maxComputeWorkgroupSizeX is 256"),
+            (64, 65536, 4, "maxComputeWorkgroupsPerDimension 65535"),
+            (64, 0, 4, "a dispatch of 0 workgroups"),
+            (
+                64,
+                1,
+                (1 << 27) + 4,
+                "maxStorageBufferBindingSize is 134217728",
+            ),
+        ] {
+            let e = check_compute(&tier, size, groups, &[4, bytes]).unwrap_err();
+            let text = format!("{e}");
+            assert!(
+                text.contains(named) && text.contains("webgpu-limit"),
+                "{text}"
+            );
+        }
+        let e = check_compute(&tier, 64, 1, &[4; 9]).unwrap_err();
+        assert!(format!("{e}").contains("maxStorageBuffersPerShaderStage is 8"));
     }
 }

@@ -15,7 +15,9 @@ use glam::Vec3;
 use glow::HasContext;
 
 use crate::render::native::NativeGpu;
+use crate::render::webgpu_native::check_compute;
 use crate::render::{Gpu, ShaderSource};
+use crate::webgpu::tier::WebgpuTier;
 
 /// The pass's source, embedded, and its label.
 pub const SOURCE: &str = include_str!("../../wgsl/pn_compute.wgsl");
@@ -89,7 +91,10 @@ pub struct ComputeCapture {
 }
 
 /// Evaluate every patch (world corners, sanitized unit normals) at every barycentric of
-/// `lattice` (u weighting corner 0) on the gl4 backend `gpu`, and read the storage buffer back.
+/// `lattice` (u weighting corner 0) on the native backend `gpu`, and read the storage buffer
+/// back. The dispatch is checked first against the WebGPU tier `gpu` runs under (the
+/// specification's defaults on a gl4 backend), as a WebGPU device would refuse it, then against
+/// this driver's own workgroup count.
 pub fn evaluate(
     gpu: &mut NativeGpu,
     patches: &[([Vec3; 3], [Vec3; 3])],
@@ -97,17 +102,32 @@ pub fn evaluate(
 ) -> Result<ComputeCapture> {
     let invocations = patches.len() * lattice.len();
     let groups = invocations.div_ceil(WORKGROUP as usize);
+    let bytes = |floats: usize| (floats * 4) as u64;
+    let storage = [
+        bytes(patches.len() * CORNER_FLOATS),
+        bytes(lattice.len() * 3),
+        bytes(invocations * OUTPUT_FLOATS),
+    ];
+    let tier = gpu
+        .webgpu_tier()
+        .cloned()
+        .unwrap_or_else(WebgpuTier::default_tier);
+    check_compute(&tier, WORKGROUP, groups as u64, &storage).with_context(|| {
+        format!(
+            "{LABEL}: {invocations} invocations ({} patches × {} points)",
+            patches.len(),
+            lattice.len()
+        )
+    })?;
     let max_groups = unsafe {
         gpu.gl()
             .get_parameter_indexed_i32(glow::MAX_COMPUTE_WORK_GROUP_COUNT, 0)
     }
     .max(0) as usize;
-    if invocations == 0 || groups > max_groups {
+    if groups > max_groups {
         bail!(
-            "{LABEL}: {invocations} invocations ({} patches × {} points) need {groups} workgroups \
-             of {WORKGROUP}; one dispatch has 1..={max_groups}",
-            patches.len(),
-            lattice.len()
+            "{LABEL}: {invocations} invocations need {groups} workgroups of {WORKGROUP}; this \
+             driver's dispatch has 1..={max_groups}"
         );
     }
     let source = compute_stage()?;
