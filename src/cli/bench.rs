@@ -1,7 +1,8 @@
 //! `portloss bench`, a group of benchmarks: `bench tess` (CPU PN tessellation throughput against
 //! the memory-write floor, [`crate::tess::bench`]), `bench ao` (per-pass times of SSAO, HBAO
-//! and HBAO+ at the default parameters under gl4 and webgl1, each tier asked for, with the
-//! ratios HBAO+/HBAO and webgl1/gl4, and each webgl1 AO image's port loss against gl4's) and
+//! and HBAO+ at the default parameters under gl4 and webgl1, each tier asked for (webgl2 and
+//! webgpu with their tier flags), with the ratios HBAO+/HBAO and profile/gl4, and each web
+//! profile's AO image's port loss against gl4's) and
 //! `bench truth` (the AO ground truth's rays through obvhs, Embree and the whole estimator,
 //! [`crate::truth::bench`]).
 //!
@@ -41,7 +42,7 @@ pub enum BenchCommand {
     /// memory-write floor).
     Tess(BenchTessArgs),
     /// Per-pass times of SSAO, HBAO and HBAO+ at the default parameters under gl4 and webgl1
-    /// (tiers desktop and min unless --tier), on `hall` at 1920x1080 unless --scene / --size,
+    /// (tiers desktop and min unless --tier; webgl2, webgpu with --webgl2-tier, --webgpu-tier), on `hall` at 1920x1080 unless --scene / --size,
     /// with the ratios HBAO+/HBAO and webgl1/gl4 and the port loss against gl4; also writes
     /// bench-ao.json to --out.
     Ao(Box<BenchAoArgs>),

@@ -21,7 +21,7 @@ use std::process::ExitCode;
 #[command(
     name = "portloss",
     version,
-    about = "Render one pipeline under desktop GL 4.5 and an emulated WebGL 1, and report what the port costs"
+    about = "Render one pipeline under desktop GL 4.5 and emulated WebGL 1, WebGL 2 and WebGPU profiles, and report what the port costs"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -30,17 +30,21 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Render a scene under the profiles (gl4 and webgl1 by default; webgl2 with --profile
-    /// webgl2 or all) and write images, a side-by-side, run.json and report.html.
+    /// Render a scene under the profiles (gl4 and webgl1 by default; webgl2 and webgpu with
+    /// --profile webgl2, webgpu or all) and write images, a side-by-side, run.json and
+    /// report.html.
     // Boxed: the WebGL 1 and WebGL 2 tiers make it the largest variant by far.
     Run(Box<run::RunArgs>),
-    /// Sweep an AO method's quality parameter under gl4 and webgl1: sweep.csv and sweep.json,
-    /// one row per configuration and profile, AO time against error with the Pareto front.
+    /// Sweep an AO method's quality parameter under gl4 and webgl1 (webgl2, webgpu with their
+    /// tier flags): sweep.csv and sweep.json, one row per configuration and profile, AO time
+    /// against error with the Pareto front.
     Sweep(sweep::SweepArgs),
     /// PN tessellation accuracy against cost: one row per profile, mode and level.
     Tess(tess::TessArgs),
     /// Benchmarks: `bench tess` (CPU PN tessellation against the memory-write floor) and
-    /// `bench ao` (per-pass times of SSAO, HBAO and HBAO+ under gl4 and webgl1).
+    /// `bench ao` (per-pass times of SSAO, HBAO and HBAO+ under gl4 and webgl1, webgl2 and
+    /// webgpu with their tier flags) and `bench truth` (the ground truth's rays/s against
+    /// Embree's).
     Bench(bench::BenchArgs),
     /// Merge the folders of runs and sweeps into one HTML report (e.g. one run per tier).
     Report(report::ReportArgs),
