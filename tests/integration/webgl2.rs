@@ -476,8 +476,8 @@ fn every_webgl2_program_compiles_and_links_in_chromiums_webgl2() {
 /// What the AO pages below share, on a `webgl2` context with EXT_color_buffer_float: a program
 /// from two sources, uniforms set by name (a number array of 1, 2 or 4 floats), R32F/RGBA32F
 /// textures and arrays (NEAREST: the passes use texelFetch; a float texture is not filterable
-/// in WebGL 2 core), a framebuffer on texture layers, and the comparison of an R32F read-back
-/// with portloss's image.
+/// in WebGL 2 core), a framebuffer on texture layers, and an R32F read-back compared with
+/// portloss's image (`compareAo`, tests/support).
 const GL_LIBRARY: &str = r#"
 const gl = document.createElement('canvas').getContext('webgl2');
 if (!gl) throw new Error('no WebGL 2 context');
@@ -562,17 +562,7 @@ function compare(w, h, expected) {
   gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, rgba);
   const error = gl.getError();
   if (error !== gl.NO_ERROR) throw new Error(`getError ${error}`);
-  let maxAbs = 0, differing = 0, over1e3 = 0, over1e2 = 0, sum = 0;
-  for (let i = 0; i < w * h; i++) {
-    const d = Math.abs(rgba[4 * i] - expected[i]);
-    maxAbs = Math.max(maxAbs, d);
-    if (d > 0) differing++;
-    if (d > 1e-3) over1e3++;
-    if (d > 1e-2) over1e2++;
-    sum += d;
-  }
-  return {pixels: w * h, inactive, max_abs: maxAbs, differing, over_1e3: over1e3, over_1e2: over1e2,
-    mean_abs: sum / (w * h)};
+  return Object.assign({inactive}, compareAo(rgba, expected, 4));
 }
 "#;
 
@@ -629,11 +619,12 @@ return compare(w, h, DATA.expected);
 /// A page that runs [`GL_LIBRARY`] and `body` on `data` and logs the body's result (or the error
 /// that stopped it).
 fn in_chromiums_webgl2(body: &str, data: &serde_json::Value) -> serde_json::Value {
-    crate::support::browser_page::script_result(
+    use crate::support::browser_page::{script_result, COMPARE_JS};
+    script_result(
         &format!(
-            "const DATA = {data};\nlet r;\ntry {{ r = (() => {{\n{GL_LIBRARY}\n{body}\n}})(); }} \
-             catch (e) {{ r = {{error: String(e)}}; }}\nconsole.log('PORTLOSS_RESULT ' + \
-             JSON.stringify(r));"
+            "const DATA = {data};\n{COMPARE_JS}\nlet r;\ntry {{ r = (() => {{\n{GL_LIBRARY}\n\
+             {body}\n}})(); }} catch (e) {{ r = {{error: String(e)}}; }}\n\
+             console.log('PORTLOSS_RESULT ' + JSON.stringify(r));"
         ),
         &WEBGL2_FLAGS,
     )

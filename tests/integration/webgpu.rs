@@ -199,7 +199,8 @@ const WEBGPU_FLAGS: [&str; 3] = [
 
 /// What `script` logged in headless Chromium with WebGPU on SwiftShader.
 fn in_chromiums_webgpu(script: &str) -> serde_json::Value {
-    crate::support::browser_page::script_result(script, &WEBGPU_FLAGS)
+    use crate::support::browser_page::{script_result, COMPARE_JS};
+    script_result(&format!("{COMPARE_JS}\n{script}"), &WEBGPU_FLAGS)
 }
 
 /// The page for [`every_wgsl_pass_compiles_in_chromiums_webgpu`]: each module through
@@ -501,19 +502,9 @@ const PASS_SCRIPT: &str = r#"
     device.queue.submit([enc.finish()]);
     await read.mapAsync(GPUMapMode.READ);
     const got = new Float32Array(read.getMappedRange());
-    let maxAbs = 0, differing = 0, over1e3 = 0, over1e2 = 0, sum = 0;
-    for (let i = 0; i < got.length; i++) {
-      const d = Math.abs(got[i] - DATA.expected[i]);
-      maxAbs = Math.max(maxAbs, d);
-      if (d > 0) differing++;
-      if (d > 1e-3) over1e3++;
-      if (d > 1e-2) over1e2++;
-      sum += d;
-    }
+    Object.assign(r, compareAo(got, DATA.expected, 1));
     const e = await device.popErrorScope();
     if (e) r.error = e.message;
-    Object.assign(r, {pixels: got.length, max_abs: maxAbs, differing, over_1e3: over1e3,
-      over_1e2: over1e2, mean_abs: sum / got.length});
   } catch (e) { r.error = String(e); }
   console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
 })();
@@ -615,4 +606,168 @@ fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
         println!("Chromium WebGPU vs portloss webgpu, raw {method}, hall {w}x{h}: {result}");
         crate::support::browser_page::assert_browser_ao_agrees(method, &result, w * h);
     }
+}
+
+/// HBAO+ as portloss's webgpu profile runs it, in Chromium's WebGPU: the depth deinterleaved
+/// into a 16-layer r32float array by two render passes of 8 attachments (one layer view each),
+/// AO on each slice into a layer of a second array (16 passes, one uniform buffer each: the
+/// slice's jitter and offset), the reinterleave into a full-resolution r32float target. The
+/// uniform buffers come laid out as WGSL lays out each pass's struct (vec4f at 16 bytes).
+const HBAO_PLUS_SCRIPT: &str = r#"
+(async () => {
+  const r = {};
+  try {
+    const adapter = await navigator.gpu.requestAdapter();
+    const device = await adapter.requestDevice();
+    device.pushErrorScope('validation');
+    const [w, h, qw, qh] = [DATA.width, DATA.height, DATA.quarter[0], DATA.quarter[1]];
+    const T = GPUTextureUsage;
+    const depth = device.createTexture({size: [w, h], format: 'r32float',
+      usage: T.TEXTURE_BINDING | T.COPY_DST});
+    device.queue.writeTexture({texture: depth}, new Float32Array(DATA.depth),
+      {bytesPerRow: w * 4}, [w, h]);
+    const array = () => device.createTexture({size: [qw, qh, 16], format: 'r32float',
+      usage: T.RENDER_ATTACHMENT | T.TEXTURE_BINDING});
+    const [slices, results] = [array(), array()];
+    const layer = (t, k) => t.createView({dimension: '2d', baseArrayLayer: k, arrayLayerCount: 1});
+    const out = device.createTexture({size: [w, h], format: 'r32float',
+      usage: T.RENDER_ATTACHMENT | T.COPY_SRC});
+    const uniforms = floats => {
+      const b = device.createBuffer({size: floats.length * 4,
+        usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
+      device.queue.writeBuffer(b, 0, new Float32Array(floats));
+      return b;
+    };
+    const vertex = {module: device.createShaderModule({code: DATA.vertex}), entryPoint: 'vs_main'};
+    const pipeline = (code, targets, constants) => device.createRenderPipeline({layout: 'auto',
+      vertex, fragment: {module: device.createShaderModule({code}), entryPoint: 'fs_main',
+        constants, targets: Array(targets).fill({format: 'r32float'})}});
+    const enc = device.createCommandEncoder();
+    const draw = (p, views, entries) => {
+      const pass = enc.beginRenderPass({colorAttachments: views.map(view => ({view,
+        loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0]}))});
+      pass.setPipeline(p);
+      pass.setBindGroup(0, device.createBindGroup({layout: p.getBindGroupLayout(0), entries: []}));
+      pass.setBindGroup(1, device.createBindGroup({layout: p.getBindGroupLayout(1),
+        entries: entries.map((resource, binding) => ({binding, resource}))}));
+      pass.draw(3);
+      pass.end();
+    };
+    const de = pipeline(DATA.deinterleave, 8, {});
+    for (const first of [0, 8]) {
+      const views = [...Array(8).keys()].map(i => layer(slices, first + i));
+      draw(de, views, [{buffer: uniforms(DATA.deinterleave_uniforms[first / 8])},
+        depth.createView()]);
+    }
+    const ao = pipeline(DATA.layer, 1, DATA.layer_constants);
+    const sliceArray = slices.createView({dimension: '2d-array'});
+    DATA.layer_uniforms.forEach((u, k) =>
+      draw(ao, [layer(results, k)], [{buffer: uniforms(u)}, sliceArray, depth.createView()]));
+    const re = pipeline(DATA.reinterleave, 1, {});
+    draw(re, [out.createView()], [{buffer: uniforms(DATA.reinterleave_uniforms)},
+      results.createView({dimension: '2d-array'})]);
+    const read = device.createBuffer({size: w * h * 4,
+      usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST});
+    enc.copyTextureToBuffer({texture: out}, {buffer: read, bytesPerRow: w * 4}, [w, h]);
+    device.queue.submit([enc.finish()]);
+    await read.mapAsync(GPUMapMode.READ);
+    const got = new Float32Array(read.getMappedRange());
+    Object.assign(r, compareAo(got, DATA.expected, 1));
+    const e = await device.popErrorScope();
+    if (e) r.error = e.message;
+  } catch (e) { r.error = String(e); }
+  console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
+})();
+"#;
+
+/// portloss webgpu's HBAO+ against Chromium's WebGPU running the same three WGSL passes on the
+/// same depth: the texture-array path (`texture_2d_array`, `textureLoad`, render passes into
+/// layer views) as a WebGPU page runs it. Measured here (Chromium 156, SwiftShader; hall at
+/// 320x180, the defaults): 34 010 of 57 600 pixels differ, by 1.8e-5 on average, 5 by more
+/// than 1e-3, 2 by more than 0.01, the largest by 0.11 (as HBAO's: the transcendentals' last
+/// bits). The bounds:
+/// [`crate::support::browser_page::assert_browser_ao_agrees`].
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn hbao_plus_in_chromiums_webgpu_gives_portloss_webgpus_image() {
+    use portloss::passes::ao::hbao::horizon_defines;
+    use portloss::passes::ao::hbao_plus::{slice_offset, SLICES};
+    use portloss::passes::ao::tables::AoTables;
+    use portloss::passes::ao::{AoParams, ViewUniforms};
+    use portloss::passes::FrameParams;
+    use portloss::profile::ProfileKind;
+    use portloss::render::shaders;
+    use portloss::scene::AoMethod;
+    let (w, h) = (320u32, 180u32);
+    let (qw, qh) = (w.div_ceil(4), h.div_ceil(4));
+    let (mesh, camera) = crate::support::ao::hall();
+    let params = AoParams::default();
+    let tables = AoTables::new(&params);
+    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
+    let run = crate::support::ao::with_gpu(
+        &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
+        |gpu| {
+            crate::support::ao::render_ao(
+                gpu,
+                &mesh,
+                &camera,
+                (w, h),
+                AoMethod::HbaoPlus,
+                &params,
+                1,
+            )
+        },
+    )
+    .unwrap();
+    let n = run.unblurred.len() as f64;
+    let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
+    assert!(mean < 0.95, "mean raw AO {mean}");
+    let quarter = [qw as f32, qh as f32, 1.0 / qw as f32, 1.0 / qh as f32];
+    let params4 = [params.radius, params.bias, params.intensity, view.far];
+    // Each pass's FragmentUniforms as WGSL lays it out: a scalar before a vec4f takes 16 bytes.
+    let pad = |x: f32| [x, 0.0, 0.0, 0.0];
+    let deinterleave: Vec<Vec<f32>> = [0.0, 8.0]
+        .iter()
+        .map(|&first| [view.size, pad(first)].concat())
+        .collect();
+    let layers: Vec<Vec<f32>> = (0..SLICES)
+        .map(|k| {
+            let j = tables.hbao_jitter[k as usize];
+            let (ox, oy) = slice_offset(k);
+            [
+                pad(k as f32),
+                view.size,
+                quarter,
+                view.proj_info,
+                params4,
+                pad(view.radius_to_screen),
+                [j[0], j[1], j[2], 0.0],
+                [ox as f32, oy as f32, 0.0, 0.0],
+            ]
+            .concat()
+        })
+        .collect();
+    let reinterleave = [quarter, pad(0.0), view.size].concat();
+    let constants: serde_json::Map<String, serde_json::Value> = horizon_defines(&params, true)
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.parse::<f64>().unwrap().into()))
+        .collect();
+    let source = |file| shaders::load(ProfileKind::Webgpu, file, &[]).unwrap().text;
+    let data = serde_json::json!({
+        "width": w, "height": h, "quarter": [qw, qh],
+        // Rows top-down, as WebGPU stores them (and portloss reads them back).
+        "depth": run.depth, "expected": run.unblurred,
+        "vertex": source("fullscreen.vert"),
+        "deinterleave": source("hbao_deinterleave.frag"),
+        "layer": source("hbao_layer.frag"),
+        "reinterleave": source("hbao_reinterleave.frag"),
+        "deinterleave_uniforms": deinterleave, "layer_uniforms": layers,
+        "reinterleave_uniforms": reinterleave, "layer_constants": constants,
+    });
+    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{HBAO_PLUS_SCRIPT}"));
+    println!("Chromium WebGPU vs portloss webgpu, raw hbao+, hall {w}x{h}: {result}");
+    crate::support::browser_page::assert_browser_ao_agrees(AoMethod::HbaoPlus, &result, w * h);
 }

@@ -188,3 +188,21 @@ pub fn assert_browser_ao_agrees(
         assert!(share <= HBAO_BROWSER_SHARE_OVER_1E2, "{result}");
     }
 }
+
+/// A page function the AO pages share: channel 0 of `got` (every `stride`-th float) against
+/// `expected`, the statistics [`assert_browser_ao_agrees`] reads.
+pub const COMPARE_JS: &str = r#"
+function compareAo(got, expected, stride) {
+  let maxAbs = 0, differing = 0, over1e3 = 0, over1e2 = 0, sum = 0;
+  for (let i = 0; i < expected.length; i++) {
+    const d = Math.abs(got[stride * i] - expected[i]);
+    maxAbs = Math.max(maxAbs, d);
+    if (d > 0) differing++;
+    if (d > 1e-3) over1e3++;
+    if (d > 1e-2) over1e2++;
+    sum += d;
+  }
+  return {pixels: expected.length, max_abs: maxAbs, differing, over_1e3: over1e3,
+    over_1e2: over1e2, mean_abs: sum / expected.length};
+}
+"#;
