@@ -455,59 +455,81 @@ fn check_names_the_library_file_and_line_of_a_wgsl_error() {
     assert!(stdout.contains("[rule: WGSL grammar"), "{stdout}");
 }
 
-/// The page for [`the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images`]: one
-/// full-screen pass (`fullscreen.vert` + `DATA.fragment`, `DATA.constants` as pipeline constants)
-/// drawn into an r32float target from the inputs portloss's webgpu rig gave it (`DATA.textures`
-/// at their bindings of group 1, `DATA.uniforms` its uniform buffer at binding 0), read back and
-/// compared with what that rig's pass wrote (`DATA.expected`).
-const PASS_SCRIPT: &str = r#"
-(async () => {
+/// What the AO pages below share: a device (validation errors caught), a command encoder, a
+/// full-screen r32float pipeline from fullscreen.vert and a fragment source, a render pass of
+/// one draw, and the read-back of the `DATA.width` × `DATA.height` r32float target `draw`
+/// returns, compared with `DATA.expected`; the result (or the error) is logged.
+const AO_PAGE_JS: &str = r#"
+const T = GPUTextureUsage;
+async function aoPage(draw) {
   const r = {};
   try {
     const adapter = await navigator.gpu.requestAdapter();
     const device = await adapter.requestDevice();
     device.pushErrorScope('validation');
     const [w, h] = [DATA.width, DATA.height];
-    const entries = DATA.textures.map(t => {
-      const tex = device.createTexture({size: [t.width, t.height], format: t.format,
-        usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST});
-      device.queue.writeTexture({texture: tex}, new Float32Array(t.data),
-        {bytesPerRow: t.width * t.channels * 4}, [t.width, t.height]);
-      return {binding: t.binding, resource: tex.createView()};
-    });
-    const uniforms = device.createBuffer({size: DATA.uniforms.length * 4,
-      usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
-    device.queue.writeBuffer(uniforms, 0, new Float32Array(DATA.uniforms));
-    entries.push({binding: 0, resource: {buffer: uniforms}});
-    const module = code => device.createShaderModule({code});
-    const pipeline = device.createRenderPipeline({layout: 'auto',
-      vertex: {module: module(DATA.vertex), entryPoint: 'vs_main'},
-      fragment: {module: module(DATA.fragment), entryPoint: 'fs_main',
-        constants: DATA.constants, targets: [{format: 'r32float'}]}});
-    const group0 = device.createBindGroup({layout: pipeline.getBindGroupLayout(0), entries: []});
-    const group1 = device.createBindGroup({layout: pipeline.getBindGroupLayout(1), entries});
-    const target = device.createTexture({size: [w, h], format: 'r32float',
-      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC});
+    const enc = device.createCommandEncoder();
+    const vertex = {module: device.createShaderModule({code: DATA.vertex}), entryPoint: 'vs_main'};
+    const gpu = {
+      device,
+      pipeline: (code, targets, constants) => device.createRenderPipeline({layout: 'auto',
+        vertex, fragment: {module: device.createShaderModule({code}), entryPoint: 'fs_main',
+          constants, targets: Array(targets).fill({format: 'r32float'})}}),
+      // One pass drawing the full-screen triangle into `views`, group 1 = `entries` by binding.
+      draw: (p, views, entries) => {
+        const pass = enc.beginRenderPass({colorAttachments: views.map(view => ({view,
+          loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0]}))});
+        pass.setPipeline(p);
+        pass.setBindGroup(0, device.createBindGroup({layout: p.getBindGroupLayout(0),
+          entries: []}));
+        pass.setBindGroup(1, device.createBindGroup({layout: p.getBindGroupLayout(1),
+          entries: entries.map((resource, binding) => ({binding, resource}))}));
+        pass.draw(3);
+        pass.end();
+      },
+      uniforms: floats => {
+        const b = device.createBuffer({size: floats.length * 4,
+          usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
+        device.queue.writeBuffer(b, 0, new Float32Array(floats));
+        return {buffer: b};
+      },
+      texture: (width, height, format, channels, data) => {
+        const t = device.createTexture({size: [width, height], format,
+          usage: T.TEXTURE_BINDING | T.COPY_DST});
+        device.queue.writeTexture({texture: t}, new Float32Array(data),
+          {bytesPerRow: width * channels * 4}, [width, height]);
+        return t;
+      },
+      target: () => device.createTexture({size: [w, h], format: 'r32float',
+        usage: T.RENDER_ATTACHMENT | T.COPY_SRC}),
+    };
+    const target = draw(gpu);
     const read = device.createBuffer({size: w * h * 4,
       usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST});
-    const enc = device.createCommandEncoder();
-    const pass = enc.beginRenderPass({colorAttachments: [{view: target.createView(),
-      loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0]}]});
-    pass.setPipeline(pipeline);
-    pass.setBindGroup(0, group0);
-    pass.setBindGroup(1, group1);
-    pass.draw(3);
-    pass.end();
     enc.copyTextureToBuffer({texture: target}, {buffer: read, bytesPerRow: w * 4}, [w, h]);
     device.queue.submit([enc.finish()]);
     await read.mapAsync(GPUMapMode.READ);
-    const got = new Float32Array(read.getMappedRange());
-    Object.assign(r, compareAo(got, DATA.expected, 1));
+    Object.assign(r, compareAo(new Float32Array(read.getMappedRange()), DATA.expected, 1));
     const e = await device.popErrorScope();
     if (e) r.error = e.message;
   } catch (e) { r.error = String(e); }
   console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
-})();
+}
+"#;
+
+/// The page for [`the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images`]: one
+/// full-screen pass (`DATA.fragment`, `DATA.constants` as pipeline constants) drawn into an
+/// r32float target from the inputs portloss's webgpu rig gave it (`DATA.textures` at their
+/// bindings of group 1, `DATA.uniforms` its uniform buffer at binding 0).
+const PASS_SCRIPT: &str = r#"
+aoPage(gpu => {
+  const entries = [gpu.uniforms(DATA.uniforms)];
+  for (const t of DATA.textures)
+    entries[t.binding] = gpu.texture(t.width, t.height, t.format, t.channels, t.data).createView();
+  const target = gpu.target();
+  gpu.draw(gpu.pipeline(DATA.fragment, 1, DATA.constants), [target.createView()], entries);
+  return target;
+});
 "#;
 
 /// The raw AO image of a real browser's WebGPU against portloss's webgpu profile: the same WGSL
@@ -517,7 +539,6 @@ const PASS_SCRIPT: &str = r#"
 /// 0.01, the largest by 0.30 (its cos, sin and atan2 round differently on the two, within
 /// WGSL's error bounds, and a sample at the angle bias flips). The bounds:
 /// [`crate::support::browser_page::assert_browser_ao_agrees`].
-
 #[test]
 #[cfg_attr(
     portloss_no_chromium,
@@ -602,7 +623,9 @@ fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
             "constants": constants, "vertex": source("fullscreen.vert"),
             "fragment": source(fragment), "expected": run.unblurred,
         });
-        let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{PASS_SCRIPT}"));
+        let result = in_chromiums_webgpu(&format!(
+            "const DATA = {data};\n{AO_PAGE_JS}\n{PASS_SCRIPT}"
+        ));
         println!("Chromium WebGPU vs portloss webgpu, raw {method}, hall {w}x{h}: {result}");
         crate::support::browser_page::assert_browser_ao_agrees(method, &result, w * h);
     }
@@ -614,72 +637,28 @@ fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
 /// slice's jitter and offset), the reinterleave into a full-resolution r32float target. The
 /// uniform buffers come laid out as WGSL lays out each pass's struct (vec4f at 16 bytes).
 const HBAO_PLUS_SCRIPT: &str = r#"
-(async () => {
-  const r = {};
-  try {
-    const adapter = await navigator.gpu.requestAdapter();
-    const device = await adapter.requestDevice();
-    device.pushErrorScope('validation');
-    const [w, h, qw, qh] = [DATA.width, DATA.height, DATA.quarter[0], DATA.quarter[1]];
-    const T = GPUTextureUsage;
-    const depth = device.createTexture({size: [w, h], format: 'r32float',
-      usage: T.TEXTURE_BINDING | T.COPY_DST});
-    device.queue.writeTexture({texture: depth}, new Float32Array(DATA.depth),
-      {bytesPerRow: w * 4}, [w, h]);
-    const array = () => device.createTexture({size: [qw, qh, 16], format: 'r32float',
-      usage: T.RENDER_ATTACHMENT | T.TEXTURE_BINDING});
-    const [slices, results] = [array(), array()];
-    const layer = (t, k) => t.createView({dimension: '2d', baseArrayLayer: k, arrayLayerCount: 1});
-    const out = device.createTexture({size: [w, h], format: 'r32float',
-      usage: T.RENDER_ATTACHMENT | T.COPY_SRC});
-    const uniforms = floats => {
-      const b = device.createBuffer({size: floats.length * 4,
-        usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST});
-      device.queue.writeBuffer(b, 0, new Float32Array(floats));
-      return b;
-    };
-    const vertex = {module: device.createShaderModule({code: DATA.vertex}), entryPoint: 'vs_main'};
-    const pipeline = (code, targets, constants) => device.createRenderPipeline({layout: 'auto',
-      vertex, fragment: {module: device.createShaderModule({code}), entryPoint: 'fs_main',
-        constants, targets: Array(targets).fill({format: 'r32float'})}});
-    const enc = device.createCommandEncoder();
-    const draw = (p, views, entries) => {
-      const pass = enc.beginRenderPass({colorAttachments: views.map(view => ({view,
-        loadOp: 'clear', storeOp: 'store', clearValue: [0, 0, 0, 0]}))});
-      pass.setPipeline(p);
-      pass.setBindGroup(0, device.createBindGroup({layout: p.getBindGroupLayout(0), entries: []}));
-      pass.setBindGroup(1, device.createBindGroup({layout: p.getBindGroupLayout(1),
-        entries: entries.map((resource, binding) => ({binding, resource}))}));
-      pass.draw(3);
-      pass.end();
-    };
-    const de = pipeline(DATA.deinterleave, 8, {});
-    for (const first of [0, 8]) {
-      const views = [...Array(8).keys()].map(i => layer(slices, first + i));
-      draw(de, views, [{buffer: uniforms(DATA.deinterleave_uniforms[first / 8])},
-        depth.createView()]);
-    }
-    const ao = pipeline(DATA.layer, 1, DATA.layer_constants);
-    const sliceArray = slices.createView({dimension: '2d-array'});
-    DATA.layer_uniforms.forEach((u, k) =>
-      draw(ao, [layer(results, k)], [{buffer: uniforms(u)}, sliceArray, depth.createView()]));
-    const re = pipeline(DATA.reinterleave, 1, {});
-    draw(re, [out.createView()], [{buffer: uniforms(DATA.reinterleave_uniforms)},
-      results.createView({dimension: '2d-array'})]);
-    const read = device.createBuffer({size: w * h * 4,
-      usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST});
-    enc.copyTextureToBuffer({texture: out}, {buffer: read, bytesPerRow: w * 4}, [w, h]);
-    device.queue.submit([enc.finish()]);
-    await read.mapAsync(GPUMapMode.READ);
-    const got = new Float32Array(read.getMappedRange());
-    Object.assign(r, compareAo(got, DATA.expected, 1));
-    const e = await device.popErrorScope();
-    if (e) r.error = e.message;
-  } catch (e) { r.error = String(e); }
-  console.log('PORTLOSS_RESULT ' + JSON.stringify(r));
-})();
+aoPage(gpu => {
+  const [w, h, qw, qh] = [DATA.width, DATA.height, DATA.quarter[0], DATA.quarter[1]];
+  const depth = gpu.texture(w, h, 'r32float', 1, DATA.depth).createView();
+  const array = () => gpu.device.createTexture({size: [qw, qh, 16], format: 'r32float',
+    usage: T.RENDER_ATTACHMENT | T.TEXTURE_BINDING});
+  const [slices, results] = [array(), array()];
+  const layer = (t, k) => t.createView({dimension: '2d', baseArrayLayer: k, arrayLayerCount: 1});
+  const de = gpu.pipeline(DATA.deinterleave, 8, {});
+  for (const first of [0, 8]) {
+    const views = [...Array(8).keys()].map(i => layer(slices, first + i));
+    gpu.draw(de, views, [gpu.uniforms(DATA.deinterleave_uniforms[first / 8]), depth]);
+  }
+  const ao = gpu.pipeline(DATA.layer, 1, DATA.layer_constants);
+  const sliceArray = slices.createView({dimension: '2d-array'});
+  DATA.layer_uniforms.forEach((u, k) =>
+    gpu.draw(ao, [layer(results, k)], [gpu.uniforms(u), sliceArray, depth]));
+  const target = gpu.target();
+  gpu.draw(gpu.pipeline(DATA.reinterleave, 1, {}), [target.createView()],
+    [gpu.uniforms(DATA.reinterleave_uniforms), results.createView({dimension: '2d-array'})]);
+  return target;
+});
 "#;
-
 /// portloss webgpu's HBAO+ against Chromium's WebGPU running the same three WGSL passes on the
 /// same depth: the texture-array path (`texture_2d_array`, `textureLoad`, render passes into
 /// layer views) as a WebGPU page runs it. Measured here (Chromium 156, SwiftShader; hall at
@@ -767,7 +746,9 @@ fn hbao_plus_in_chromiums_webgpu_gives_portloss_webgpus_image() {
         "deinterleave_uniforms": deinterleave, "layer_uniforms": layers,
         "reinterleave_uniforms": reinterleave, "layer_constants": constants,
     });
-    let result = in_chromiums_webgpu(&format!("const DATA = {data};\n{HBAO_PLUS_SCRIPT}"));
+    let result = in_chromiums_webgpu(&format!(
+        "const DATA = {data};\n{AO_PAGE_JS}\n{HBAO_PLUS_SCRIPT}"
+    ));
     println!("Chromium WebGPU vs portloss webgpu, raw hbao+, hall {w}x{h}: {result}");
     crate::support::browser_page::assert_browser_ao_agrees(AoMethod::HbaoPlus, &result, w * h);
 }
