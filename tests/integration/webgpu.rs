@@ -659,6 +659,7 @@ aoPage(gpu => {
   return target;
 });
 "#;
+
 /// portloss webgpu's HBAO+ against Chromium's WebGPU running the same three WGSL passes on the
 /// same depth: the texture-array path (`texture_2d_array`, `textureLoad`, render passes into
 /// layer views) as a WebGPU page runs it. Measured here (Chromium 156, SwiftShader; hall at
