@@ -333,11 +333,12 @@ fn stiff_table(rows: &[&StiffRowData]) -> String {
 fn intro() -> String {
     let mut s = String::from("<div class=\"lead\">\n");
     s += &para(
-        "portloss rendered each scene through one pipeline twice: under desktop OpenGL 4.5 \
-         (gl4, the renderer as written) and under WebGL 1 as a web page may use it (webgl1, at \
-         a capability tier: the limits of a class of devices, e.g. desktop or min). Where WebGL 1 \
-         lacks a feature, a pass runs a fallback; this page shows, pass by pass, what each \
-         fallback costs in image quality and in time.",
+        "portloss rendered each scene through one pipeline under desktop OpenGL 4.5 (gl4, the \
+         renderer as written) and under each web profile the run asked for: WebGL 1 as a web \
+         page may use it (webgl1, at a capability tier: the limits of a class of devices, e.g. \
+         desktop or min), and with `--profile all` WebGL 2 (webgl2) and WebGPU (webgpu, the \
+         passes in WGSL). Where a web API lacks a feature, a pass runs a fallback; this page \
+         shows, pass by pass, what each fallback costs in image quality and in time.",
     );
     s += &para(
         "Quality: FLIP is a perceptual image difference (0 = identical, 1 = as different as \
@@ -345,8 +346,8 @@ fn intro() -> String {
          SSAO, HBAO, HBAO+) is also compared with a ray-traced ground truth, the occlusion the \
          screen-space methods approximate, and with the on-screen truth (only occluders inside \
          the view frustum: what a screen-space method could reach). Times are medians over the \
-         measured frames of this machine: read the ratio webgl1 / gl4, not the absolutes (see \
-         the machine, at the end).",
+         measured frames of this machine: read the ratios (webgl1 / gl4, ...), not the \
+         absolutes (see the machine, at the end).",
     );
     s += "</div>\n";
     s
@@ -425,7 +426,8 @@ fn scene_section(index: usize, scene: &Scene, ids: &mut usize) -> Result<String>
         s += &left_out(&scene.runs);
         s += "<h3>Images</h3>\n";
         s += &para(
-            "Hold the mouse button down on a webgl1 image to see the gl4 image in its place.",
+            "Hold the mouse button down on a web profile's image to see the gl4 image in its \
+             place.",
         );
         s += &images(&scene.runs, ids)?;
     }
@@ -610,14 +612,27 @@ fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String
     text.unwrap_or_else(|| "not measured alone".into())
 }
 
-/// One cell for every profile compared with gl4: the text alone when there is one, else each
-/// prefixed by its profile ("webgl1: ...; webgl2: ...").
+/// One cell for every profile compared with gl4: the text alone when there is one profile,
+/// else each text once, prefixed by the profiles that have it ("webgl1: ...; webgl2, webgpu:
+/// ..."); profiles with no text are left out.
 fn per_profile(kinds: &[ProfileKind], text: impl Fn(ProfileKind) -> String) -> String {
+    let mut groups: Vec<(String, Vec<ProfileKind>)> = Vec::new();
+    for &k in kinds {
+        let t = text(k);
+        match groups.iter_mut().find(|(g, _)| *g == t) {
+            Some((_, members)) => members.push(k),
+            None => groups.push((t, vec![k])),
+        }
+    }
+    groups.retain(|(t, _)| !t.is_empty());
     match kinds {
-        [one] => text(*one),
-        _ => kinds
+        [_] => groups.pop().map(|(t, _)| t).unwrap_or_default(),
+        _ => groups
             .iter()
-            .map(|&k| format!("{k}: {}", text(k)))
+            .map(|(t, members)| {
+                let names: Vec<&str> = members.iter().map(|k| k.name()).collect();
+                format!("{}: {t}", names.join(", "))
+            })
             .collect::<Vec<_>>()
             .join("; "),
     }
@@ -1525,4 +1540,34 @@ fn tier_table(tiers: &[&Tier]) -> Table {
         t.row(cells);
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_per_profile_cell_names_each_text_once_with_its_profiles() {
+        use ProfileKind::{Webgl1, Webgl2, Webgpu};
+        let text = |k: ProfileKind| match k {
+            Webgl1 => "texture2D".to_string(),
+            Webgl2 | Webgpu => "none: as on gl4".to_string(),
+            _ => String::new(),
+        };
+        assert_eq!(
+            per_profile(&[Webgl1, Webgl2, Webgpu], text),
+            "webgl1: texture2D; webgl2, webgpu: none: as on gl4"
+        );
+        assert_eq!(per_profile(&[Webgl2], text), "none: as on gl4");
+        // A profile with nothing to say is left out, not shown as "webgl2: ".
+        let forced = |k: ProfileKind| match k {
+            Webgl1 => "no texelFetch".to_string(),
+            _ => String::new(),
+        };
+        assert_eq!(
+            per_profile(&[Webgl1, Webgl2, Webgpu], forced),
+            "webgl1: no texelFetch"
+        );
+        assert_eq!(per_profile(&[Webgl2, Webgpu], forced), "");
+    }
 }

@@ -94,11 +94,11 @@ impl BuiltinMesh {
             }
             BuiltinMesh::Showcase => {
                 "The whole pipeline on one small scene: a blob, rounded by PN tessellation (in \
-                 hardware on gl4; on the CPU on webgl1, which has no tessellation shaders), resting \
-                 on a floor in a wall corner. Three ambient occlusion methods (SSAO, HBAO, HBAO+) \
-                 darken the contact under the blob and the corner's creases. The verdict says, pass \
-                 by pass, which fallback webgl1 ran and what it cost; the images show each AO \
-                 method under both profiles."
+                 hardware on gl4; on the lattice on the web profiles, which have no tessellation \
+                 shaders), resting on a floor in a wall corner. Three ambient occlusion methods \
+                 (SSAO, HBAO, HBAO+) darken the contact under the blob and the corner's creases. \
+                 The verdict says, pass by pass, which fallback each web profile ran and what it \
+                 cost; the images show each AO method under every profile."
             }
         }
     }
