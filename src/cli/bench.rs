@@ -42,9 +42,9 @@ pub enum BenchCommand {
     /// memory-write floor).
     Tess(BenchTessArgs),
     /// Per-pass times of SSAO, HBAO and HBAO+ at the default parameters under gl4 and webgl1
-    /// (tiers desktop and min unless --tier; webgl2, webgpu with --webgl2-tier, --webgpu-tier), on `hall` at 1920x1080 unless --scene / --size,
-    /// with the ratios HBAO+/HBAO and webgl1/gl4 and the port loss against gl4; also writes
-    /// bench-ao.json to --out.
+    /// (tiers desktop and min unless --tier; webgl2, webgpu with --webgl2-tier, --webgpu-tier),
+    /// on `hall` at 1920x1080 unless --scene / --size, with the ratios HBAO+/HBAO and
+    /// profile/gl4 and the port loss against gl4; also writes bench-ao.json to --out.
     Ao(Box<BenchAoArgs>),
     /// The AO ground truth's rays (from the CPU G-buffer of --scene at --size) traced through
     /// obvhs's CWBVH, through Embree 3 and through the whole truth estimator, interleaved round
@@ -159,7 +159,7 @@ pub struct BenchAoRow {
 /// A ratio of two rows' `ao_ms`.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchAoRatio {
-    /// "hbao+/hbao" (same profile and tier) or "webgl1/gl4" (same method).
+    /// "hbao+/hbao" (same profile and tier) or "PROFILE/gl4", e.g. "webgl1/gl4" (same method).
     pub ratio: String,
     pub method: AoMethod,
     pub profile: ProfileKind,
