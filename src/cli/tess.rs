@@ -431,8 +431,9 @@ fn webgl1_rows(
     Ok(rows)
 }
 
-/// webgl2: PN in the vertex shader on the lattice ([`tess_instanced`]), one instance a patch. Time: the set-up a level change costs (corner texture, program, lattice
-/// upload) and the geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
+/// webgl2: PN in the vertex shader on the lattice ([`tess_instanced`]), one instance a patch.
+/// Time: the set-up a level change costs (corner texture, program, lattice upload) and the
+/// geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
 /// same triangles); agreement: what the vertex shader evaluated, captured by transform feedback
 /// ([`tess_instanced::capture`]), against the CPU PN module.
 fn webgl2_rows(
@@ -473,31 +474,55 @@ fn webgl2_rows(
                 capture.unwritten
             );
         }
-        let agreement = tess_vs::capture_agreement(mesh, &capture);
-        let out = crate::tess::tessellate(mesh, &TessOptions::new(level))?;
-        let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
-        rows.push(TessRow {
-            profile: ProfileKind::Webgl2,
-            tier: gpu.webgl2_tier().map(|t| t.name.clone()),
-            mode: "vertex-shader (instanced)",
-            level: level as f32,
-            triangles: out.triangle_count(),
-            vertices: lattice.positions.len() * patch_mesh.triangle_count(),
-            time_ms: draw_ms,
-            cpu_ms: None,
-            upload_ms: Some(upload_ms),
-            draw_ms,
-            err_max_rel: err.max_rel,
-            triangles_nonfinite: err.nonfinite,
-            err_rms_rel: err.rms_rel,
-            agree_pos_max_rel: Some(agreement.pos_max_rel),
-            agree_pos_rms_rel: Some(agreement.pos_rms_rel),
-            agree_normal_max_deg: Some(agreement.normal_max_deg),
-            note: None,
-        });
+        rows.push(lattice_row(
+            (
+                ProfileKind::Webgl2,
+                gpu.webgl2_tier().map(|t| t.name.clone()),
+            ),
+            "vertex-shader (instanced)",
+            (mesh, &patch_mesh),
+            &capture,
+            [draw_ms, upload_ms, draw_ms],
+            None,
+        )?);
     }
     geometry.delete(gpu);
     Ok(rows)
+}
+
+/// A web profile's row at the capture's lattice level: the lattice's error against the PN
+/// surface (the same triangles as the CPU lattice's), what the GPU evaluated (`capture`)
+/// against the CPU PN module, and the times `[time, upload, draw]`.
+fn lattice_row(
+    (profile, tier): (ProfileKind, Option<String>),
+    mode: &'static str,
+    (mesh, patch_mesh): (&Mesh, &Mesh),
+    capture: &tess_vs::VsCapture,
+    [time_ms, upload_ms, draw_ms]: [f64; 3],
+    note: Option<String>,
+) -> Result<TessRow> {
+    let agreement = tess_vs::capture_agreement(mesh, capture);
+    let out = crate::tess::tessellate(mesh, &TessOptions::new(capture.level))?;
+    let err = tessellate::surface_error(patch_mesh, tessellate::lattice_triangles(&out));
+    Ok(TessRow {
+        profile,
+        tier,
+        mode,
+        level: capture.level as f32,
+        triangles: out.triangle_count(),
+        vertices: capture.positions.len(),
+        time_ms,
+        cpu_ms: None,
+        upload_ms: Some(upload_ms),
+        draw_ms,
+        err_max_rel: err.max_rel,
+        triangles_nonfinite: err.nonfinite,
+        err_rms_rel: err.rms_rel,
+        agree_pos_max_rel: Some(agreement.pos_max_rel),
+        agree_pos_rms_rel: Some(agreement.pos_rms_rel),
+        agree_normal_max_deg: Some(agreement.normal_max_deg),
+        note,
+    })
 }
 
 /// webgpu: the WGSL compute pass evaluates the lattice into a storage buffer (read back and
@@ -533,37 +558,24 @@ fn webgpu_rows(
             Ok(())
         })?;
         gpu.delete_mesh(uploaded);
-        let points_per_patch = tess_vs::lattice_coords(level).len();
         let capture = tess_vs::VsCapture {
             level,
-            points_per_patch,
-            positions: tessellated.positions.clone(),
-            normals: tessellated.normals.clone(),
+            points_per_patch: tess_vs::lattice_coords(level).len(),
+            positions: tessellated.positions,
+            normals: tessellated.normals,
             unwritten: 0,
         };
-        let agreement = tess_vs::capture_agreement(mesh, &capture);
-        // The lattice's own error against the PN surface (the same lattice as the CPU's).
-        let out = crate::tess::tessellate(mesh, &TessOptions::new(level))?;
-        let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
-        rows.push(TessRow {
-            profile: ProfileKind::Webgpu,
-            tier: gpu.webgpu_tier().map(|t| t.name.clone()),
-            mode: "compute (WGSL, storage buffer)",
-            level: level as f32,
-            triangles: tessellated.triangle_count(),
-            vertices: tessellated.positions.len(),
-            time_ms: compute_ms,
-            cpu_ms: None,
-            upload_ms: Some(compute_ms),
-            draw_ms,
-            err_max_rel: err.max_rel,
-            triangles_nonfinite: err.nonfinite,
-            err_rms_rel: err.rms_rel,
-            agree_pos_max_rel: Some(agreement.pos_max_rel),
-            agree_pos_rms_rel: Some(agreement.pos_rms_rel),
-            agree_normal_max_deg: Some(agreement.normal_max_deg),
-            note: Some("time = compute + read-back + upload".into()),
-        });
+        rows.push(lattice_row(
+            (
+                ProfileKind::Webgpu,
+                gpu.webgpu_tier().map(|t| t.name.clone()),
+            ),
+            "compute (WGSL, storage buffer)",
+            (mesh, &patch_mesh),
+            &capture,
+            [compute_ms, compute_ms, draw_ms],
+            Some("time = compute + read-back + upload".into()),
+        )?);
     }
     geometry.delete(gpu);
     Ok(rows)
