@@ -638,7 +638,6 @@ fn in_chromiums_webgl2(body: &str, data: &serde_json::Value) -> serde_json::Valu
 /// and atan differ in their last bits on the two, and a sample at the angle bias flips); HBAO+
 /// 33 999 differ, by 1.8e-5 on average, 5 by more than 1e-3, 2 by more than 0.01, the largest
 /// by 0.11. The bounds: [`crate::support::browser_page::assert_browser_ao_agrees`].
-
 #[test]
 #[cfg_attr(
     portloss_no_chromium,
@@ -647,17 +646,11 @@ fn in_chromiums_webgl2(body: &str, data: &serde_json::Value) -> serde_json::Valu
 fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
     use portloss::passes::ao::hbao::{horizon_defines, horizon_uniforms};
     use portloss::passes::ao::hbao_plus::{slice_offset, SLICES};
-    use portloss::passes::ao::tables::AoTables;
-    use portloss::passes::ao::{AoParams, ViewUniforms};
-    use portloss::passes::FrameParams;
     use portloss::profile::ProfileKind;
     use portloss::render::{shaders, Uniform};
     use serde_json::{json, Value};
-    let (w, h) = (320, 180);
-    let (mesh, camera) = crate::support::ao::hall();
-    let params = AoParams::default();
-    let tables = AoTables::new(&params);
-    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
+    let case = crate::support::ao::BrowserAo::hall();
+    let ((w, h), params, tables, view) = (case.size, &case.params, &case.tables, &case.view);
     let table = |name: &str, (tw, th, data): (u32, u32, Vec<f32>)| json!({"name": name, "width": tw, "height": th, "channels": 4, "data": data});
     let source = |file, defines: &[(&str, String)]| {
         shaders::load(ProfileKind::Webgl2, file, defines)
@@ -675,7 +668,7 @@ fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
     };
     // The horizon uniforms as the page sets them: name, then 1 or 4 floats.
     let mut horizon = serde_json::Map::new();
-    for (name, value) in horizon_uniforms(&params, &view) {
+    for (name, value) in horizon_uniforms(params, view) {
         let floats = match value {
             Uniform::Vec4(v) => v.to_vec(),
             Uniform::Float(f) => vec![f],
@@ -685,14 +678,7 @@ fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
     }
     horizon.insert("uSize".to_string(), json!(view.size));
     for method in [AoMethod::Ssao, AoMethod::Hbao, AoMethod::HbaoPlus] {
-        let run = crate::support::ao::with_gpu(&Under::Webgl2(Webgl2Tier::desktop()), |gpu| {
-            crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), method, &params, 1)
-        })
-        .unwrap();
-        // Not a trivial image: the hall's occlusion is there to be computed alike.
-        let n = run.unblurred.len() as f64;
-        let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
-        assert!(mean < 0.95, "{method}: mean raw AO {mean}");
+        let run = case.run(&Under::Webgl2(Webgl2Tier::desktop()), method);
         let depth = bottom_up(&run.depth, 1);
         let depth_texture =
             json!({"name": "uDepth", "width": w, "height": h, "channels": 1, "data": depth});
@@ -727,7 +713,7 @@ fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
             }
             AoMethod::Hbao => {
                 let textures = [depth_texture, table("uJitter", tables.jitter_f32())];
-                let fragment = source("hbao.frag", &horizon_defines(&params, false));
+                let fragment = source("hbao.frag", &horizon_defines(params, false));
                 (
                     PASS_SCRIPT,
                     json!({"width": w, "height": h, "textures": textures, "uniforms": horizon,
@@ -753,7 +739,7 @@ fn the_ao_passes_in_chromiums_webgl2_give_portloss_webgl2_images() {
                         "depth": depth, "horizon": layer_uniforms, "slices": slices,
                         "vertex": vertex,
                         "deinterleave": source("hbao_deinterleave.frag", &[]),
-                        "layer": source("hbao_layer.frag", &horizon_defines(&params, true)),
+                        "layer": source("hbao_layer.frag", &horizon_defines(params, true)),
                         "reinterleave": source("hbao_reinterleave.frag", &[]),
                         "expected": expected}),
                 )

@@ -546,32 +546,21 @@ aoPage(gpu => {
 )]
 fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
     use portloss::passes::ao::hbao::horizon_defines;
-    use portloss::passes::ao::tables::AoTables;
-    use portloss::passes::ao::{AoParams, ViewUniforms};
-    use portloss::passes::FrameParams;
     use portloss::profile::ProfileKind;
     use portloss::render::shaders;
     use portloss::scene::AoMethod;
-    let (w, h) = (320, 180);
-    let (mesh, camera) = crate::support::ao::hall();
-    let params = AoParams::default();
-    let tables = AoTables::new(&params);
-    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
+    let case = crate::support::ao::BrowserAo::hall();
+    let ((w, h), params, tables, view) = (case.size, &case.params, &case.tables, &case.view);
     let source = |file| shaders::load(ProfileKind::Webgpu, file, &[]).unwrap().text;
     let table = |binding: u32, (tw, th, data): (u32, u32, Vec<f32>)| {
         serde_json::json!({"binding": binding, "width": tw, "height": th,
             "format": "rgba32float", "channels": 4, "data": data})
     };
     for method in [AoMethod::Ssao, AoMethod::Hbao] {
-        let run = crate::support::ao::with_gpu(
+        let run = case.run(
             &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
-            |gpu| crate::support::ao::render_ao(gpu, &mesh, &camera, (w, h), method, &params, 1),
-        )
-        .unwrap();
-        // Not a trivial image: the hall's occlusion is there to be computed alike.
-        let n = run.unblurred.len() as f64;
-        let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
-        assert!(mean < 0.95, "{method}: mean raw AO {mean}");
+            method,
+        );
         // Rows top-down, as WebGPU stores them.
         let depth = serde_json::json!({"binding": 1, "width": w, "height": h,
             "format": "r32float", "channels": 1, "data": run.depth});
@@ -611,7 +600,7 @@ fn the_wgsl_ao_passes_in_chromiums_webgpu_give_portloss_webgpu_images() {
                         .chain([params.radius, params.bias, params.intensity, view.far])
                         .chain([view.radius_to_screen, 0.0, 0.0, 0.0])
                         .collect(),
-                    horizon_defines(&params, false)
+                    horizon_defines(params, false)
                         .iter()
                         .map(|(k, v)| (k.to_string(), v.parse::<f64>().unwrap().into()))
                         .collect::<serde_json::Map<_, _>>()
@@ -675,36 +664,16 @@ aoPage(gpu => {
 fn hbao_plus_in_chromiums_webgpu_gives_portloss_webgpus_image() {
     use portloss::passes::ao::hbao::horizon_defines;
     use portloss::passes::ao::hbao_plus::{slice_offset, SLICES};
-    use portloss::passes::ao::tables::AoTables;
-    use portloss::passes::ao::{AoParams, ViewUniforms};
-    use portloss::passes::FrameParams;
     use portloss::profile::ProfileKind;
     use portloss::render::shaders;
     use portloss::scene::AoMethod;
-    let (w, h) = (320u32, 180u32);
+    let case = crate::support::ao::BrowserAo::hall();
+    let ((w, h), params, tables, view) = (case.size, &case.params, &case.tables, &case.view);
     let (qw, qh) = (w.div_ceil(4), h.div_ceil(4));
-    let (mesh, camera) = crate::support::ao::hall();
-    let params = AoParams::default();
-    let tables = AoTables::new(&params);
-    let view = ViewUniforms::new(&FrameParams::from_camera(&camera, w, h), &params);
-    let run = crate::support::ao::with_gpu(
+    let run = case.run(
         &Under::Webgpu(portloss::webgpu::tier::WebgpuTier::default_tier()),
-        |gpu| {
-            crate::support::ao::render_ao(
-                gpu,
-                &mesh,
-                &camera,
-                (w, h),
-                AoMethod::HbaoPlus,
-                &params,
-                1,
-            )
-        },
-    )
-    .unwrap();
-    let n = run.unblurred.len() as f64;
-    let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
-    assert!(mean < 0.95, "mean raw AO {mean}");
+        AoMethod::HbaoPlus,
+    );
     let quarter = [qw as f32, qh as f32, 1.0 / qw as f32, 1.0 / qh as f32];
     let params4 = [params.radius, params.bias, params.intensity, view.far];
     // Each pass's FragmentUniforms as WGSL lays it out: a scalar before a vec4f takes 16 bytes.
@@ -731,7 +700,7 @@ fn hbao_plus_in_chromiums_webgpu_gives_portloss_webgpus_image() {
         })
         .collect();
     let reinterleave = [quarter, pad(0.0), view.size].concat();
-    let constants: serde_json::Map<String, serde_json::Value> = horizon_defines(&params, true)
+    let constants: serde_json::Map<String, serde_json::Value> = horizon_defines(params, true)
         .iter()
         .map(|(k, v)| (k.to_string(), v.parse::<f64>().unwrap().into()))
         .collect();

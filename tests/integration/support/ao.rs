@@ -3,7 +3,8 @@
 use glam::Vec3;
 use portloss::measure::image_diff::Image;
 use portloss::measure::timing::PassTimer;
-use portloss::passes::ao::{AoParams, AoPipeline};
+use portloss::passes::ao::tables::AoTables;
+use portloss::passes::ao::{AoParams, AoPipeline, ViewUniforms};
 use portloss::passes::geometry::{GBufferData, GeometryPass};
 use portloss::passes::{FrameParams, PassId, PassRecord};
 use portloss::render::Gpu;
@@ -103,6 +104,56 @@ pub fn gl4_truth(
     })
     .unwrap();
     (gbuffer, truth)
+}
+
+/// What the browser AO tests (webgl2.rs, webgpu.rs) give a page: the hall at 320x180 with the
+/// default parameters, their tables and view uniforms, and each method's run on a profile.
+pub struct BrowserAo {
+    pub size: (u32, u32),
+    pub mesh: Mesh,
+    pub camera: CameraDesc,
+    pub params: AoParams,
+    pub tables: AoTables,
+    pub view: ViewUniforms,
+}
+
+impl BrowserAo {
+    pub fn hall() -> BrowserAo {
+        let size = (320, 180);
+        let (mesh, camera) = hall();
+        let params = AoParams::default();
+        let tables = AoTables::new(&params);
+        let view = ViewUniforms::new(&FrameParams::from_camera(&camera, size.0, size.1), &params);
+        BrowserAo {
+            size,
+            mesh,
+            camera,
+            params,
+            tables,
+            view,
+        }
+    }
+
+    /// `method` rendered on a rig of `under`, one frame; its raw AO is not trivially 1 (the
+    /// hall's occlusion is there to be computed alike).
+    pub fn run(&self, under: &Under, method: AoMethod) -> AoRun {
+        let run = with_gpu(under, |gpu| {
+            render_ao(
+                gpu,
+                &self.mesh,
+                &self.camera,
+                self.size,
+                method,
+                &self.params,
+                1,
+            )
+        })
+        .unwrap();
+        let n = run.unblurred.len() as f64;
+        let mean = run.unblurred.iter().map(|&v| v as f64).sum::<f64>() / n;
+        assert!(mean < 0.95, "{method}: mean raw AO {mean}");
+        run
+    }
 }
 
 /// The built-in hall with its camera.
