@@ -352,29 +352,7 @@ fn the_webgl2_and_webgpu_lattices_draw_webgl1s_cpu_lattice() {
 /// (bounds of tests/integration/tess/vs.rs; measured at L2: 2.9e-8 of the diagonal, 0.0000°).
 #[test]
 fn tess_gives_webgl2_rows_on_the_lattice() {
-    let out = Command::new(env!("CARGO_BIN_EXE_portloss"))
-        .args([
-            "tess",
-            "--profile",
-            "all",
-            "--scene",
-            "blob",
-            "--level",
-            "2",
-            "--size",
-            "160x90",
-            "--frames",
-            "1",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = crate::support::tess_blob_rows("all");
     let row = |p: &str| {
         rows.as_array()
             .unwrap()

@@ -291,29 +291,7 @@ fn every_wgsl_pass_compiles_in_chromiums_webgpu() {
 /// points within the 1e-6 of the diagonal of the CPU PN module.
 #[test]
 fn tess_gives_webgpu_rows_from_the_compute_pass() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_portloss"))
-        .args([
-            "tess",
-            "--profile",
-            "webgpu",
-            "--scene",
-            "blob",
-            "--level",
-            "2",
-            "--size",
-            "160x90",
-            "--frames",
-            "1",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = crate::support::tess_blob_rows("webgpu");
     let row = &rows[0];
     assert_eq!(row["profile"], "webgpu", "{rows}");
     assert_eq!(row["tier"], "default");

@@ -49,3 +49,27 @@ pub fn entry_sources(
         })
         .collect()
 }
+
+/// `portloss tess --profile PROFILE` on the blob at level 2, 160x90, one frame: its JSON rows
+/// (the command must succeed).
+pub fn tess_blob_rows(profile: &str) -> serde_json::Value {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .args([
+            "tess",
+            "--profile",
+            profile,
+            "--scene",
+            "blob",
+            "--level",
+            "2",
+        ])
+        .args(["--size", "160x90", "--frames", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
