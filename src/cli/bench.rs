@@ -287,12 +287,7 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
     let setup = SceneSetup::new(scene)?;
     let mut subjects = Vec::new();
     for mut rig in Rig::open_all(Under::each(
-        &[
-            ProfileKind::Gl4,
-            ProfileKind::Webgl1,
-            ProfileKind::Webgl2,
-            ProfileKind::Webgpu,
-        ],
+        &ProfileKind::ALL,
         &args.tier,
         &args.webgl2_tier,
         &args.webgpu_tier,

@@ -205,12 +205,7 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
     let (width, height) = setup.size();
     let configs = configurations(args.ao, &args.ao_params);
     let unders = Under::each(
-        &[
-            ProfileKind::Gl4,
-            ProfileKind::Webgl1,
-            ProfileKind::Webgl2,
-            ProfileKind::Webgpu,
-        ],
+        &ProfileKind::ALL,
         &args.tier,
         &args.webgl2_tier,
         &args.webgpu_tier,

@@ -433,8 +433,8 @@ fn webgl1_rows(
 
 /// webgl2: PN in the vertex shader on the lattice ([`tess_instanced`]), one instance a patch.
 /// Time: the set-up a level change costs (corner texture, program, lattice upload) and the
-/// geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the
-/// same triangles); agreement: what the vertex shader evaluated, captured by transform feedback
+/// geometry pass's draw; error: the lattice's, as webgl1's CPU one-shot (the same triangles);
+/// agreement: what the vertex shader evaluated, captured by transform feedback
 /// ([`tess_instanced::capture`]), against the CPU PN module.
 fn webgl2_rows(
     gpu: &mut NativeGpu,

@@ -28,6 +28,14 @@ pub enum ProfileKind {
 }
 
 impl ProfileKind {
+    /// Every profile, gl4 first (the reference), in the order runs and tables list them.
+    pub const ALL: [ProfileKind; 4] = [
+        ProfileKind::Gl4,
+        ProfileKind::Webgl1,
+        ProfileKind::Webgl2,
+        ProfileKind::Webgpu,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             ProfileKind::Gl4 => "gl4",
@@ -76,12 +84,7 @@ impl ProfileChoice {
             ProfileChoice::Webgl2 => vec![ProfileKind::Webgl2],
             ProfileChoice::Webgpu => vec![ProfileKind::Webgpu],
             ProfileChoice::Both => vec![ProfileKind::Gl4, ProfileKind::Webgl1],
-            ProfileChoice::All => vec![
-                ProfileKind::Gl4,
-                ProfileKind::Webgl1,
-                ProfileKind::Webgl2,
-                ProfileKind::Webgpu,
-            ],
+            ProfileChoice::All => ProfileKind::ALL.to_vec(),
         }
     }
 }
