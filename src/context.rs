@@ -4,7 +4,7 @@
 //! switches between them. On Mesa the GLES request for 2.0 is answered with a 3.2 context: the
 //! WebGL 1 gate, not the context, hides everything above 2.0.
 
-use crate::profile::ProfileKind;
+use crate::profile::{NativeContext, ProfileKind};
 use anyhow::{anyhow, Context as _, Result};
 use glutin::api::egl::{context::PossiblyCurrentContext, device::Device, display::Display};
 use glutin::config::{Api, ConfigSurfaceTypes, ConfigTemplateBuilder};
@@ -140,19 +140,22 @@ impl Headless {
         ))
     }
 
-    /// Create the context a profile needs: OpenGL 4.5 core for `gl4`, OpenGL ES 2.0 for `webgl1`, OpenGL
-    /// ES 3.0 (or later) for `webgl2`.
+    /// Create the context a profile needs ([`crate::profile::ProfileSpec::context`]): OpenGL
+    /// 4.5 core for `gl4` and `webgpu`, OpenGL ES 2.0 for `webgl1`, OpenGL ES 3.0 (or later) for
+    /// `webgl2`.
     pub fn create(&self, profile: ProfileKind) -> Result<GlContext> {
-        let (api_bit, context_api, gl_profile) = match profile {
-            // webgpu runs naga's GLSL 4.30 translation of its WGSL on the desktop context.
-            ProfileKind::Gl4 | ProfileKind::Webgpu => (
+        let needs = profile.spec().context;
+        let (api_bit, context_api, gl_profile) = match needs {
+            NativeContext::DesktopCore { major, minor } => (
                 Api::OPENGL,
-                ContextApi::OpenGl(Some(Version::new(4, 5))),
+                ContextApi::OpenGl(Some(Version::new(major as u8, minor as u8))),
                 Some(GlProfile::Core),
             ),
-            ProfileKind::Webgl1 => (Api::GLES2, ContextApi::Gles(Some(Version::new(2, 0))), None),
-            // WebGL 2.0 is OpenGL ES 3.0 (Mesa gives 3.2, which runs 3.00 shaders as 3.0 does).
-            ProfileKind::Webgl2 => (Api::GLES3, ContextApi::Gles(Some(Version::new(3, 0))), None),
+            NativeContext::Es { major, minor } => (
+                if major >= 3 { Api::GLES3 } else { Api::GLES2 },
+                ContextApi::Gles(Some(Version::new(major as u8, minor as u8))),
+                None,
+            ),
         };
         let template = ConfigTemplateBuilder::new()
             .with_api(api_bit)
@@ -177,13 +180,8 @@ impl Headless {
         let not_current = unsafe { self.display.create_context(&config, &attributes.build(None)) }
             .map_err(|e| {
                 anyhow!(
-                    "cannot create the {} context ({}) on {}: {e}; the driver may lack it — {INSTALL_HINT}",
+                    "cannot create the {} context ({needs}) on {}: {e}; the driver may lack it — {INSTALL_HINT}",
                     profile.name(),
-                    match profile {
-                        ProfileKind::Gl4 | ProfileKind::Webgpu => "OpenGL 4.5 core",
-                        ProfileKind::Webgl1 => "OpenGL ES 2.0",
-                        ProfileKind::Webgl2 => "OpenGL ES 3.0",
-                    },
                     self.device_name
                 )
             })?;
@@ -207,16 +205,16 @@ impl Headless {
             )
         };
         let v = gl.version();
-        if matches!(profile, ProfileKind::Gl4 | ProfileKind::Webgpu) && (v.major, v.minor) < (4, 5)
-        {
-            anyhow::bail!(
-                "the driver gave OpenGL {version}, portloss's gl4 profile needs 4.5 core"
-            );
-        }
-        if profile == ProfileKind::Webgl2 && (!v.is_embedded || v.major < 3) {
-            anyhow::bail!(
-                "the driver gave {version}, portloss's webgl2 profile needs OpenGL ES 3.0"
-            );
+        let enough = match needs {
+            NativeContext::DesktopCore { major, minor } => {
+                !v.is_embedded && (v.major, v.minor) >= (major, minor)
+            }
+            NativeContext::Es { major, minor } => {
+                v.is_embedded && (v.major, v.minor) >= (major, minor)
+            }
+        };
+        if !enough {
+            anyhow::bail!("the driver gave {version}, portloss's {profile} profile needs {needs}");
         }
         Ok(GlContext {
             profile,

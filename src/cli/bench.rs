@@ -12,14 +12,15 @@
 //! because this machine is shared: a slow minute then lands on every row rather than on
 //! whichever ran during it, so the ratios stay comparable.
 
+use super::args;
 use crate::measure::metrics::ErrorMetrics;
 use crate::measure::timing::{self, frame_median, merge_rounds, PassTime};
 use crate::measure::{AoComparison, AoOutputs, AoReferences};
 use crate::output::StagedDir;
 use crate::passes::ao::AoParams;
 use crate::passes::PassId;
-use crate::profile::{parse_tier_arg, ProfileKind, Tier};
-use crate::rig::frames::{self, AoTiming, FrameArgs};
+use crate::profile::{ProfileKind, Tier};
+use crate::rig::frames::{self, AoTiming, FrameOptions};
 use crate::rig::scene::{DrawnScene, SceneSetup};
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{AoMethod, Scene, Size};
@@ -104,13 +105,13 @@ pub struct BenchAoArgs {
     #[arg(long, default_value = "1920x1080", value_name = "WxH")]
     pub size: Size,
     /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
-    #[arg(long, default_values = ["desktop", "min"], value_parser = parse_tier_arg)]
+    #[arg(long, default_values = ["desktop", "min"], value_parser = args::webgl1_tier)]
     pub tier: Vec<Tier>,
     /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
-    #[arg(long, value_parser = crate::webgl2::tier::parse_webgl2_tier_arg)]
+    #[arg(long, value_parser = args::webgl2_tier)]
     pub webgl2_tier: Vec<crate::webgl2::Webgl2Tier>,
     /// Time webgpu too, at this WebGPU tier (repeatable; `default`, or a tier TOML file).
-    #[arg(long, value_parser = crate::webgpu::tier::WebgpuTier::parse_arg)]
+    #[arg(long, value_parser = args::webgpu_tier)]
     pub webgpu_tier: Vec<crate::webgpu::tier::WebgpuTier>,
     /// Timed frames per (profile, method) and round.
     #[arg(long, default_value_t = 3)]
@@ -138,7 +139,7 @@ pub struct BenchAoArgs {
 impl Default for BenchAoArgs {
     /// The command line's defaults (`portloss bench ao` with no flags).
     fn default() -> Self {
-        crate::rig::args_from(&[]).expect("bench ao's defaults parse")
+        super::args::args_from(&[]).expect("bench ao's defaults parse")
     }
 }
 
@@ -336,7 +337,7 @@ fn time_round(
         let timing = AoTiming {
             method,
             params: &args.ao_params,
-            frames: FrameArgs {
+            frames: FrameOptions {
                 frames: args.frames,
                 warmup: args.warmup,
             },
@@ -363,13 +364,13 @@ fn rows(setup: &SceneSetup, params: &AoParams, subjects: Vec<Subject>) -> Result
     let (width, height) = setup.size();
     let gl4_ao = subjects
         .iter()
-        .find(|s| s.rig.profile() == ProfileKind::Gl4)
+        .find(|s| s.rig.profile().is_reference())
         .map(|s| s.ao.clone());
     let mut rows = Vec::new();
     for mut s in subjects {
         for (i, &method) in AoMethod::ALL.iter().enumerate() {
             let passes = merge_rounds(&s.times[i]);
-            let is_gl4 = s.rig.profile() == ProfileKind::Gl4;
+            let is_gl4 = s.rig.profile().is_reference();
             let refs = AoReferences {
                 width,
                 height,
@@ -423,7 +424,7 @@ fn ratios(rows: &[BenchAoRow]) -> Vec<BenchAoRatio> {
             });
         }
     }
-    for (p, t) in groups.iter().filter(|(p, _)| *p != ProfileKind::Gl4) {
+    for (p, t) in groups.iter().filter(|(p, _)| !p.is_reference()) {
         for m in AoMethod::ALL {
             if let (Some(a), Some(b)) = (find(m, *p, t), find(m, ProfileKind::Gl4, &None)) {
                 out.push(BenchAoRatio {

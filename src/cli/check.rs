@@ -3,9 +3,10 @@
 //! [`crate::webgl2::check`]) and `.wgsl` files as a WebGPU page would ([`crate::webgpu::wgsl`]),
 //! one line per file.
 
-use crate::profile::{parse_tier_arg, Extension, Tier};
+use super::args;
+use crate::profile::{Extension, Tier};
 use crate::webgl1::angle::Stage;
-use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
+use crate::webgl2::tier::Webgl2Tier;
 use anyhow::Result;
 use clap::builder::PossibleValue;
 use std::path::PathBuf;
@@ -23,13 +24,13 @@ pub struct CheckArgs {
     #[arg(long, value_enum, default_value_t = CheckProfile::Webgl1)]
     pub profile: CheckProfile,
     /// WebGL 2 tier (with --profile webgl2): min, desktop, or a tier TOML file.
-    #[arg(long, default_value = "min", value_parser = parse_webgl2_tier_arg)]
+    #[arg(long, default_value = "min", value_parser = args::webgl2_tier)]
     pub webgl2_tier: Webgl2Tier,
     /// The stage of every file, whatever its extension.
     #[arg(long, value_enum)]
     pub stage: Option<Stage>,
     /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
-    #[arg(long, default_value = "min", value_parser = parse_tier_arg)]
+    #[arg(long, default_value = "min", value_parser = args::webgl1_tier)]
     pub tier: Tier,
     /// Grant and enable an extension, as getExtension(NAME) would. Repeatable.
     #[arg(long = "ext", value_enum, value_name = "NAME")]

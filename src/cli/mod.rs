@@ -1,7 +1,10 @@
 //! The `portloss` command line: one file per subcommand, each owning its arguments, its
-//! execution and its printing. No file here imports another; what they share lives below them
-//! ([`crate::rig`], [`crate::measure`], [`crate::output`]).
+//! execution and its printing. No command's file imports another's; the flag groups and value
+//! parsers they share are in [`args`], the work below them ([`crate::rig`], [`crate::measure`],
+//! [`crate::output`]), which never uses this module or clap: a command turns its flags into the
+//! library's plain option structs.
 
+pub mod args;
 pub mod bench;
 pub mod browser_check;
 pub mod check;

@@ -3,12 +3,111 @@
 
 use crate::measure::ao::{find, OcclusionFigures};
 use crate::measure::timing::PassTime;
-pub use crate::rig::run::{compare, plan, run, RunArgs, RunComparison, RunPlan, RunSummary};
+use super::args::{self, FrameArgs, TruthArgs};
+use crate::passes::ao::AoParams;
+use crate::profile::{ProfileChoice, Tier};
+pub use crate::rig::run::{compare, plan, run, RunComparison, RunOptions, RunPlan, RunSummary};
+use crate::scene::{AoMethod, Scene, Size};
+use crate::thesis::faults::ThesisFaults;
+use crate::webgl1::precision::PrecisionSwitch;
+use crate::webgl2::tier::Webgl2Tier;
+use crate::webgpu::tier::WebgpuTier;
 use anyhow::{Context, Result};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// A built-in scene (showcase, blob, blob-ao, hall), a scene TOML file or an OBJ mesh
+    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase.
+    #[arg(long, value_parser = Scene::resolve)]
+    pub scene: Option<Scene>,
+    /// The profiles to render under.
+    #[arg(long, value_enum, default_value_t = RunOptions::default().profile)]
+    pub profile: ProfileChoice,
+    /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
+    #[arg(long, default_value = "desktop", value_parser = args::webgl1_tier)]
+    pub tier: Tier,
+    /// WebGL 2 tier (with --profile webgl2 or all): desktop, min, or a tier TOML file
+    /// (tiers/webgl2/).
+    #[arg(long, default_value = "desktop", value_parser = args::webgl2_tier)]
+    pub webgl2_tier: Webgl2Tier,
+    /// WebGPU tier (with --profile webgpu or all): default (the WebGPU specification's
+    /// default limits), or a tier TOML file (tiers/webgpu/).
+    #[arg(long, default_value = "default", value_parser = args::webgpu_tier)]
+    pub webgpu_tier: WebgpuTier,
+    /// Output size WxH (default: the scene's, 1920x1080 for built-ins).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<Size>,
+    /// Output folder; replaced whole only when the run succeeds.
+    #[arg(long, default_value = crate::rig::run::DEFAULT_OUT)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub frames: FrameArgs,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Tessellation level L (webgl1 CPU lattice, 0-8); gl4 renders the hardware level of
+    /// nearest triangle count. Default: the scene's highest level.
+    #[arg(long)]
+    pub tess: Option<u32>,
+    /// AO methods, comma-separated. Default: the scene's [needs] ao.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub ao: Option<Vec<AoMethod>>,
+    #[command(flatten)]
+    pub truth: TruthArgs,
+    /// Print run.json to stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Record what the webgl1 profile sends through the WebGL 1 gate (set-up and the first
+    /// frame, with the emulator's read-back at each pass's end) as <out>/trace/, for
+    /// `portloss browser-check`.
+    #[arg(long)]
+    pub trace: bool,
+    /// How the webgl1 profile computes floats: `tier` (the tier's precision formats, fp16 where
+    /// they say so) or `fp32` (every qualifier fp32, to compare the tier's API path alone).
+    #[arg(long, value_enum, default_value_t = RunOptions::default().precision)]
+    pub precision: PrecisionSwitch,
+    /// Reproduce one of the thesis' faults (repeatable; `all` for every one): doubled-passes,
+    /// radius-x4, flipped-view-ray, floor-for-round, reinterleave-off-by-two,
+    /// linear-packed-depth, index-wrap, vvtvn-split, quadratic-edge-search (docs/DESIGN.md §5;
+    /// each changes only what it names, on the profile the thesis had it on).
+    #[arg(long = "thesis-fault", value_name = "NAME", value_parser = ThesisFaults::parse_arg)]
+    pub thesis_faults: Vec<ThesisFaults>,
+}
+
+impl RunArgs {
+    /// `run`'s flags as parsed from `argv` (flags only, no command name).
+    pub fn parse_flags(argv: &[&str]) -> Result<RunArgs, clap::Error> {
+        args::args_from(argv)
+    }
+
+    /// The run these flags ask for (the AO parameters are the library's defaults: they are not
+    /// on the command line).
+    pub fn options(&self) -> RunOptions {
+        RunOptions {
+            scene: self.scene.clone(),
+            profile: self.profile,
+            tier: self.tier.clone(),
+            webgl2_tier: self.webgl2_tier.clone(),
+            webgpu_tier: self.webgpu_tier.clone(),
+            size: self.size,
+            out: self.out.clone(),
+            frames: self.frames.options(),
+            quiet: self.quiet,
+            tess: self.tess,
+            ao: self.ao.clone(),
+            truth: self.truth.options(),
+            trace: self.trace,
+            precision: self.precision,
+            thesis_faults: self.thesis_faults.clone(),
+            ao_params: AoParams::default(),
+        }
+    }
+}
+
 pub fn execute(args: &RunArgs) -> Result<ExitCode> {
-    let summary = run(args)?;
+    let summary = run(&args.options())?;
     if args.json {
         let record = summary.out.join("run.json");
         let text = std::fs::read_to_string(&record)

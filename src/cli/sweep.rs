@@ -10,6 +10,7 @@
 //! AO before the blur is compared ([`AoComparison`]); the Pareto front is on the mean absolute
 //! error of occlusion against the on-screen truth.
 
+use super::args;
 use crate::measure::ao::{find, OcclusionError};
 use crate::measure::timing::{self, frame_median, PassTime};
 use crate::measure::{pareto, AoComparison, AoOutputs, AoReferences, TruthReferences};
@@ -17,15 +18,15 @@ use crate::output::StagedDir;
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
 use crate::passes::PassId;
-use crate::profile::{parse_tier_arg, ProfileKind, Tier};
-use crate::rig::frames::{self, AoImages, AoTiming, FrameArgs};
+use crate::profile::{ProfileKind, Tier};
+use crate::rig::frames::{self, AoImages, AoTiming};
 use crate::rig::references::{self, References};
 use crate::rig::scene::{DrawnScene, SceneSetup};
-use crate::rig::truth::{self, TruthArgs, TruthInput, TruthRun};
+use crate::rig::truth::{self, TruthInput, TruthRun};
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{AoMethod, Scene, Size};
 use crate::truth::{Truth, TruthSummary};
-use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
+use crate::webgl2::tier::Webgl2Tier;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -37,13 +38,13 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub ao: AoMethod,
     /// WebGL 1 tier (repeatable): min, desktop, mobile, or a tier TOML file.
-    #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
+    #[arg(long, default_value = "desktop", value_parser = args::webgl1_tier)]
     pub tier: Vec<Tier>,
     /// WebGL 2 tier (repeatable): desktop, or a tier TOML file. Adds webgl2 rows; none by default.
-    #[arg(long, value_parser = parse_webgl2_tier_arg)]
+    #[arg(long, value_parser = args::webgl2_tier)]
     pub webgl2_tier: Vec<Webgl2Tier>,
     /// Sweep webgpu too, at this WebGPU tier (repeatable; `default`, or a tier TOML file).
-    #[arg(long, value_parser = crate::webgpu::tier::WebgpuTier::parse_arg)]
+    #[arg(long, value_parser = args::webgpu_tier)]
     pub webgpu_tier: Vec<crate::webgpu::tier::WebgpuTier>,
     /// A built-in scene, a scene TOML file or an OBJ mesh.
     #[arg(long, default_value = "hall", value_parser = Scene::resolve)]
@@ -55,7 +56,7 @@ pub struct SweepArgs {
     #[arg(long, default_value = "portloss-sweep")]
     pub out: PathBuf,
     #[command(flatten)]
-    pub frames: FrameArgs,
+    pub frames: args::FrameArgs,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -63,7 +64,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub truth: TruthArgs,
+    pub truth: args::TruthArgs,
     /// Every parameter but the swept ones (not on the command line).
     #[arg(skip)]
     pub ao_params: AoParams,
@@ -72,7 +73,7 @@ pub struct SweepArgs {
 impl Default for SweepArgs {
     /// The command line's defaults, sweeping HBAO.
     fn default() -> Self {
-        crate::rig::args_from(&["--ao", "hbao"]).expect("sweep's defaults parse")
+        super::args::args_from(&["--ao", "hbao"]).expect("sweep's defaults parse")
     }
 }
 
@@ -194,7 +195,7 @@ pub fn execute(args: &SweepArgs) -> Result<ExitCode> {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
-    args.frames.validate()?;
+    args.frames.options().validate()?;
     args.ao_params.validate()?;
     let progress = Progress { on: !args.quiet };
     let mut scene = args.scene.clone();
@@ -242,9 +243,9 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepSummary> {
                 gbuffer: gbuffer.as_ref(),
                 gbuffer_from: from,
                 params: &args.ao_params,
-                cache_dir: &args.truth.cache_dir_for(&args.out),
+                cache_dir: &args.truth.options().cache_dir_for(&args.out),
             },
-            &args.truth,
+            &args.truth.options(),
             progress,
         )?)
     };
@@ -304,7 +305,7 @@ pub fn sweep_rig(
         let timing = AoTiming {
             method: args.ao,
             params,
-            frames: args.frames,
+            frames: args.frames.options(),
             read: true,
         };
         let (ao, times) = frames::time_ao(gpu, &drawn.geometry, &frame, &timing)
@@ -353,7 +354,7 @@ fn sweep_rows(
                     width,
                     height,
                     intensity: p.intensity,
-                    gl4: (s.under.profile() != ProfileKind::Gl4)
+                    gl4: (!s.under.profile().is_reference())
                         .then(|| gl4.results[ci].0.blurred.as_slice()),
                     truth,
                     converged: references.and_then(|r| r.converged_of(method)),

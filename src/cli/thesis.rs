@@ -2,8 +2,8 @@
 //! ([`crate::thesis`] does the work): `thesis.html` (one self-contained page), `thesis.json`,
 //! the grid's images and every scene's runs with their own reports.
 
-use crate::rig::frames::FrameArgs;
-use crate::rig::truth::TruthArgs;
+use super::args;
+use crate::rig::frames::FrameOptions;
 use crate::rig::Progress;
 use crate::scene::Size;
 use crate::thesis::{self, ThesisOptions, ThesisRecord};
@@ -31,12 +31,12 @@ pub struct ThesisArgs {
     #[arg(long, value_name = "WxH", default_value = "480x270")]
     pub fault_size: Size,
     #[command(flatten)]
-    pub frames: FrameArgs,
+    pub frames: args::FrameArgs,
     /// Measured frames of each copies measurement (after one warm-up frame).
     #[arg(long, default_value_t = 2)]
     pub budget_frames: usize,
     #[command(flatten)]
-    pub truth: TruthArgs,
+    pub truth: args::TruthArgs,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -46,8 +46,8 @@ pub struct ThesisArgs {
 }
 
 pub fn execute(args: &ThesisArgs) -> Result<ExitCode> {
-    args.frames.validate()?;
-    let budget_frames = FrameArgs {
+    args.frames.options().validate()?;
+    let budget_frames = FrameOptions {
         frames: args.budget_frames,
         warmup: 1,
     };
@@ -58,9 +58,9 @@ pub fn execute(args: &ThesisArgs) -> Result<ExitCode> {
         size: args.size,
         budget_size: args.budget_size,
         fault_size: args.fault_size,
-        frames: args.frames,
+        frames: args.frames.options(),
         budget_frames,
-        truth: args.truth.clone(),
+        truth: args.truth.options(),
         progress: Progress { on: !args.quiet },
     })?;
     if args.json {

@@ -15,7 +15,7 @@ use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferDiff;
 use crate::passes::{PassId, PassPlan, PassRecord};
 use crate::profile::{ProfileKind, Tier};
-use crate::rig::frames::FrameArgs;
+use crate::rig::frames::FrameOptions;
 use crate::rig::references::References;
 use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
@@ -48,7 +48,7 @@ pub const HEAT_FULL_SCALE: f32 = 0.125;
 pub struct RunReport<'a> {
     pub setup: &'a SceneSetup,
     pub pass_plan: &'a PassPlan,
-    pub frames: FrameArgs,
+    pub frames: FrameOptions,
     /// The AO parameters, when AO ran.
     pub ao_params: Option<&'a AoParams>,
     pub profiles: &'a [ProfileRun],
@@ -461,7 +461,7 @@ fn ao_record<'a>(
     let gl4_ao = report
         .profiles
         .iter()
-        .find(|r| r.under.profile() == ProfileKind::Gl4)
+        .find(|r| r.under.profile().is_reference())
         .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
     let truth = report.truth.map(|t| &t.truth);
     let heat = |metrics: &Option<ErrorMetrics>,

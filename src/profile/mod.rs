@@ -5,6 +5,11 @@
 
 pub mod import;
 pub mod tier;
+mod under;
+pub mod webgl2_tier;
+pub mod webgpu_tier;
+
+pub use under::Under;
 
 pub use tier::{
     ComputedPrecision, Extension, FloatModel, Precision, PrecisionFormat, StageComputed,
@@ -27,6 +32,101 @@ pub enum ProfileKind {
     Webgpu,
 }
 
+/// The shading language a profile's shaders reach the driver in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dialect {
+    /// GLSL 4.50 core (`glsl_gl4/`).
+    Glsl450,
+    /// GLSL ES 1.00, through ANGLE's WebGL 1 validator (`glsl_es2/`).
+    Essl100,
+    /// GLSL ES 3.00: gl4's entry files but the tessellation stages, `#version 300 es`.
+    Essl300,
+    /// WGSL (`wgsl/`), validated by naga and run as naga's GLSL.
+    Wgsl,
+}
+
+/// The native EGL context a profile renders on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NativeContext {
+    /// OpenGL core profile of at least this version.
+    DesktopCore { major: u32, minor: u32 },
+    /// OpenGL ES of at least this version.
+    Es { major: u32, minor: u32 },
+}
+
+impl std::fmt::Display for NativeContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NativeContext::DesktopCore { major, minor } => write!(f, "OpenGL {major}.{minor} core"),
+            NativeContext::Es { major, minor } => write!(f, "OpenGL ES {major}.{minor}"),
+        }
+    }
+}
+
+/// How a profile tessellates PN triangles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tessellation {
+    /// The tessellation stages (TCS/TES) at a hardware level.
+    HardwareStages,
+    /// A lattice computed on the CPU and uploaded (WebGL 1 has no tessellation stages).
+    CpuLattice,
+    /// The lattice evaluated in the vertex shader, instanced.
+    VertexShaderLattice,
+    /// The lattice evaluated by a compute pass.
+    ComputeLattice,
+}
+
+/// One profile: everything that says what it is, in one entry of [`PROFILES`].
+#[derive(Debug)]
+pub struct ProfileSpec {
+    pub kind: ProfileKind,
+    pub name: &'static str,
+    /// The folder of its entry files.
+    pub shader_dir: &'static str,
+    pub dialect: Dialect,
+    pub context: NativeContext,
+    pub tessellation: Tessellation,
+}
+
+/// The profiles, in [`ProfileKind`]'s order: a new profile is a variant and a line here.
+pub const PROFILES: [ProfileSpec; 4] = [
+    ProfileSpec {
+        kind: ProfileKind::Gl4,
+        name: "gl4",
+        shader_dir: "glsl_gl4",
+        dialect: Dialect::Glsl450,
+        context: NativeContext::DesktopCore { major: 4, minor: 5 },
+        tessellation: Tessellation::HardwareStages,
+    },
+    ProfileSpec {
+        kind: ProfileKind::Webgl1,
+        name: "webgl1",
+        shader_dir: "glsl_es2",
+        dialect: Dialect::Essl100,
+        context: NativeContext::Es { major: 2, minor: 0 },
+        tessellation: Tessellation::CpuLattice,
+    },
+    // WebGL 2.0 is OpenGL ES 3.0 (Mesa gives 3.2, which runs 3.00 shaders as 3.0 does); its
+    // shaders are gl4's entry files compiled as GLSL ES 3.00 (crate::render::shaders).
+    ProfileSpec {
+        kind: ProfileKind::Webgl2,
+        name: "webgl2",
+        shader_dir: "glsl_gl4",
+        dialect: Dialect::Essl300,
+        context: NativeContext::Es { major: 3, minor: 0 },
+        tessellation: Tessellation::VertexShaderLattice,
+    },
+    // webgpu runs naga's GLSL 4.30 translation of its WGSL on the desktop context.
+    ProfileSpec {
+        kind: ProfileKind::Webgpu,
+        name: "webgpu",
+        shader_dir: "wgsl",
+        dialect: Dialect::Wgsl,
+        context: NativeContext::DesktopCore { major: 4, minor: 5 },
+        tessellation: Tessellation::ComputeLattice,
+    },
+];
+
 impl ProfileKind {
     /// Every profile, gl4 first (the reference), in the order runs and tables list them.
     pub const ALL: [ProfileKind; 4] = [
@@ -36,23 +136,34 @@ impl ProfileKind {
         ProfileKind::Webgpu,
     ];
 
-    pub fn name(self) -> &'static str {
-        match self {
-            ProfileKind::Gl4 => "gl4",
-            ProfileKind::Webgl1 => "webgl1",
-            ProfileKind::Webgl2 => "webgl2",
-            ProfileKind::Webgpu => "webgpu",
-        }
+    /// This profile's entry in [`PROFILES`].
+    pub fn spec(self) -> &'static ProfileSpec {
+        let spec = &PROFILES[self as usize];
+        debug_assert_eq!(spec.kind, self, "PROFILES is in ProfileKind's order");
+        spec
     }
 
-    /// The folder holding this profile's shader sources (webgl2 compiles gl4's as GLSL ES 3.00:
-    /// [`crate::render::shaders`]).
+    pub fn name(self) -> &'static str {
+        self.spec().name
+    }
+
+    /// The folder holding this profile's shader sources.
     pub fn shader_dir(self) -> &'static str {
-        match self {
-            ProfileKind::Gl4 | ProfileKind::Webgl2 => "glsl_gl4",
-            ProfileKind::Webgl1 => "glsl_es2",
-            ProfileKind::Webgpu => "wgsl",
-        }
+        self.spec().shader_dir
+    }
+
+    pub fn dialect(self) -> Dialect {
+        self.spec().dialect
+    }
+
+    /// The profile every other is compared against: gl4, the desktop original.
+    pub fn is_reference(self) -> bool {
+        self == ProfileKind::Gl4
+    }
+
+    /// The web profiles: every one but the reference.
+    pub fn web() -> impl Iterator<Item = ProfileKind> {
+        ProfileKind::ALL.into_iter().filter(|p| !p.is_reference())
     }
 }
 
@@ -63,7 +174,7 @@ impl std::fmt::Display for ProfileKind {
 }
 
 /// `--profile`: which profiles a command renders under.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProfileChoice {
     Gl4,
     Webgl1,
@@ -76,6 +187,27 @@ pub enum ProfileChoice {
 }
 
 impl ProfileChoice {
+    pub const ALL: [ProfileChoice; 6] = [
+        ProfileChoice::Gl4,
+        ProfileChoice::Webgl1,
+        ProfileChoice::Webgl2,
+        ProfileChoice::Webgpu,
+        ProfileChoice::Both,
+        ProfileChoice::All,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ProfileChoice::Gl4 => "gl4",
+            ProfileChoice::Webgl1 => "webgl1",
+            ProfileChoice::Webgl2 => "webgl2",
+            ProfileChoice::Webgpu => "webgpu",
+            ProfileChoice::Both => "both",
+            ProfileChoice::All => "all",
+        }
+    }
+
     /// The profiles chosen, gl4 first.
     pub fn profiles(self) -> Vec<ProfileKind> {
         match self {
@@ -87,9 +219,4 @@ impl ProfileChoice {
             ProfileChoice::All => ProfileKind::ALL.to_vec(),
         }
     }
-}
-
-/// `--tier`'s value parser: [`Tier::resolve`], its whole error chain in clap's message.
-pub fn parse_tier_arg(name_or_file: &str) -> Result<Tier, String> {
-    Tier::resolve(name_or_file).map_err(|e| format!("{e:#}"))
 }

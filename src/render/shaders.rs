@@ -16,7 +16,7 @@
 //! of GLSL 4.50 core and GLSL ES 1.00.
 
 use super::include::ShaderSource;
-use crate::profile::ProfileKind;
+use crate::profile::{Dialect, ProfileKind};
 use anyhow::{anyhow, Result};
 
 macro_rules! shader_table {
@@ -151,11 +151,11 @@ pub const WEBGL2_HEADER_LABEL: &str = "<webgl2 header>";
 fn table(
     profile: ProfileKind,
 ) -> impl Iterator<Item = &'static (&'static str, &'static str, &'static str)> {
-    let (files, skip): (Table, &[&str]) = match profile {
-        ProfileKind::Gl4 => (GL4, &[]),
-        ProfileKind::Webgl1 => (ES2, &[]),
-        ProfileKind::Webgl2 => (GL4, &TESSELLATION_FILES),
-        ProfileKind::Webgpu => (WGSL_ENTRIES, &[]),
+    let (files, skip): (Table, &[&str]) = match profile.dialect() {
+        Dialect::Glsl450 => (GL4, &[]),
+        Dialect::Essl100 => (ES2, &[]),
+        Dialect::Essl300 => (GL4, &TESSELLATION_FILES),
+        Dialect::Wgsl => (WGSL_ENTRIES, &[]),
     };
     files
         .iter()
@@ -203,14 +203,15 @@ pub fn wgsl_library_files() -> impl Iterator<Item = (&'static str, &'static str,
 /// Entry file `file` of a profile with its includes expanded and `defines` inserted after the
 /// `#version` line: what the compiler gets, with its line map.
 pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Result<ShaderSource> {
-    let (label, text) = source(profile, file).ok_or_else(|| match profile {
-        ProfileKind::Webgl2 if TESSELLATION_FILES.contains(&file) => anyhow!(
-            "{file}: webgl2 has no tessellation stages [rule: {}]",
+    let dialect = profile.dialect();
+    let (label, text) = source(profile, file).ok_or_else(|| match dialect {
+        Dialect::Essl300 if TESSELLATION_FILES.contains(&file) => anyhow!(
+            "{file}: {profile} has no tessellation stages [rule: {}]",
             crate::webgl2::NO_TESSELLATION
         ),
         _ => anyhow!("{}/{file}: no such shader", profile.shader_dir()),
     })?;
-    if profile == ProfileKind::Webgpu {
+    if dialect == Dialect::Wgsl {
         // WGSL has no preprocessor: a pass's constants are pipeline constants, which the
         // backend sets when it builds the stage (crate::webgpu::program::translate).
         if !defines.is_empty() {
@@ -221,8 +222,8 @@ pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Res
         return ShaderSource::expand(label, text, &resolve_wgsl_library);
     }
     let expanded = ShaderSource::expand(label, text, &resolve_library)?;
-    let expanded = match profile {
-        ProfileKind::Webgl2 => expanded.as_dialect(
+    let expanded = match dialect {
+        Dialect::Essl300 => expanded.as_dialect(
             "#version 300 es",
             WEBGL2_HEADER_LABEL,
             &WEBGL2_HEADER.map(|l| format!("{l}\n")),
@@ -270,11 +271,11 @@ pub fn library_needs(text: &str) -> (Vec<String>, Vec<String>) {
 pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
     let (label, text) = library(name).ok_or_else(|| anyhow!("glsl_shared/{name}: no such file"))?;
     let (defines, functions) = library_needs(text);
-    let mut src = match profile {
-        ProfileKind::Webgpu => anyhow::bail!("{label}: a GLSL library file; webgpu's is wgsl/"),
-        ProfileKind::Gl4 => "#version 450 core\n".to_string(),
-        ProfileKind::Webgl2 => format!("#version 300 es\n{}\n", WEBGL2_HEADER.join("\n")),
-        ProfileKind::Webgl1 => {
+    let mut src = match profile.dialect() {
+        Dialect::Wgsl => anyhow::bail!("{label}: a GLSL library file; {profile}'s is wgsl/"),
+        Dialect::Glsl450 => "#version 450 core\n".to_string(),
+        Dialect::Essl300 => format!("#version 300 es\n{}\n", WEBGL2_HEADER.join("\n")),
+        Dialect::Essl100 => {
             "#version 100\n#ifdef GL_FRAGMENT_PRECISION_HIGH\nprecision highp float;\n\
                                 #else\nprecision mediump float;\n#endif\n"
                 .to_string()
@@ -300,13 +301,14 @@ pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::profile::ProfileKind::{Webgl1, Webgl2};
     use crate::profile::Tier;
     use crate::webgl1::angle::{self, Stage};
 
     #[test]
     fn every_library_file_compiles_alone_through_angle() {
         for (name, label, _) in library_files() {
-            let expanded = standalone(ProfileKind::Webgl1, name).unwrap();
+            let expanded = standalone(Webgl1, name).unwrap();
             if let Err(e) = angle::translate(
                 Stage::Fragment,
                 label,
@@ -326,8 +328,8 @@ mod tests {
     #[test]
     fn every_es2_entry_expands_and_translates_with_its_defaults() {
         let tier = Tier::desktop();
-        for (file, label) in entries(ProfileKind::Webgl1) {
-            let s = load(ProfileKind::Webgl1, file, &[]).unwrap();
+        for (file, label) in entries(Webgl1) {
+            let s = load(Webgl1, file, &[]).unwrap();
             let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
             if let Err(e) = angle::translate(stage, label, &s.text, &tier, &[]) {
                 panic!("{}", e.in_sources(&s.lines));
@@ -339,8 +341,8 @@ mod tests {
     fn every_webgl2_entry_and_library_file_passes_angles_webgl2_validation() {
         let tier = crate::webgl2::Webgl2Tier::desktop();
         let mut checked = 0;
-        for (file, _) in entries(ProfileKind::Webgl2) {
-            let s = load(ProfileKind::Webgl2, file, &[]).unwrap();
+        for (file, _) in entries(Webgl2) {
+            let s = load(Webgl2, file, &[]).unwrap();
             assert!(
                 s.text
                     .starts_with("#version 300 es\nprecision highp float;"),
@@ -355,12 +357,12 @@ mod tests {
         // gl4's entries less its three tessellation-program stages.
         assert_eq!(checked, GL4.len() - TESSELLATION_FILES.len());
         for (name, _, _) in library_files() {
-            let s = standalone(ProfileKind::Webgl2, name).unwrap();
+            let s = standalone(Webgl2, name).unwrap();
             if let Err(e) = crate::webgl2::validate(Stage::Fragment, &s, &tier) {
                 panic!("{e}\n{}", s.text);
             }
         }
-        let e = load(ProfileKind::Webgl2, "pn.tesc", &[])
+        let e = load(Webgl2, "pn.tesc", &[])
             .unwrap_err()
             .to_string();
         assert!(e.contains("webgl2-no-tessellation"), "{e}");
@@ -368,7 +370,7 @@ mod tests {
 
     #[test]
     fn a_webgl2_error_names_the_gl4_file_and_line() {
-        let s = load(ProfileKind::Webgl2, "linearize.frag", &[("X", "1".into())]).unwrap();
+        let s = load(Webgl2, "linearize.frag", &[("X", "1".into())]).unwrap();
         // Line 1 #version, line 2 the define, lines 3-6 the header, line 7 is the file's line 2.
         assert_eq!(
             s.lines.origin(2),

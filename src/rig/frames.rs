@@ -9,16 +9,23 @@ use crate::render::Gpu;
 use crate::scene::AoMethod;
 use anyhow::{bail, Result};
 
-/// How many frames to render before measuring and how many to measure (`--warmup`,
-/// `--frames`): shared by `run` and `sweep`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::Args)]
-pub struct FrameArgs {
+/// How many frames to render before measuring and how many to measure: shared by `run` and
+/// `sweep`. The defaults are the command line's (`--frames 5 --warmup 2`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameOptions {
     /// Measured frames (the median is reported).
-    #[arg(long, default_value_t = 5)]
     pub frames: usize,
     /// Frames rendered before measuring.
-    #[arg(long, default_value_t = 2)]
     pub warmup: usize,
+}
+
+impl Default for FrameOptions {
+    fn default() -> Self {
+        FrameOptions {
+            frames: 5,
+            warmup: 2,
+        }
+    }
 }
 
 /// Where a frame is in the loop.
@@ -31,7 +38,7 @@ pub struct Frame {
     pub measured: bool,
 }
 
-impl FrameArgs {
+impl FrameOptions {
     /// An error unless at least one frame is measured.
     pub fn validate(&self) -> Result<()> {
         if self.frames == 0 {
@@ -59,7 +66,7 @@ impl FrameArgs {
 pub struct AoTiming<'a> {
     pub method: AoMethod,
     pub params: &'a AoParams,
-    pub frames: FrameArgs,
+    pub frames: FrameOptions,
     /// Read the AO back after the last frame.
     pub read: bool,
 }

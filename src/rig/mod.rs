@@ -10,92 +10,24 @@ pub mod references;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod tess_table;
 pub mod truth;
 
 use crate::context::{GlContext, Headless, LiveObjects};
-use crate::profile::{Extension, ProfileKind, Tier};
+use crate::profile::{Extension, ProfileKind};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
 use crate::thesis::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
-use crate::webgl2::Webgl2Tier;
-use crate::webgpu::tier::WebgpuTier;
 use anyhow::{Context, Result};
 
-/// What a rig renders under: gl4, webgl1 at a tier, webgl2 at a WebGL 2 tier, or webgpu at a
-/// WebGPU tier.
-#[derive(Debug, Clone)]
-pub enum Under {
-    Gl4,
-    Webgl1(Tier),
-    Webgl2(Webgl2Tier),
-    Webgpu(WebgpuTier),
-}
+pub use crate::profile::Under;
 
-impl Under {
-    pub fn profile(&self) -> ProfileKind {
-        match self {
-            Under::Gl4 => ProfileKind::Gl4,
-            Under::Webgl1(_) => ProfileKind::Webgl1,
-            Under::Webgl2(_) => ProfileKind::Webgl2,
-            Under::Webgpu(_) => ProfileKind::Webgpu,
-        }
-    }
-
-    /// The webgl1 tier; None for gl4 and webgl2.
-    pub fn tier(&self) -> Option<&Tier> {
-        match self {
-            Under::Webgl1(t) => Some(t),
-            Under::Gl4 | Under::Webgl2(_) | Under::Webgpu(_) => None,
-        }
-    }
-
-    /// The tier's name (webgl1's or webgl2's), as result rows give it (None for gl4).
-    pub fn tier_name(&self) -> Option<String> {
-        match self {
-            Under::Gl4 => None,
-            Under::Webgl1(t) => Some(t.name.clone()),
-            Under::Webgl2(t) => Some(t.name.clone()),
-            Under::Webgpu(t) => Some(t.name.clone()),
-        }
-    }
-
-    /// `gl4`, `webgl1 (desktop)` or `webgl2 (desktop)`.
-    pub fn label(&self) -> String {
-        match self.tier_name() {
-            None => self.profile().name().into(),
-            Some(tier) => format!("{} ({tier})", self.profile()),
-        }
-    }
-
-    /// gl4, then webgl1 at each of `tiers`, then webgl2 at each of `webgl2`, then webgpu at
-    /// each of `webgpu`; `profiles` picks which.
-    pub fn each(
-        profiles: &[ProfileKind],
-        tiers: &[Tier],
-        webgl2: &[Webgl2Tier],
-        webgpu: &[WebgpuTier],
-    ) -> Vec<Under> {
-        let mut out = Vec::new();
-        if profiles.contains(&ProfileKind::Gl4) {
-            out.push(Under::Gl4);
-        }
-        if profiles.contains(&ProfileKind::Webgl1) {
-            out.extend(tiers.iter().cloned().map(Under::Webgl1));
-        }
-        if profiles.contains(&ProfileKind::Webgl2) {
-            out.extend(webgl2.iter().cloned().map(Under::Webgl2));
-        }
-        if profiles.contains(&ProfileKind::Webgpu) {
-            out.extend(webgpu.iter().cloned().map(Under::Webgpu));
-        }
-        out
-    }
-}
-
-enum Backend {
+/// A rig's backend, one variant a profile: code that does a profile's own work (its
+/// tessellation, its captures) matches on it, so a new profile cannot be forgotten.
+pub enum Backend {
     Gl4(NativeGpu),
     // Boxed: the gate is large beside the gl4 backend.
     Webgl1(Box<Webgl1Gpu>),
@@ -216,6 +148,11 @@ impl Rig {
         self.context.describe()
     }
 
+    /// The typed backend, for what one profile has and the others lack.
+    pub fn backend(&mut self) -> &mut Backend {
+        &mut self.backend
+    }
+
     pub fn gpu(&mut self) -> &mut dyn Gpu {
         match &mut self.backend {
             Backend::Gl4(g) | Backend::Webgl2(g) | Backend::Webgpu(g) => g,
@@ -312,13 +249,4 @@ impl Progress {
             eprintln!("portloss: {msg}");
         }
     }
-}
-
-/// A command's arguments as clap parses `argv` (the flags only, no command name): what the
-/// commands' `Default`s use, so that a library caller's defaults are the command line's.
-pub fn args_from<A: clap::Args + clap::FromArgMatches>(argv: &[&str]) -> Result<A, clap::Error> {
-    let command = A::augment_args(clap::Command::new("portloss"));
-    let matches =
-        command.try_get_matches_from(std::iter::once("portloss").chain(argv.iter().copied()))?;
-    A::from_arg_matches(&matches)
 }

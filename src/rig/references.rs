@@ -9,7 +9,6 @@ use super::{Progress, Rig};
 use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::ao::{AoParams, AoPipeline};
-use crate::profile::ProfileKind;
 use crate::scene::{AoMethod, Region};
 use crate::thesis::faults::ThesisFaults;
 use anyhow::{bail, Context, Result};
@@ -64,7 +63,7 @@ pub fn render(
     truth: Option<&[f32]>,
     progress: Progress,
 ) -> Result<References> {
-    if rig.profile() != ProfileKind::Gl4 {
+    if !rig.profile().is_reference() {
         bail!(
             "the AO references are rendered on gl4, not {}",
             rig.profile()

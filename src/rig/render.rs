@@ -2,7 +2,7 @@
 //! shade pass or (AO scenes) each AO method's pipeline, timed pass by pass over warm-up and
 //! measured frames, then the images read back.
 
-use super::frames::FrameArgs;
+use super::frames::FrameOptions;
 use super::scene::{SceneGeometry, SceneSetup};
 use super::{Progress, Rig, Under};
 use crate::measure::image_diff::Image;
@@ -21,7 +21,7 @@ use anyhow::{bail, Context, Result};
 /// What to render on each rig.
 #[derive(Debug, Clone, Copy)]
 pub struct RenderOptions<'a> {
-    pub frames: FrameArgs,
+    pub frames: FrameOptions,
     /// AO methods, in order; empty: the shade pass makes the final image.
     pub ao_methods: &'a [AoMethod],
     pub ao_params: &'a AoParams,

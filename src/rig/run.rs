@@ -4,11 +4,11 @@
 //! against gl4 and the truths), write ([`crate::output::run_folder`]). With `--trace` the webgl1
 //! rig records what it sends through the gate, written as `<out>/trace/`.
 
-use super::frames::FrameArgs;
+use super::frames::FrameOptions;
 use super::references::{self, References};
 use super::render::{self, ProfileRun, RenderOptions};
 use super::scene::SceneSetup;
-use super::truth::{self, TruthArgs, TruthInput, TruthRun};
+use super::truth::{self, TruthOptions, TruthInput, TruthRun};
 use super::{OpenOptions, Progress, Recording, Rig, Under};
 use crate::measure::image_diff::ImageDiff;
 use crate::measure::profile_diff::FrameImages;
@@ -17,91 +17,83 @@ use crate::output::run_folder::{self, RunReport};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
 use crate::passes::{self, PassNeeds, PassPlan};
-use crate::profile::{parse_tier_arg, ProfileChoice, ProfileKind, Tier};
+use crate::profile::{ProfileChoice, ProfileKind, Tier};
 use crate::scene::description::DEFAULT_RUN_SCENE;
 use crate::scene::{AoMethod, Region, Scene, Size, TessNeeds};
 use crate::thesis::faults::ThesisFaults;
 use crate::truth::Truth;
 use crate::webgl1::precision::PrecisionSwitch;
-use crate::webgl2::tier::{parse_webgl2_tier_arg, Webgl2Tier};
+use crate::webgl2::tier::Webgl2Tier;
 use crate::webgpu::tier::WebgpuTier;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
-#[derive(Debug, Clone, clap::Args)]
-pub struct RunArgs {
-    /// A built-in scene (showcase, blob, blob-ao, hall), a scene TOML file or an OBJ mesh
-    /// (framed automatically; --tess and --ao give it its needs). Without it: showcase.
-    #[arg(long, value_parser = Scene::resolve)]
+/// What `portloss run` does, as plain options (the command line's flags are parsed into these
+/// by `portloss::cli::run`); [`RunOptions::default`] is `portloss run` with no flags.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// A built-in scene, a scene TOML file or an OBJ mesh; None: [`DEFAULT_RUN_SCENE`].
     pub scene: Option<Scene>,
     /// The profiles to render under.
-    #[arg(long, value_enum, default_value_t = ProfileChoice::Both)]
     pub profile: ProfileChoice,
-    /// WebGL 1 tier: min, desktop, mobile, or a tier TOML file.
-    #[arg(long, default_value = "desktop", value_parser = parse_tier_arg)]
+    /// The WebGL 1 tier.
     pub tier: Tier,
-    /// WebGL 2 tier (with --profile webgl2 or all): desktop, min, or a tier TOML file
-    /// (tiers/webgl2/).
-    #[arg(long, default_value = "desktop", value_parser = parse_webgl2_tier_arg)]
+    /// The WebGL 2 tier (with webgl2 among the profiles).
     pub webgl2_tier: Webgl2Tier,
-    /// WebGPU tier (with --profile webgpu or all): default (the WebGPU specification's
-    /// default limits), or a tier TOML file (tiers/webgpu/).
-    #[arg(long, default_value = "default", value_parser = WebgpuTier::parse_arg)]
+    /// The WebGPU tier (with webgpu among the profiles).
     pub webgpu_tier: WebgpuTier,
-    /// Output size WxH (default: the scene's, 1920x1080 for built-ins).
-    #[arg(long, value_name = "WxH")]
+    /// Output size; None: the scene's.
     pub size: Option<Size>,
     /// Output folder; replaced whole only when the run succeeds.
-    #[arg(long, default_value = "portloss-out")]
     pub out: PathBuf,
-    #[command(flatten)]
-    pub frames: FrameArgs,
+    pub frames: FrameOptions,
     /// No progress lines on stderr.
-    #[arg(long)]
     pub quiet: bool,
-    /// Tessellation level L (webgl1 CPU lattice, 0-8); gl4 renders the hardware level of
-    /// nearest triangle count. Default: the scene's highest level.
-    #[arg(long)]
+    /// Tessellation level L (the lattices', 0-8); None: the scene's highest level.
     pub tess: Option<u32>,
-    /// AO methods, comma-separated. Default: the scene's [needs] ao.
-    #[arg(long, value_enum, value_delimiter = ',')]
+    /// AO methods; None: the scene's [needs] ao.
     pub ao: Option<Vec<AoMethod>>,
-    #[command(flatten)]
-    pub truth: TruthArgs,
-    /// Print run.json to stdout instead of the summary.
-    #[arg(long)]
-    pub json: bool,
-    /// Record what the webgl1 profile sends through the WebGL 1 gate (set-up and the first
-    /// frame, with the emulator's read-back at each pass's end) as <out>/trace/, for
-    /// `portloss browser-check`.
-    #[arg(long)]
+    pub truth: TruthOptions,
+    /// Record what the webgl1 profile sends through the WebGL 1 gate as <out>/trace/.
     pub trace: bool,
-    /// How the webgl1 profile computes floats: `tier` (the tier's precision formats, fp16 where
-    /// they say so) or `fp32` (every qualifier fp32, to compare the tier's API path alone).
-    #[arg(long, value_enum, default_value_t = PrecisionSwitch::Tier)]
+    /// How the webgl1 profile computes floats.
     pub precision: PrecisionSwitch,
-    /// Reproduce one of the thesis' faults (repeatable; `all` for every one): doubled-passes,
-    /// radius-x4, flipped-view-ray, floor-for-round, reinterleave-off-by-two,
-    /// linear-packed-depth, index-wrap, vvtvn-split, quadratic-edge-search (docs/DESIGN.md §5;
-    /// each changes only what it names, on the profile the thesis had it on).
-    #[arg(long = "thesis-fault", value_name = "NAME", value_parser = ThesisFaults::parse_arg)]
+    /// The thesis' faults to reproduce.
     pub thesis_faults: Vec<ThesisFaults>,
-    /// Parameters of every AO pass and of the ground truth (not on the command line).
-    #[arg(skip)]
+    /// Parameters of every AO pass and of the ground truth.
     pub ao_params: AoParams,
 }
 
-impl RunArgs {
+/// `portloss run`'s default output folder.
+pub const DEFAULT_OUT: &str = "portloss-out";
+
+impl RunOptions {
     /// The thesis faults asked for, as one set.
     pub fn faults(&self) -> ThesisFaults {
         ThesisFaults::from_args(&self.thesis_faults)
     }
 }
 
-impl Default for RunArgs {
-    /// The command line's defaults (`portloss run` with no flags).
+impl Default for RunOptions {
     fn default() -> Self {
-        super::args_from(&[]).expect("run's defaults parse")
+        RunOptions {
+            scene: None,
+            profile: ProfileChoice::Both,
+            tier: Tier::desktop(),
+            webgl2_tier: Webgl2Tier::desktop(),
+            webgpu_tier: WebgpuTier::default_tier(),
+            size: None,
+            out: PathBuf::from(DEFAULT_OUT),
+            frames: FrameOptions::default(),
+            quiet: false,
+            tess: None,
+            ao: None,
+            truth: TruthOptions::default(),
+            trace: false,
+            precision: PrecisionSwitch::Tier,
+            thesis_faults: Vec::new(),
+            ao_params: AoParams::default(),
+        }
     }
 }
 
@@ -139,7 +131,7 @@ pub struct RunComparison {
 }
 
 /// Plan, render, compare, write.
-pub fn run(args: &RunArgs) -> Result<RunSummary> {
+pub fn run(args: &RunOptions) -> Result<RunSummary> {
     let progress = Progress { on: !args.quiet };
     let plan = plan(args)?;
     let (width, height) = plan.setup.size();
@@ -206,7 +198,7 @@ pub fn run(args: &RunArgs) -> Result<RunSummary> {
 /// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with `--size` and `--tess` applied and
 /// set up, the rigs to open, the AO methods (`--ao` or the scene's, duplicates dropped) and the
 /// pass list.
-pub fn plan(args: &RunArgs) -> Result<RunPlan> {
+pub fn plan(args: &RunOptions) -> Result<RunPlan> {
     args.frames.validate()?;
     if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {
         anyhow::bail!(
@@ -268,18 +260,18 @@ pub fn plan(args: &RunArgs) -> Result<RunPlan> {
 /// ([`AoComparison`]).
 pub fn compare(
     plan: &RunPlan,
-    args: &RunArgs,
+    args: &RunOptions,
     profiles: &[ProfileRun],
     rigs: &mut [Rig],
     progress: Progress,
 ) -> Result<RunComparison> {
     let gl4 = profiles
         .iter()
-        .find(|r| r.under.profile() == ProfileKind::Gl4);
+        .find(|r| r.under.profile().is_reference());
     let mut differences = Vec::new();
     for (g, r) in profiles
         .iter()
-        .filter(|r| r.under.profile() != ProfileKind::Gl4)
+        .filter(|r| !r.under.profile().is_reference())
         .filter_map(|r| Some((gl4?, r)))
     {
         let diff = ProfileDiff::new(frame_images(g), frame_images(r))?;
@@ -308,7 +300,7 @@ pub fn compare(
         )?),
         None => None,
     };
-    let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
+    let gl4_rig = rigs.iter_mut().find(|r| r.profile().is_reference());
     let (references, regions) = match (&truth, gl4_rig) {
         (Some(t), Some(rig)) => (
             Some(references::render(
@@ -340,7 +332,7 @@ pub fn compare(
         let mut per_method = Vec::new();
         for m in &r.ao {
             let gl4_ao = gl4
-                .filter(|_| r.under.profile() != ProfileKind::Gl4)
+                .filter(|_| !r.under.profile().is_reference())
                 .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
             let refs = AoReferences {
                 width,

@@ -4,13 +4,12 @@
 //! the CPU lattice); and a scene drawn once into a G-buffer ([`DrawnScene`], what the AO
 //! sweeps and benchmarks time their passes over).
 
-use super::Rig;
+use super::{Backend, Rig};
 use crate::measure::timing::{OutsideFrame, OutsideFrameTime};
 use crate::passes::geometry::{GBufferData, GeometryPass, Surface};
 use crate::passes::tess_instanced;
 use crate::passes::tessellate::{self, Gl4TessCounts};
 use crate::passes::{FrameParams, PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::native::NativeGpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
@@ -301,13 +300,12 @@ impl SceneGeometry {
         };
         let tess = match setup.tess_level {
             None => None,
-            Some(level) => Some(match rig.profile() {
-                ProfileKind::Gl4 => gl4_tessellation(rig.gl4().expect("a gl4 rig"), mesh, level)?,
-                ProfileKind::Webgl1 => webgl1_tessellation(mesh, level, cpu_runs, edge_search)?,
-                ProfileKind::Webgl2 => webgl2_tessellation(rig.gpu(), mesh, level)?,
-                ProfileKind::Webgpu => {
-                    webgpu_tessellation(rig.webgpu().expect("a webgpu rig"), mesh, level)?
-                }
+            // Each profile's own tessellation, by its backend.
+            Some(level) => Some(match rig.backend() {
+                Backend::Gl4(gpu) => gl4_tessellation(gpu, mesh, level)?,
+                Backend::Webgl1(_) => webgl1_tessellation(mesh, level, cpu_runs, edge_search)?,
+                Backend::Webgl2(gpu) => webgl2_tessellation(gpu, mesh, level)?,
+                Backend::Webgpu(gpu) => webgpu_tessellation(gpu, mesh, level)?,
             }),
         };
         let gpu = rig.gpu();

@@ -17,28 +17,34 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// The AO ground truth's options, shared by `run` and `sweep`.
-#[derive(Debug, Clone, PartialEq, clap::Args)]
-pub struct TruthArgs {
-    /// Most rays a pixel of the AO ground truth gets (the cap; pixels that reach it before
-    /// --truth-error are counted and reported).
-    #[arg(long = "truth-rays", default_value_t = crate::truth::DEFAULT_MAX_RAYS)]
+/// The AO ground truth's options, shared by `run` and `sweep`; the defaults are the command
+/// line's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthOptions {
+    /// Most rays a pixel gets (the cap; pixels that reach it before `truth_error` are counted
+    /// and reported).
     pub truth_rays: u32,
-    /// Target standard error of each pixel's shaded AO in the ground truth: rays are added
-    /// until it is reached (at least 256 a pixel, at most --truth-rays). 0: --truth-rays rays
-    /// at every pixel.
-    #[arg(long = "truth-error", default_value_t = crate::truth::DEFAULT_TARGET_ERROR)]
+    /// Target standard error of each pixel's shaded AO: rays are added until it is reached (at
+    /// least 256 a pixel, at most `truth_rays`). 0: `truth_rays` rays at every pixel.
     pub truth_error: f32,
     /// Skip the AO ground truth (no metrics against it).
-    #[arg(long = "no-truth")]
     pub no_truth: bool,
-    /// Ground-truth cache folder. Default: $XDG_CACHE_HOME/portloss if set, else
-    /// .portloss-cache beside the output folder.
-    #[arg(long = "cache-dir")]
+    /// Ground-truth cache folder; None: [`TruthOptions::cache_dir_for`]'s default.
     pub cache_dir: Option<PathBuf>,
 }
 
-impl TruthArgs {
+impl Default for TruthOptions {
+    fn default() -> Self {
+        TruthOptions {
+            truth_rays: crate::truth::DEFAULT_MAX_RAYS,
+            truth_error: crate::truth::DEFAULT_TARGET_ERROR,
+            no_truth: false,
+            cache_dir: None,
+        }
+    }
+}
+
+impl TruthOptions {
     /// The cache folder for a command writing to `out`: `--cache-dir`, else
     /// `$XDG_CACHE_HOME/portloss` when XDG_CACHE_HOME is set (and not empty), else
     /// `.portloss-cache` beside the output folder (`<out>/../.portloss-cache`).
@@ -81,7 +87,7 @@ pub struct TruthRun {
 }
 
 /// The truth of `input` with `args`' target and cap through the cache, with progress.
-pub fn compute(input: &TruthInput<'_>, args: &TruthArgs, progress: Progress) -> Result<TruthRun> {
+pub fn compute(input: &TruthInput<'_>, args: &TruthOptions, progress: Progress) -> Result<TruthRun> {
     let (mesh, mesh_note) = input.setup.truth_mesh()?;
     let (width, height) = input.setup.size();
     let req = TruthRequest {
@@ -220,7 +226,7 @@ pub fn start_gbuffer<'a>(
     let Some(&(first_profile, first)) = drawn.first() else {
         anyhow::bail!("no profile rendered a G-buffer to start the AO truth from");
     };
-    let gl4_rig = rigs.iter_mut().find(|r| r.profile() == ProfileKind::Gl4);
+    let gl4_rig = rigs.iter_mut().find(|r| r.profile().is_reference());
     match (setup.tess_level, gl4_rig) {
         (Some(_), Some(rig)) => Ok((
             Cow::Owned(lattice_gbuffer(rig, setup)?),
@@ -229,7 +235,7 @@ pub fn start_gbuffer<'a>(
         _ => {
             let (p, g) = drawn
                 .iter()
-                .find(|(p, _)| *p == ProfileKind::Gl4)
+                .find(|(p, _)| p.is_reference())
                 .copied()
                 .unwrap_or((first_profile, first));
             Ok((Cow::Borrowed(g), format!("the {p} geometry pass")))

@@ -159,7 +159,7 @@ impl CameraDesc {
 }
 
 /// An ambient occlusion method: the one definition the scene descriptions (serde), the command
-/// line (`--ao`, clap) and the passes use. Names: "ssao", "hbao", "hbao+".
+/// line (`--ao`) and the passes use. Names: "ssao", "hbao", "hbao+".
 #[derive(
     Debug,
     Clone,
@@ -171,7 +171,6 @@ impl CameraDesc {
     Ord,
     Serialize,
     Deserialize,
-    clap::ValueEnum,
 )]
 pub enum AoMethod {
     #[serde(rename = "ssao")]
@@ -179,7 +178,6 @@ pub enum AoMethod {
     #[serde(rename = "hbao")]
     Hbao,
     #[serde(rename = "hbao+")]
-    #[value(name = "hbao+", alias = "hbao-plus", alias = "hbao_plus")]
     HbaoPlus,
 }
 

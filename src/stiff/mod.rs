@@ -1,23 +1,23 @@
 //! Stiff and extreme cases (docs/DESIGN.md §6): a catalogue of cases ([`catalogue`], data in
 //! `assets/stiff.toml`), each run under its profiles (gl4, webgl1, webgl2, webgpu) at each of
 //! their tiers through the code the commands use (`run`'s frame, [`crate::rig::render`];
-//! `tess`'s table, [`crate::cli::tess::tess_table`]), and judged against its expectation: finite output, an
+//! `tess`'s table, [`crate::rig::tess_table`]), and judged against its expectation: finite output, an
 //! error bounded against the f64 reference or gl4, or an error message containing a given text.
 
 pub mod catalogue;
 pub mod meshes;
 
-use crate::cli::tess::{tess_table, TessArgs, TessPath};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
 use crate::passes::{FrameParams, PassId};
-use crate::profile::{ProfileChoice, ProfileKind, Tier};
+use crate::profile::{ProfileKind, Tier};
 use crate::render::Spacing;
-use crate::rig::frames::FrameArgs;
+use crate::rig::frames::FrameOptions;
 use crate::rig::render::{render_profile, ProfileRun, RenderOptions};
 use crate::rig::scene::SceneSetup;
+use crate::rig::tess_table::{tess_table, TessPath, TessPlan};
 use crate::rig::{Progress, Rig, Under};
-use crate::scene::{CameraDesc, MeshSource, NormalSource, PreparedMesh, Scene, Size, TessNeeds};
+use crate::scene::{CameraDesc, MeshSource, NormalSource, PreparedMesh, Scene, TessNeeds};
 use crate::webgl2::Webgl2Tier;
 use crate::webgpu::tier::WebgpuTier;
 use anyhow::{bail, Result};
@@ -299,7 +299,7 @@ fn render_once(setup: &SceneSetup, case: &Case, under: &Under) -> Result<Profile
         ..AoParams::default()
     };
     let opts = RenderOptions {
-        frames: FrameArgs {
+        frames: FrameOptions {
             frames: 1,
             warmup: 0,
         },
@@ -354,32 +354,15 @@ fn tess_case(case: &Case, under: &Under) -> Result<Observation> {
     let Some(level) = case.level else {
         bail!("a tess case needs a level");
     };
-    let args = TessArgs {
-        scene: setup.scene.clone(),
-        level: vec![level],
-        profile: match under.profile() {
-            ProfileKind::Gl4 => ProfileChoice::Gl4,
-            ProfileKind::Webgl1 => ProfileChoice::Webgl1,
-            ProfileKind::Webgl2 => ProfileChoice::Webgl2,
-            ProfileKind::Webgpu => ProfileChoice::Webgpu,
-        },
+    let plan = TessPlan {
+        levels: vec![level],
+        unders: vec![under.clone()],
         tess_mode: TessPath::Oneshot,
         spacing: Spacing::EqualSpacing,
-        tier: under.tier().cloned().unwrap_or(Tier::resolve("desktop")?),
-        webgl2_tier: match under {
-            Under::Webgl2(t) => t.clone(),
-            _ => crate::webgl2::Webgl2Tier::desktop(),
-        },
-        webgpu_tier: match under {
-            Under::Webgpu(t) => t.clone(),
-            _ => crate::webgpu::tier::WebgpuTier::default_tier(),
-        },
-        size: Size { width, height },
         frames: 1,
-        json: false,
     };
     let frame = FrameParams::from_camera(&setup.prepared.camera, width, height);
-    let rows = tess_table(setup.mesh(), &frame, &args)?;
+    let rows = tess_table(setup.mesh(), &frame, &plan)?;
     let [row] = rows.as_slice() else {
         bail!("tess gave {} rows for one level", rows.len());
     };

@@ -12,8 +12,8 @@ use crate::measure::metrics;
 use crate::measure::timing::{frame_median, OutsideFrame};
 use crate::output::StagedDir;
 use crate::profile::{ProfileChoice, ProfileKind};
-use crate::rig::frames::FrameArgs;
-use crate::rig::run::{self, RunArgs, RunSummary};
+use crate::rig::frames::FrameOptions;
+use crate::rig::run::{self, RunOptions, RunSummary};
 use crate::rig::Progress;
 use crate::scene::{AoMethod, Size};
 use anyhow::{Context, Result};
@@ -76,17 +76,17 @@ fn fault_sets() -> Vec<(String, ThesisFaults)> {
 pub fn attribute(
     scenes: &[GridScene],
     size: Size,
-    frames: FrameArgs,
+    frames: FrameOptions,
     progress: Progress,
     staged: &StagedDir,
 ) -> Result<Attribution> {
-    let tier = crate::profile::parse_tier_arg("min").map_err(|e| anyhow::anyhow!(e))?;
+    let tier = crate::profile::Tier::min();
     let mut runs = Vec::new();
     for s in scenes {
         for (name, faults) in fault_sets() {
             progress.say(format!("thesis faults: {} with {name}", s.name));
             let rel = format!("faults/{}-{name}", s.name);
-            let mut args = RunArgs {
+            let mut args = RunOptions {
                 scene: Some(s.scene.clone()),
                 profile: ProfileChoice::Both,
                 tier: tier.clone(),
@@ -95,7 +95,7 @@ pub fn attribute(
                 frames,
                 quiet: !progress.on,
                 thesis_faults: vec![faults],
-                ..RunArgs::default()
+                ..RunOptions::default()
             };
             args.truth.no_truth = true;
             let summary = run::run(&args).with_context(|| format!("thesis faults, {rel}"))?;

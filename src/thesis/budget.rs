@@ -15,7 +15,7 @@ use crate::measure::timing::{frame_median, PassTimer};
 use crate::passes::ao::{AoParams, AoPipeline};
 use crate::passes::geometry::GeometryPass;
 use crate::passes::PassId;
-use crate::rig::frames::FrameArgs;
+use crate::rig::frames::FrameOptions;
 use crate::rig::scene::{SceneGeometry, SceneSetup};
 use crate::rig::{Progress, Rig};
 use crate::scene::AoMethod;
@@ -86,7 +86,7 @@ pub fn search(
     setup: &SceneSetup,
     methods: &[AoMethod],
     params: &AoParams,
-    frames: FrameArgs,
+    frames: FrameOptions,
     progress: Progress,
 ) -> Result<Budget> {
     rig.make_current()?;

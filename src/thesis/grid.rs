@@ -9,10 +9,10 @@ use crate::measure::image_diff::Image;
 use crate::measure::metrics;
 use crate::measure::timing::{frame_median, OutsideFrame};
 use crate::output::{png_bytes, StagedDir};
-use crate::profile::{ProfileChoice, ProfileKind, Tier};
-use crate::rig::run::{self, RunArgs, RunSummary};
-use crate::rig::truth::TruthArgs;
-use crate::rig::{frames::FrameArgs, Progress};
+use crate::profile::{ProfileChoice, Tier};
+use crate::rig::run::{self, RunOptions, RunSummary};
+use crate::rig::truth::TruthOptions;
+use crate::rig::{frames::FrameOptions, Progress};
 use crate::scene::{AoMethod, Scene, SceneError, Size};
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -86,7 +86,7 @@ pub fn scenes(assets: &Path) -> Result<Vec<GridScene>> {
 pub fn tiers() -> Result<Vec<Tier>> {
     ["desktop", "min"]
         .iter()
-        .map(|t| crate::profile::parse_tier_arg(t).map_err(|e| anyhow::anyhow!(e)))
+        .map(|t| crate::profile::Tier::resolve(t))
         .collect()
 }
 
@@ -123,8 +123,8 @@ pub struct GridCell {
 /// What the grid needs from the thesis command's options.
 pub struct GridOptions<'a> {
     pub size: Size,
-    pub frames: FrameArgs,
-    pub truth: &'a TruthArgs,
+    pub frames: FrameOptions,
+    pub truth: &'a TruthOptions,
     pub progress: Progress,
 }
 
@@ -145,7 +145,7 @@ pub fn run_grid(
                 "thesis grid: {} ({}) with webgl1 at tier {}",
                 s.name, s.thesis_row, tier.name
             ));
-            let args = RunArgs {
+            let args = RunOptions {
                 scene: Some(s.scene.clone()),
                 profile: ProfileChoice::Both,
                 tier,
@@ -154,12 +154,12 @@ pub fn run_grid(
                 frames: opts.frames,
                 quiet: !opts.progress.on,
                 truth: opts.truth.clone(),
-                ..RunArgs::default()
+                ..RunOptions::default()
             };
             let summary = run::run(&args).with_context(|| format!("thesis grid, {rel}"))?;
             // gl4 renders in both runs; its cells come from the first.
             let profiles: Vec<usize> = (0..summary.profiles.len())
-                .filter(|&p| i == 0 || summary.profiles[p].under.profile() != ProfileKind::Gl4)
+                .filter(|&p| i == 0 || !summary.profiles[p].under.profile().is_reference())
                 .collect();
             for p in profiles {
                 cells.extend(cells_of(s, &summary, p, &rel, staged)?);
@@ -180,7 +180,7 @@ fn cells_of(
     let gl4 = summary
         .profiles
         .iter()
-        .find(|r| r.under.profile() == ProfileKind::Gl4);
+        .find(|r| r.under.profile().is_reference());
     let cpu_tessellation_ms = profile
         .outside_frame
         .iter()
@@ -200,7 +200,7 @@ fn cells_of(
         let occ = comparison.occlusion.as_ref();
         let onscreen = |pixels: &str| occ.and_then(|o| find(&o.vs_truth_onscreen, pixels));
         let flip_vs_gl4 = match gl4 {
-            Some(g) if profile.under.profile() != ProfileKind::Gl4 => {
+            Some(g) if !profile.under.profile().is_reference() => {
                 match g.ao.iter().find(|x| x.method == ao.method) {
                     Some(x) => Some(metrics::compare(&x.final_image, &ao.final_image)?.flip_mean),
                     None => None,

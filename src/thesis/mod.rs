@@ -22,9 +22,9 @@ pub mod page;
 use crate::measure::timing::{self, median};
 use crate::output::StagedDir;
 use crate::passes::ao::AoParams;
-use crate::rig::frames::{time_ao, AoTiming, FrameArgs};
+use crate::rig::frames::{time_ao, AoTiming, FrameOptions};
 use crate::rig::scene::{DrawnScene, SceneSetup};
-use crate::rig::truth::TruthArgs;
+use crate::rig::truth::TruthOptions;
 use crate::rig::{Progress, Rig, Under};
 use crate::scene::{AoMethod, Size};
 use anyhow::{Context, Result};
@@ -46,10 +46,10 @@ pub struct ThesisOptions {
     /// The size of the copies search and of the fault runs.
     pub budget_size: Size,
     pub fault_size: Size,
-    pub frames: FrameArgs,
+    pub frames: FrameOptions,
     /// Frames of each copies measurement.
-    pub budget_frames: FrameArgs,
-    pub truth: TruthArgs,
+    pub budget_frames: FrameOptions,
+    pub truth: TruthOptions,
     pub progress: Progress,
 }
 
@@ -118,7 +118,7 @@ pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
     )?;
     // The copies are counted under gl4 and webgl1 at the desktop tier (the thesis counted them
     // on desktop browsers); the min tier's emulated fp16 makes its frames measure the emulation.
-    let desktop = crate::profile::parse_tier_arg("desktop").map_err(|e| anyhow::anyhow!(e))?;
+    let desktop = crate::profile::Tier::desktop();
     let mut rigs = Rig::open_all([Under::Gl4, Under::Webgl1(desktop)])?;
     let contexts = rigs.iter().map(|r| (r.label(), r.describe())).collect();
     let params = AoParams::default();

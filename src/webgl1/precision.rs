@@ -50,7 +50,6 @@ use std::fmt::Write as _;
     PartialEq,
     Eq,
     Default,
-    clap::ValueEnum,
     serde::Serialize,
     serde::Deserialize,
 )]

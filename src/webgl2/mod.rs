@@ -11,7 +11,7 @@
 //! allows as WebGL 2 would.
 
 pub mod check;
-pub mod tier;
+pub use crate::profile::webgl2_tier as tier;
 
 pub use tier::{Webgl2Extension, Webgl2Tier};
 

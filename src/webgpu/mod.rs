@@ -6,5 +6,5 @@
 
 pub mod pn;
 pub mod program;
-pub mod tier;
+pub use crate::profile::webgpu_tier as tier;
 pub mod wgsl;

@@ -9,11 +9,11 @@
 use portloss::browser::chromium::{Backend, Browser};
 use portloss::browser::server::{Event, Server};
 use portloss::browser::{check, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
-use portloss::cli::run::{run, RunArgs};
+use portloss::cli::run::{run, RunOptions};
 use portloss::context::Headless;
 use portloss::passes::PassId;
 use portloss::profile::{ProfileChoice, ProfileKind, Tier};
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::scene::{Scene, Size};
 use portloss::webgl1::angle::{self, Stage};
 use portloss::webgl1::gate::{Gate, ShaderFile};
@@ -26,19 +26,19 @@ use std::time::Duration;
 
 /// A webgl1-only traced run of `scene` at `width`×`height`, one warm-up and one measured frame.
 fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
-    let mut args = RunArgs {
+    let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
         profile: ProfileChoice::Webgl1,
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(width, height).unwrap()),
         out: out.to_path_buf(),
-        frames: FrameArgs {
+        frames: FrameOptions {
             frames: 1,
             warmup: 1,
         },
         quiet: true,
         trace: true,
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     args.truth.no_truth = true;
     run(&args).unwrap();
@@ -292,10 +292,10 @@ fn browser_check_without_a_trace_or_of_another_version_names_the_file() {
 
 #[test]
 fn trace_needs_the_webgl1_profile() {
-    let args = RunArgs {
+    let args = RunOptions {
         profile: ProfileChoice::Gl4,
         trace: true,
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     let e = run(&args)
         .err()

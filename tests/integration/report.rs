@@ -8,10 +8,10 @@
 
 use crate::support::browser_page::{assert_loads_cleanly, check_in_chromium};
 use portloss::browser::chromium;
-use portloss::cli::run::{run, RunArgs};
+use portloss::cli::run::{run, RunOptions};
 use portloss::profile::Tier;
 use portloss::report::{self, REPORT_HTML};
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::scene::{Scene, Size};
 use std::path::Path;
 use std::process::Command;
@@ -19,17 +19,17 @@ use std::process::Command;
 /// A run of `scene` under both profiles at 160×90, one warm-up and one measured frame; the
 /// truth (for AO scenes) traced into `cache`.
 fn small_run(out: &Path, scene: &str, tier: &str, cache: &Path) -> String {
-    let mut args = RunArgs {
+    let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(160, 90).unwrap()),
         out: out.to_path_buf(),
-        frames: FrameArgs {
+        frames: FrameOptions {
             frames: 1,
             warmup: 1,
         },
         quiet: true,
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     args.truth.cache_dir = Some(cache.to_path_buf());
     run(&args).unwrap();

@@ -2,11 +2,12 @@
 //! the driver on each rig's own context ([`Rig::live_objects`]), before and after, under gl4 and
 //! under webgl1 at the `desktop` and `min` tiers.
 
+use portloss::cli::args::FrameArgs;
 use portloss::cli::sweep::{configurations, sweep_rig, SweepArgs};
 use portloss::context::LiveObjects;
 use portloss::profile::Tier;
 use portloss::render::ColorFormat;
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::rig::render::{render_profile, RenderOptions};
 use portloss::rig::scene::SceneSetup;
 use portloss::rig::{Progress, Rig, Under};
@@ -87,7 +88,7 @@ fn a_thousand_frames_free_every_gl_object() {
         let ao_methods = &setup.scene.needs.ao.clone();
         let ao_params = Default::default();
         let opts = RenderOptions {
-            frames: FrameArgs { frames, warmup: 0 },
+            frames: FrameOptions { frames, warmup: 0 },
             ao_methods,
             ao_params: &ao_params,
             progress: QUIET,

@@ -3,26 +3,26 @@
 //! atomically.
 
 use crate::support::tolerance::ImageTolerance;
-use portloss::cli::run::{run, RunArgs, RunSummary};
+use portloss::cli::run::{run, RunOptions, RunSummary};
 use portloss::measure::image_diff::Image;
 use portloss::profile::Tier;
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::scene::{Scene, Size};
 use portloss::webgl1::gate::GateError;
 use std::path::Path;
 
-fn options(out: &Path, tier: &str) -> RunArgs {
-    RunArgs {
+fn options(out: &Path, tier: &str) -> RunOptions {
+    RunOptions {
         scene: Scene::builtin("blob"),
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(320, 180).unwrap()),
         out: out.to_path_buf(),
-        frames: FrameArgs {
+        frames: FrameOptions {
             frames: 2,
             warmup: 1,
         },
         quiet: true,
-        ..RunArgs::default()
+        ..RunOptions::default()
     }
 }
 
@@ -210,16 +210,16 @@ fn a_failed_run_leaves_the_previous_output_intact() {
 fn the_default_run_traces_the_truth_and_the_next_reads_it_from_the_cache() {
     let dir = tempfile::tempdir().unwrap();
     let args = |out: &str| {
-        let mut args = RunArgs {
+        let mut args = RunOptions {
             scene: None,
             size: Some(Size::new(160, 90).unwrap()),
             out: dir.path().join(out),
-            frames: FrameArgs {
+            frames: FrameOptions {
                 frames: 1,
                 warmup: 0,
             },
             quiet: true,
-            ..RunArgs::default()
+            ..RunOptions::default()
         };
         args.truth.cache_dir = Some(dir.path().join("cache"));
         args

@@ -3,9 +3,9 @@
 //! AO before and after the blur and its final image); the set of outputs that changed must be
 //! the set the fault names, on the profile the thesis had it on, and nothing else.
 
-use portloss::cli::run::{run, RunArgs, RunSummary};
+use portloss::cli::run::{run, RunOptions, RunSummary};
 use portloss::profile::Tier;
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::scene::{AoMethod, Scene, Size};
 use portloss::thesis::faults::ThesisFaults;
 use std::collections::BTreeSet;
@@ -13,12 +13,12 @@ use std::collections::BTreeSet;
 /// A run of `scene` under both profiles at 160×90, one frame, no truth.
 fn render(scene: &str, tier: &str, ao: &[AoMethod], faults: &str) -> RunSummary {
     let dir = tempfile::tempdir().unwrap();
-    let mut args = RunArgs {
+    let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
         tier: Tier::resolve(tier).unwrap(),
         size: Some(Size::new(160, 90).unwrap()),
         out: dir.path().join("run"),
-        frames: FrameArgs {
+        frames: FrameOptions {
             frames: 1,
             warmup: 0,
         },
@@ -29,7 +29,7 @@ fn render(scene: &str, tier: &str, ao: &[AoMethod], faults: &str) -> RunSummary 
         } else {
             vec![ThesisFaults::parse_arg(faults).unwrap()]
         },
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     args.truth.no_truth = true;
     run(&args).unwrap()

@@ -3,12 +3,13 @@
 //! truth, and the sweep's CSV and JSON.
 
 use portloss::cli::bench::{bench_ao, format_bench_ao, BenchAoArgs};
-use portloss::cli::run::{run, RunArgs};
+use portloss::cli::run::{run, RunOptions};
+use portloss::cli::args::{FrameArgs, TruthArgs};
 use portloss::cli::sweep::{sweep, SweepArgs};
 use portloss::passes::PassId;
 use portloss::profile::{ProfileChoice, ProfileKind, Tier};
-use portloss::rig::frames::FrameArgs;
-use portloss::rig::truth::TruthArgs;
+use portloss::rig::frames::FrameOptions;
+use portloss::rig::truth::TruthOptions;
 use portloss::scene::{AoMethod, Scene, Size};
 use std::path::Path;
 
@@ -19,7 +20,7 @@ const SIZE: Size = Size {
 const RAYS: u32 = 64;
 const METHODS: [&str; 3] = ["ssao", "hbao", "hbao+"];
 /// One measured frame, no warm-up.
-const ONE_FRAME: FrameArgs = FrameArgs {
+const ONE_FRAME: FrameOptions = FrameOptions {
     frames: 1,
     warmup: 0,
 };
@@ -30,8 +31,8 @@ fn hall() -> Scene {
 
 /// The truth at the default target with a cap of `rays` (below the least rays the target
 /// needs, so every pixel gets `rays`: fast, and it exercises the cap's reporting).
-fn truth_args(rays: u32, cache: &Path) -> TruthArgs {
-    TruthArgs {
+fn truth_args(rays: u32, cache: &Path) -> TruthOptions {
+    TruthOptions {
         truth_rays: rays,
         truth_error: portloss::truth::DEFAULT_TARGET_ERROR,
         no_truth: false,
@@ -65,7 +66,7 @@ fn finite_metrics(m: &serde_json::Value, what: &str) {
 fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let opts = RunArgs {
+    let opts = RunOptions {
         scene: Some(hall()),
         size: Some(SIZE),
         out: out.clone(),
@@ -73,7 +74,7 @@ fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
         quiet: true,
         ao: Some(AoMethod::ALL.to_vec()),
         truth: truth_args(RAYS, &dir.path().join("cache")),
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     let summary = run(&opts).unwrap();
     let truth = summary.truth.as_ref().expect("the ground truth ran");
@@ -223,7 +224,7 @@ fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
 
     // A second run reads the truth from the cache and gives the same metrics.
     let out2 = dir.path().join("out2");
-    let summary2 = run(&RunArgs {
+    let summary2 = run(&RunOptions {
         out: out2.clone(),
         ..opts.clone()
     })
@@ -237,18 +238,18 @@ fn run_ao_on_hall_writes_images_and_metrics_for_every_method_and_profile() {
 fn run_no_truth_skips_it_and_scene_needs_pick_the_methods() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let summary = run(&RunArgs {
+    let summary = run(&RunOptions {
         scene: Some(hall()),
         profile: ProfileChoice::Webgl1,
         size: Some(SIZE),
         out: out.clone(),
         frames: ONE_FRAME,
         quiet: true,
-        truth: TruthArgs {
+        truth: TruthOptions {
             no_truth: true,
             ..truth_args(RAYS, &dir.path().join("cache"))
         },
-        ..RunArgs::default()
+        ..RunOptions::default()
     })
     .unwrap();
     assert!(summary.truth.is_none());
@@ -307,8 +308,16 @@ fn sweep_writes_one_row_per_configuration_and_profile() {
             tier: vec![Tier::desktop(), Tier::min()],
             size: Some(SIZE),
             out: out.clone(),
-            frames: ONE_FRAME,
-            truth: truth_args(RAYS, &dir.path().join("cache")),
+            frames: FrameArgs {
+                frames: 1,
+                warmup: 0,
+            },
+            truth: TruthArgs {
+                truth_rays: RAYS,
+                truth_error: portloss::truth::DEFAULT_TARGET_ERROR,
+                no_truth: false,
+                cache_dir: Some(dir.path().join("cache")),
+            },
             quiet: true,
             ..SweepArgs::default()
         })
@@ -448,14 +457,14 @@ fn bench_ao_times_every_method_per_pass_with_the_ratios() {
 #[test]
 fn a_tessellated_scenes_truth_has_no_false_self_occlusion() {
     let dir = tempfile::tempdir().unwrap();
-    let opts = RunArgs {
+    let opts = RunOptions {
         scene: Some(Scene::resolve("blob-ao").unwrap()),
         size: Some(SIZE),
         out: dir.path().join("out"),
         frames: ONE_FRAME,
         quiet: true,
         truth: truth_args(RAYS, &dir.path().join("cache")),
-        ..RunArgs::default()
+        ..RunOptions::default()
     };
     let summary = run(&opts).unwrap();
     let truth = summary.truth.as_ref().expect("the ground truth ran");

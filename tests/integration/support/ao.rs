@@ -8,7 +8,7 @@ use portloss::passes::ao::{AoParams, AoPipeline, ViewUniforms};
 use portloss::passes::geometry::{GBufferData, GeometryPass};
 use portloss::passes::{FrameParams, PassId, PassRecord};
 use portloss::render::Gpu;
-use portloss::rig::frames::FrameArgs;
+use portloss::rig::frames::FrameOptions;
 use portloss::rig::Rig;
 use portloss::scene::{AoMethod, CameraDesc, Mesh, Scene};
 use portloss::truth::{ground_truth, Truth, TruthRequest};
@@ -52,7 +52,7 @@ pub fn render_ao(
     let ao = AoPipeline::new(gpu, method, params, width, height, &geometry)?;
     let mut timer = PassTimer::new();
     let warmup = usize::from(frames > 1);
-    FrameArgs {
+    FrameOptions {
         frames: frames.max(1) - warmup,
         warmup,
     }

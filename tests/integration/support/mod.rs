@@ -7,7 +7,7 @@ pub mod browser_page;
 pub mod tolerance;
 pub mod truth;
 
-use portloss::cli::run::{run, RunArgs, RunSummary};
+use portloss::cli::run::{run, RunOptions, RunSummary};
 use portloss::scene::{Scene, Size};
 
 /// `portloss run --profile all` on built-in `scene` at `size` with `extra` flags, no truth, one
@@ -29,7 +29,9 @@ pub fn run_all(
         "--quiet",
     ];
     argv.extend_from_slice(extra);
-    let mut args: RunArgs = portloss::rig::args_from(&argv).unwrap();
+    let mut args: RunOptions = portloss::cli::run::RunArgs::parse_flags(&argv)
+        .unwrap()
+        .options();
     args.scene = Scene::builtin(scene);
     args.size = Some(Size::new(w, h).unwrap());
     args.out = out.to_path_buf();

@@ -5,7 +5,7 @@
 //! fragment highp and makes it fp32 (§4.5.4), so portloss computes every qualifier at fp32 and
 //! says where a driver does not (README, "WebGL 2").
 
-use crate::profile::tier::tier_text;
+use super::tier::tier_text;
 use serde::{Deserialize, Serialize};
 
 /// The WebGL 2 extensions the pipeline can use. Names as a page passes them to `getExtension`.
@@ -225,11 +225,6 @@ impl Webgl2Tier {
     pub fn has(&self, ext: Webgl2Extension) -> bool {
         self.extensions.contains(&ext)
     }
-}
-
-/// `--webgl2-tier`'s value parser.
-pub fn parse_webgl2_tier_arg(name_or_file: &str) -> Result<Webgl2Tier, String> {
-    Webgl2Tier::resolve(name_or_file).map_err(|e| format!("{e:#}"))
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! it asks for more (the specification's defaults). The webgpu backend refuses what goes past
 //! them, naming the limit ([`LIMIT`]).
 
-use crate::profile::tier::tier_text;
+use super::tier::tier_text;
 use serde::{Deserialize, Serialize};
 
 /// The rule a refusal past a limit cites.
@@ -47,12 +47,6 @@ impl WebgpuTier {
             anyhow::bail!("max_color_attachments and max_texture_dimension_2d must be at least 1");
         }
         Ok(tier)
-    }
-
-    /// `--webgpu-tier`'s value parser: [`WebgpuTier::resolve`], its whole error chain in clap's
-    /// message.
-    pub fn parse_arg(name_or_file: &str) -> Result<WebgpuTier, String> {
-        WebgpuTier::resolve(name_or_file).map_err(|e| format!("{e:#}"))
     }
 
     pub fn default_tier() -> WebgpuTier {
