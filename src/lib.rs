@@ -1,24 +1,45 @@
-//! portloss: render one pipeline under desktop GL 4.5 (`gl4`) and an emulated WebGL 1 profile
-//! (`webgl1`), and report pass by pass what the port costs in image quality and in time.
+//! portloss: render one pipeline under desktop GL 4.5 (`gl4`) and three web profiles —
+//! `webgl1` (emulated through the WebGL 1 gate), `webgl2` and `webgpu` — and report pass by pass
+//! what the port costs in image quality and in time.
 //!
-//! Layers, top down (commands → rig → passes → profiles/gate → GL):
-//! - [`cli`]: the commands (`run`, `sweep`, `tess`, `bench`, `check`, `browser-check`), one file
-//!   each.
-//! - [`rig`]: the set-up layer: a profile's context and backend ([`rig::Rig`]), scene set-up
-//!   and geometry, frame loops and timing, the AO ground truth for a command.
-//! - [`passes`]: the pass list built from what a scene needs, and the passes themselves.
-//! - [`render`]: the GPU interface both profiles implement; gl4 (glow) and webgl1 (the gate).
-//! - [`webgl1`]: the WebGL 1 emulation: ANGLE validation/translation, link-time checks, the API
-//!   gate, and GLSL ES 1.00 validation as a page sees it (`portloss check`).
-//! - [`profile`]: the two profiles and the WebGL 1 capability tiers; [`context`]: headless EGL.
+//! The modules form layers, stated in [`LAYERS`] (bottom first): a module uses only modules of
+//! lower layers, never one of its own layer or above, so the module graph has no cycle.
+//! `tests/integration/layers.rs` reads every `crate::` reference in `src/` and fails on an
+//! upward one (the few not yet moved are listed there, each with what it waits for).
 //!
-//! Beside them: [`scene`] (descriptions, built-in scenes, OBJ loading, welding), [`measure`]
-//! (timing, image differences, the AO and profile comparisons), [`output`] (atomic output
-//! folders, PNG, the run folder), [`report`] (the HTML port-loss report), [`browser`] (replaying a trace in headless Chromium, the
-//! capability page), [`truth`] (the ray-traced AO ground truth), [`pn`] and
-//! [`tess`] (the PN-triangle surface and the CPU tessellator), [`stiff`] (the stiff-case
-//! catalogue and its runner, `portloss stiff`, which it serves beside [`cli`]: it runs `run`'s
-//! frame through [`rig`] and `tess`'s table).
+//! - foundation: [`scene`] (descriptions, built-in scenes, OBJ loading), [`pn`] (the PN-triangle
+//!   surface), [`profile`] (the four profiles as one table, their tiers, [`profile::Under`]),
+//!   [`output`] (atomic output folders, PNG).
+//! - [`tess`] (the CPU tessellator), [`context`] (headless EGL).
+//! - the web APIs' rules: [`webgl1`] (ANGLE validation and translation, link-time checks, the
+//!   WebGL 1 gate, its trace), then [`webgl2`] and [`webgpu`] (WGSL through naga).
+//! - [`render`]: the GPU interface every profile implements, and its backends.
+//! - [`measure`]: timing, image differences, metrics.
+//! - [`passes`]: the pass list a scene needs, and the passes.
+//! - [`truth`]: the ray-traced AO ground truth.
+//! - [`report`]: the HTML port-loss report from run records.
+//! - [`rig`]: a profile's context and backend, scene set-up, frame loops, a whole run and its
+//!   folder, `tess`'s table.
+//! - [`stiff`] (the stiff-case catalogue), [`browser`] (replay in a real browser), [`thesis`]
+//!   (the 2017 thesis reproduced).
+//! - [`cli`]: the commands; the only module that uses clap. Commands turn their flags into the
+//!   plain option structs the layers below take.
+
+/// The layers of the module graph, bottom first: a module may use modules of lower layers only.
+pub const LAYERS: &[&[&str]] = &[
+    &["scene", "pn", "profile", "output"],
+    &["tess", "context"],
+    &["webgl1"],
+    &["webgl2", "webgpu"],
+    &["render"],
+    &["measure"],
+    &["passes"],
+    &["truth"],
+    &["report"],
+    &["rig"],
+    &["stiff", "browser", "thesis"],
+    &["cli"],
+];
 
 pub mod browser;
 pub mod cli;

@@ -215,8 +215,8 @@ impl NativeGpu {
         attributes: &[&str],
         constants: &[(&str, String)],
     ) -> Result<Program> {
-        let vs = shaders::load(ProfileKind::Webgpu, vertex, &[])?;
-        let fs = shaders::load(ProfileKind::Webgpu, fragment, &[])?;
+        let vs = shaders::load(self.profile(), vertex, &[])?;
+        let fs = shaders::load(self.profile(), fragment, &[])?;
         self.link_wgsl(&vs, &fs, attributes, constants)
     }
 

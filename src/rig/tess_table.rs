@@ -177,7 +177,7 @@ fn gl4_rows(
         } = tessellate::agreement(&patch_mesh, &capture);
         let err = tessellate::surface_error(&patch_mesh, tessellate::captured_triangles(&capture));
         rows.push(TessRow {
-            profile: ProfileKind::Gl4,
+            profile: gpu.profile(),
             tier: None,
             mode: plan.spacing.glsl(),
             level,
@@ -241,7 +241,7 @@ fn webgl1_vs_rows(
         let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
         let feed = vs.feed();
         rows.push(TessRow {
-            profile: ProfileKind::Webgl1,
+            profile: gpu.profile(),
             tier: Some(gpu.tier().name.clone()),
             mode: match feed {
                 VsFeed::Instanced => "vertex-shader (instanced)",
@@ -329,7 +329,7 @@ fn webgl1_rows(
         let patch_mesh = tessellate::patch_mesh(mesh);
         let err = tessellate::surface_error(&patch_mesh, tessellate::lattice_triangles(&out));
         rows.push(TessRow {
-            profile: ProfileKind::Webgl1,
+            profile: gpu.profile(),
             tier: Some(gpu.tier().name.clone()),
             mode: match mode {
                 TessMode::OneShot => "oneshot",
@@ -399,7 +399,7 @@ fn webgl2_rows(
         }
         rows.push(lattice_row(
             (
-                ProfileKind::Webgl2,
+                gpu.profile(),
                 gpu.webgl2_tier().map(|t| t.name.clone()),
             ),
             "vertex-shader (instanced)",
@@ -490,7 +490,7 @@ fn webgpu_rows(
         };
         rows.push(lattice_row(
             (
-                ProfileKind::Webgpu,
+                gpu.profile(),
                 gpu.webgpu_tier().map(|t| t.name.clone()),
             ),
             "compute (WGSL, storage buffer)",

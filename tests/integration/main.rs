@@ -11,6 +11,7 @@ mod browser;
 mod cli;
 mod faults;
 mod fuzz;
+mod layers;
 mod properties;
 mod report;
 mod resources;
