@@ -931,8 +931,9 @@ mod tests {
         );
     }
 
-    /// The README's tier table, rendered from the tiers: every field of every built-in tier.
-    fn readme_table(tiers: &[Tier]) -> String {
+    /// The tier table of docs/profiles-and-tiers.md, rendered from the tiers: every field of every
+    /// built-in tier.
+    fn docs_table(tiers: &[Tier]) -> String {
         let row = |label: &str, cell: &dyn Fn(&Tier) -> String| {
             let cells: Vec<String> = tiers.iter().map(cell).collect();
             format!("| {label} | {} |\n", cells.join(" | "))
@@ -1033,16 +1034,17 @@ mod tests {
     }
 
     #[test]
-    fn readme_tier_table_is_the_tier_files() {
+    fn docs_tier_table_is_the_tier_files() {
         let tiers: Vec<Tier> = Tier::BUILT_IN
             .iter()
             .map(|n| Tier::resolve(n).unwrap())
             .collect();
-        let table = readme_table(&tiers);
-        let readme = include_str!("../../README.md");
+        let table = docs_table(&tiers);
+        let docs = include_str!("../../docs/profiles-and-tiers.md");
         assert!(
-            readme.contains(&table),
-            "README.md's Tiers section must hold the table rendered from tiers/*.toml:\n{table}"
+            docs.contains(&table),
+            "docs/profiles-and-tiers.md's WebGL 1 tiers section must hold the table rendered from \
+             tiers/*.toml:\n{table}"
         );
     }
 }
