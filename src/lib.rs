@@ -10,7 +10,9 @@
 //! - foundation: [`scene`] (descriptions, built-in scenes, OBJ loading), [`pn`] (the PN-triangle
 //!   surface), [`profile`] (the four profiles as one table, their tiers, [`profile::Under`]),
 //!   [`output`] (atomic output folders, PNG).
-//! - [`tess`] (the CPU tessellator), [`context`] (headless EGL).
+//! - [`tess`] (the CPU tessellator), [`context`] (headless EGL), [`shaders`] (every profile's
+//!   shader sources, embedded, and `#include` expansion with its line map), [`faults`] (the
+//!   thesis' faults as switches the backends and passes read).
 //! - the web APIs' rules: [`webgl1`] (ANGLE validation and translation, link-time checks, the
 //!   WebGL 1 gate, its trace), then [`webgl2`] and [`webgpu`] (WGSL through naga).
 //! - [`render`]: the GPU interface every profile implements, and its backends.
@@ -28,7 +30,7 @@
 /// The layers of the module graph, bottom first: a module may use modules of lower layers only.
 pub const LAYERS: &[&[&str]] = &[
     &["scene", "pn", "profile", "output"],
-    &["tess", "context"],
+    &["tess", "context", "shaders", "faults"],
     &["webgl1"],
     &["webgl2", "webgpu"],
     &["render"],
@@ -44,6 +46,7 @@ pub const LAYERS: &[&[&str]] = &[
 pub mod browser;
 pub mod cli;
 pub mod context;
+pub mod faults;
 pub mod measure;
 pub mod output;
 pub mod passes;
@@ -53,6 +56,7 @@ pub mod render;
 pub mod report;
 pub mod rig;
 pub mod scene;
+pub mod shaders;
 pub mod stiff;
 pub mod tess;
 pub mod thesis;

@@ -8,7 +8,7 @@ use crate::passes::ao::AoParams;
 use crate::profile::{ProfileChoice, Tier};
 pub use crate::rig::run::{compare, plan, run, RunComparison, RunOptions, RunPlan, RunSummary};
 use crate::scene::{AoMethod, Scene, Size};
-use crate::thesis::faults::ThesisFaults;
+use crate::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::tier::Webgl2Tier;
 use crate::webgpu::tier::WebgpuTier;

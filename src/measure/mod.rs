@@ -1,12 +1,10 @@
 //! Measuring: pass timing, image differences and error metrics, and the comparisons the commands
-//! report ([`ao::AoComparison`], [`profile_diff::ProfileDiff`]).
+//! report ([`ao::AoComparison`], [`crate::rig::profile_diff::ProfileDiff`]).
 
 pub mod ao;
 pub mod image_diff;
 pub mod metrics;
 pub mod pareto;
-pub mod profile_diff;
 pub mod timing;
 
 pub use ao::{AoComparison, AoOutputs, AoReferences, TruthReferences};
-pub use profile_diff::ProfileDiff;

@@ -4,6 +4,11 @@
 
 pub mod run_folder;
 
+/// The stiff catalogue's record in `portloss stiff --out`'s folder, and its format: what
+/// `portloss report` reads beside run and sweep records.
+pub const STIFF_JSON: &str = "stiff.json";
+pub const STIFF_FORMAT: &str = "portloss-stiff";
+
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

@@ -8,7 +8,7 @@
 use super::{png_bytes, side_by_side, StagedDir};
 use crate::measure::ao::{OcclusionFigures, AGREE_TOLERANCE};
 use crate::measure::metrics::{self, ErrorMetrics};
-use crate::measure::profile_diff::ProfileDiff;
+use crate::rig::profile_diff::ProfileDiff;
 use crate::measure::timing::{self, frame_median, OutsideFrameTime, PassTime};
 use crate::measure::{image_diff, AoComparison};
 use crate::passes::ao::AoParams;

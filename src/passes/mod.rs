@@ -6,6 +6,7 @@
 pub mod ao;
 pub mod geometry;
 pub mod shade;
+pub mod tess_compute;
 pub mod tess_instanced;
 pub mod tess_vs;
 pub mod tessellate;

@@ -8,11 +8,12 @@
 
 pub mod aux_native;
 pub mod aux_webgl1;
-pub mod include;
 pub mod native;
-pub mod shaders;
 pub mod webgl1;
 pub mod webgpu_native;
+
+// The shader sources live below the backends; these paths are kept for the layers above.
+pub use crate::shaders::{self, include};
 
 use crate::thesis::faults::ThesisFaults;
 pub use include::ShaderSource;

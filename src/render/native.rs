@@ -12,7 +12,7 @@ use super::{
 };
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
-use crate::thesis::faults::{ThesisFault, ThesisFaults};
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::Stage;
 use crate::webgl2::{self, Webgl2Extension, Webgl2Tier};
 use crate::webgpu::tier::WebgpuTier;

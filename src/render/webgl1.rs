@@ -12,7 +12,7 @@ use crate::passes::PassId;
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::scene::Mesh;
 use crate::tess::{index_plan, split_draws, IndexPlan};
-use crate::thesis::faults::{ThesisFault, ThesisFaults};
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::{ShaderError, Stage};
 use crate::webgl1::gate::{Gate, ShaderFile};
 use crate::webgl1::link::LinkError;

@@ -13,7 +13,7 @@ use glow::HasContext;
 
 use super::native::NativeGpu;
 use super::{shaders, ColorFormat, Program, ShaderSource, Uniform};
-use crate::profile::ProfileKind;
+use crate::render::Gpu;
 use crate::webgpu::program::{translate, Bindings, StageGlsl};
 use crate::webgpu::tier::{WebgpuTier, LIMIT};
 

@@ -6,6 +6,7 @@
 //! options) live here too, so no command imports another.
 
 pub mod frames;
+pub mod profile_diff;
 pub mod references;
 pub mod render;
 pub mod run;
@@ -18,7 +19,7 @@ use crate::profile::{Extension, ProfileKind};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
-use crate::thesis::faults::ThesisFaults;
+use crate::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
 use anyhow::{Context, Result};

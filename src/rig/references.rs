@@ -10,7 +10,7 @@ use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::ao::{AoParams, AoPipeline};
 use crate::scene::{AoMethod, Region};
-use crate::thesis::faults::ThesisFaults;
+use crate::faults::ThesisFaults;
 use anyhow::{bail, Context, Result};
 
 /// SSAO's converged estimate: this many kernel samples (the most the pass takes), the bias as

@@ -14,7 +14,7 @@ use crate::render::native::NativeGpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
 use crate::tess::{EdgeSearch, TessMode, TessOptions};
-use crate::thesis::faults::ThesisFault;
+use crate::faults::ThesisFault;
 use anyhow::{bail, Context, Result};
 use std::time::Instant;
 
@@ -232,7 +232,7 @@ fn webgl2_tessellation(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<Tes
 /// buffer: the same vertices, without the round trip).
 fn webgpu_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, level: u32) -> Result<Tessellation> {
     let start = Instant::now();
-    let tessellated = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+    let tessellated = crate::passes::tess_compute::tessellated_mesh(gpu, mesh, level)?;
     let ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(Tessellation {
         record: PassRecord {

@@ -466,13 +466,13 @@ fn webgpu_rows(
         let level = crate::tess::lattice_level(requested)?;
         let compute_ms = time_median(plan.frames, || {
             gpu.finish();
-            let m = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+            let m = crate::passes::tess_compute::tessellated_mesh(gpu, mesh, level)?;
             let uploaded = gpu.upload_mesh(&m)?;
             gpu.finish();
             gpu.delete_mesh(uploaded);
             Ok(())
         })?;
-        let tessellated = crate::webgpu::pn::tessellated_mesh(gpu, mesh, level)?;
+        let tessellated = crate::passes::tess_compute::tessellated_mesh(gpu, mesh, level)?;
         let uploaded = gpu.upload_mesh(&tessellated)?;
         let draw_ms = time_median(plan.frames, || {
             gpu.finish();

@@ -25,10 +25,7 @@ use catalogue::{Case, CaseSize, CaseSource, CaseTest, Expect, Metric};
 
 use serde::Serialize;
 
-/// The record's file name in `portloss stiff --out`'s folder, and its format: what
-/// `portloss report` reads ([`crate::report::data::StiffData`]).
-pub const STIFF_JSON: &str = "stiff.json";
-pub const STIFF_FORMAT: &str = "portloss-stiff";
+pub use crate::output::{STIFF_FORMAT, STIFF_JSON};
 
 /// `stiff.json`: the rows of one run of the catalogue.
 #[derive(Debug, Serialize)]

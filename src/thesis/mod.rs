@@ -14,7 +14,8 @@
 pub mod attribution;
 pub mod budget;
 pub mod claims;
-pub mod faults;
+// The faults are switches every layer reads; they live at the bottom (crate::faults).
+pub use crate::faults;
 pub mod figures;
 pub mod grid;
 pub mod page;

@@ -5,7 +5,7 @@
 use super::interface::{self, Qualifier};
 use super::rules::{self, Rule};
 use crate::profile::{Extension, Tier};
-use crate::render::include::LineMap;
+use crate::shaders::include::LineMap;
 use mozangle::shaders::{BuiltInResources, CompileOptions, Output, ShaderSpec, ShaderValidator};
 use std::collections::HashMap;
 use std::fmt;

@@ -15,7 +15,7 @@ pub use crate::profile::webgl2_tier as tier;
 
 pub use tier::{Webgl2Extension, Webgl2Tier};
 
-use crate::render::ShaderSource;
+use crate::shaders::ShaderSource;
 use crate::webgl1::angle::{self, ShaderError, Stage};
 use crate::webgl1::rules::Rule;
 use mozangle::shaders::BuiltInResources;

@@ -6,10 +6,10 @@
 use portloss::context::{GlContext, Headless};
 use portloss::profile::{ProfileKind, Tier};
 use portloss::render::native::NativeGpu;
-use portloss::render::shaders::{self, library_files, standalone};
+use portloss::shaders::{self, entries, library_files, load, standalone, WEBGL2_HEADER_LABEL};
 use portloss::render::webgl1::Webgl1Gpu;
 use portloss::render::{Gpu, ShaderSource, FULLSCREEN_ATTRIBUTES};
-use portloss::webgl1::angle::ShaderError;
+use portloss::webgl1::angle::{self, ShaderError, Stage};
 use portloss::webgl1::link::LinkError;
 
 fn context(profile: ProfileKind) -> GlContext {
@@ -172,5 +172,123 @@ fn link_checks_name_original_lines() {
         link.message.contains("x.vert (line 4)") && link.message.contains("x.frag (line 4)"),
         "{}",
         link.message
+    );
+}
+
+// Every entry and library file through ANGLE's validators, no GL context needed.
+
+#[test]
+fn every_library_file_compiles_alone_through_angle() {
+    for (name, label, _) in library_files() {
+        let expanded = standalone(ProfileKind::Webgl1, name).unwrap();
+        if let Err(e) = angle::translate(
+            Stage::Fragment,
+            label,
+            &expanded.text,
+            &Tier::desktop(),
+            &[],
+        ) {
+            panic!(
+                "{label}: {}\n{}",
+                e.in_sources(&expanded.lines),
+                expanded.text
+            );
+        }
+    }
+}
+
+#[test]
+fn every_es2_entry_expands_and_translates_with_its_defaults() {
+    let tier = Tier::desktop();
+    for (file, label) in entries(ProfileKind::Webgl1) {
+        let s = load(ProfileKind::Webgl1, file, &[]).unwrap();
+        let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
+        if let Err(e) = angle::translate(stage, label, &s.text, &tier, &[]) {
+            panic!("{}", e.in_sources(&s.lines));
+        }
+    }
+}
+
+#[test]
+fn every_webgl2_entry_and_library_file_passes_angles_webgl2_validation() {
+    let tier = portloss::webgl2::ProfileKind::Webgl2Tier::desktop();
+    let mut checked = 0;
+    for (file, _) in entries(ProfileKind::Webgl2) {
+        let s = load(ProfileKind::Webgl2, file, &[]).unwrap();
+        assert!(
+            s.text
+                .starts_with("#version 300 es\nprecision highp float;"),
+            "{file}"
+        );
+        let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
+        if let Err(e) = portloss::webgl2::validate(stage, &s, &tier) {
+            panic!("{e}\n{}", e.log);
+        }
+        checked += 1;
+    }
+    // gl4's entries less its three tessellation-program stages.
+    assert_eq!(
+        checked,
+        shaders::entries(ProfileKind::Gl4).count() - shaders::TESSELLATION_FILES.len()
+    );
+    for (name, _, _) in library_files() {
+        let s = standalone(ProfileKind::Webgl2, name).unwrap();
+        if let Err(e) = portloss::webgl2::validate(Stage::Fragment, &s, &tier) {
+            panic!("{e}\n{}", s.text);
+        }
+    }
+    let e = load(ProfileKind::Webgl2, "pn.tesc", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("has no tessellation stages"), "{e}");
+}
+
+#[test]
+fn a_webgl2_error_names_the_gl4_file_and_line() {
+    let s = load(ProfileKind::Webgl2, "linearize.frag", &[("X", "1".into())]).unwrap();
+    // Line 1 #version, line 2 the define, lines 3-6 the header, line 7 is the file's line 2.
+    assert_eq!(
+        s.lines.origin(2),
+        Some((portloss::shaders::include::DEFINES_LABEL, 1))
+    );
+    assert_eq!(s.lines.origin(3), Some((WEBGL2_HEADER_LABEL, 1)));
+    assert_eq!(s.lines.origin(7), Some(("glsl_gl4/linearize.frag", 2)));
+}
+
+#[test]
+fn every_library_file_says_what_it_needs() {
+    for (_, label, text) in library_files() {
+        let says_nothing = text.contains("// Needs nothing from the entry file.");
+        let lists = text.lines().any(|l| l.starts_with(NEEDS_HEADER));
+        assert!(
+            says_nothing != lists,
+            "{label}: one of the two header forms"
+        );
+        if lists {
+            let (defines, functions) = library_needs(text);
+            assert!(!defines.is_empty() || !functions.is_empty(), "{label}");
+        }
+    }
+}
+
+#[test]
+fn a_library_file_names_what_it_needs() {
+    let (_, _, text) = SHARED
+        .iter()
+        .find(|(n, _, _)| *n == "horizon.glsl")
+        .unwrap();
+    let (defines, functions) = library_needs(text);
+    assert_eq!(
+        defines,
+        [
+            "DIRECTIONS",
+            "STEPS",
+            "FULL_RES_FIRST_STEP",
+            "FIRST_GRID_STEP"
+        ]
+    );
+    assert_eq!(
+        functions,
+        ["float depthAt(vec2 pix);", "float cellDepthAt(vec2 cell);"]
     );
 }

@@ -7,7 +7,7 @@ use portloss::cli::run::{run, RunOptions, RunSummary};
 use portloss::profile::Tier;
 use portloss::rig::frames::FrameOptions;
 use portloss::scene::{AoMethod, Scene, Size};
-use portloss::thesis::faults::ThesisFaults;
+use portloss::faults::ThesisFaults;
 use std::collections::BTreeSet;
 
 /// A run of `scene` under both profiles at 160×90, one frame, no truth.

@@ -34,7 +34,7 @@ fn the_wgsl_compute_pn_agrees_with_the_cpu_pn_module() {
     let gpu = rig.gl4().unwrap();
     for level in [0, 1, 3] {
         let coords = lattice_coords(level);
-        let cap = portloss::webgpu::pn::evaluate(gpu, &patches, &coords).unwrap();
+        let cap = portloss::passes::tess_compute::evaluate(gpu, &patches, &coords).unwrap();
         assert_eq!(cap.positions.len(), patches.len() * coords.len());
         let (mut pos_max, mut deg_max, mut identical) = (0f64, 0f64, 0usize);
         for (t, (p, n)) in patches.iter().enumerate() {
@@ -71,12 +71,12 @@ fn the_wgsl_compute_pn_agrees_with_the_cpu_pn_module() {
 #[test]
 fn the_pn_compute_pass_is_valid_webgpu_wgsl() {
     let m = portloss::webgpu::wgsl::check_source(
-        portloss::webgpu::pn::LABEL,
-        portloss::webgpu::pn::SOURCE,
+        portloss::passes::tess_compute::LABEL,
+        portloss::passes::tess_compute::SOURCE,
     )
     .unwrap();
     assert_eq!(m.entry_points, ["compute main"]);
-    let glsl = portloss::webgpu::pn::glsl().unwrap();
+    let glsl = portloss::passes::tess_compute::glsl().unwrap();
     assert!(glsl.starts_with("#version 430 core"), "{glsl}");
     assert!(glsl.contains("layout(std430, binding = 2)"), "{glsl}");
 }
@@ -166,7 +166,7 @@ fn the_wgsl_compute_pn_in_chromiums_webgpu_agrees_with_the_cpu_pn_module() {
         }
     }
     let data = serde_json::json!({
-        "code": portloss::webgpu::pn::SOURCE,
+        "code": portloss::passes::tess_compute::SOURCE,
         "corners": corners,
         "lattice": coords.iter().flat_map(|v| v.to_array()).collect::<Vec<f32>>(),
         "expected": expected,

@@ -15,7 +15,9 @@
 //! includes ask for; the algorithms are in `glsl_shared/`, written once in the common subset
 //! of GLSL 4.50 core and GLSL ES 1.00.
 
-use super::include::ShaderSource;
+pub mod include;
+
+pub use include::ShaderSource;
 use crate::profile::{Dialect, ProfileKind};
 use anyhow::{anyhow, Result};
 
@@ -133,7 +135,7 @@ const WGSL_LIBRARY: Table = shader_table!("wgsl":
 );
 
 /// gl4's tessellation stages, which webgl2 does not have.
-const TESSELLATION_FILES: [&str; 3] = ["pn.vert", "pn.tesc", "pn.tese"];
+pub const TESSELLATION_FILES: [&str; 3] = ["pn.vert", "pn.tesc", "pn.tese"];
 
 /// The lines webgl2 inserts after `#version 300 es`: GLSL ES 3.00 has no default float
 /// precision in fragment shaders and defaults samplers to lowp there (§4.5.4), where GLSL 4.50
@@ -205,10 +207,10 @@ pub fn wgsl_library_files() -> impl Iterator<Item = (&'static str, &'static str,
 pub fn load(profile: ProfileKind, file: &str, defines: &[(&str, String)]) -> Result<ShaderSource> {
     let dialect = profile.dialect();
     let (label, text) = source(profile, file).ok_or_else(|| match dialect {
-        Dialect::Essl300 if TESSELLATION_FILES.contains(&file) => anyhow!(
-            "{file}: {profile} has no tessellation stages [rule: {}]",
-            crate::webgl2::NO_TESSELLATION
-        ),
+        // The backend refuses a tessellation program under its profile's rule before it asks.
+        Dialect::Essl300 if TESSELLATION_FILES.contains(&file) => {
+            anyhow!("{file}: GLSL ES 3.00 has no tessellation stages")
+        }
         _ => anyhow!("{}/{file}: no such shader", profile.shader_dir()),
     })?;
     if dialect == Dialect::Wgsl {
@@ -296,125 +298,4 @@ pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
     src.push_str(&format!("#include \"{name}\"\nvoid main() {{}}\n"));
     let harness = format!("{label} (alone)");
     ShaderSource::expand(&harness, &src, &resolve_library)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::profile::ProfileKind::{Webgl1, Webgl2};
-    use crate::profile::Tier;
-    use crate::webgl1::angle::{self, Stage};
-
-    #[test]
-    fn every_library_file_compiles_alone_through_angle() {
-        for (name, label, _) in library_files() {
-            let expanded = standalone(Webgl1, name).unwrap();
-            if let Err(e) = angle::translate(
-                Stage::Fragment,
-                label,
-                &expanded.text,
-                &Tier::desktop(),
-                &[],
-            ) {
-                panic!(
-                    "{label}: {}\n{}",
-                    e.in_sources(&expanded.lines),
-                    expanded.text
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn every_es2_entry_expands_and_translates_with_its_defaults() {
-        let tier = Tier::desktop();
-        for (file, label) in entries(Webgl1) {
-            let s = load(Webgl1, file, &[]).unwrap();
-            let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
-            if let Err(e) = angle::translate(stage, label, &s.text, &tier, &[]) {
-                panic!("{}", e.in_sources(&s.lines));
-            }
-        }
-    }
-
-    #[test]
-    fn every_webgl2_entry_and_library_file_passes_angles_webgl2_validation() {
-        let tier = crate::webgl2::Webgl2Tier::desktop();
-        let mut checked = 0;
-        for (file, _) in entries(Webgl2) {
-            let s = load(Webgl2, file, &[]).unwrap();
-            assert!(
-                s.text
-                    .starts_with("#version 300 es\nprecision highp float;"),
-                "{file}"
-            );
-            let stage = Stage::from_path(std::path::Path::new(file)).unwrap();
-            if let Err(e) = crate::webgl2::validate(stage, &s, &tier) {
-                panic!("{e}\n{}", e.log);
-            }
-            checked += 1;
-        }
-        // gl4's entries less its three tessellation-program stages.
-        assert_eq!(checked, GL4.len() - TESSELLATION_FILES.len());
-        for (name, _, _) in library_files() {
-            let s = standalone(Webgl2, name).unwrap();
-            if let Err(e) = crate::webgl2::validate(Stage::Fragment, &s, &tier) {
-                panic!("{e}\n{}", s.text);
-            }
-        }
-        let e = load(Webgl2, "pn.tesc", &[])
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("webgl2-no-tessellation"), "{e}");
-    }
-
-    #[test]
-    fn a_webgl2_error_names_the_gl4_file_and_line() {
-        let s = load(Webgl2, "linearize.frag", &[("X", "1".into())]).unwrap();
-        // Line 1 #version, line 2 the define, lines 3-6 the header, line 7 is the file's line 2.
-        assert_eq!(
-            s.lines.origin(2),
-            Some((crate::render::include::DEFINES_LABEL, 1))
-        );
-        assert_eq!(s.lines.origin(3), Some((WEBGL2_HEADER_LABEL, 1)));
-        assert_eq!(s.lines.origin(7), Some(("glsl_gl4/linearize.frag", 2)));
-    }
-
-    #[test]
-    fn every_library_file_says_what_it_needs() {
-        for (_, label, text) in library_files() {
-            let says_nothing = text.contains("// Needs nothing from the entry file.");
-            let lists = text.lines().any(|l| l.starts_with(NEEDS_HEADER));
-            assert!(
-                says_nothing != lists,
-                "{label}: one of the two header forms"
-            );
-            if lists {
-                let (defines, functions) = library_needs(text);
-                assert!(!defines.is_empty() || !functions.is_empty(), "{label}");
-            }
-        }
-    }
-
-    #[test]
-    fn a_library_file_names_what_it_needs() {
-        let (_, _, text) = SHARED
-            .iter()
-            .find(|(n, _, _)| *n == "horizon.glsl")
-            .unwrap();
-        let (defines, functions) = library_needs(text);
-        assert_eq!(
-            defines,
-            [
-                "DIRECTIONS",
-                "STEPS",
-                "FULL_RES_FIRST_STEP",
-                "FIRST_GRID_STEP"
-            ]
-        );
-        assert_eq!(
-            functions,
-            ["float depthAt(vec2 pix);", "float cellDepthAt(vec2 cell);"]
-        );
-    }
 }

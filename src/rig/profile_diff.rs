@@ -1,7 +1,7 @@
 //! The difference between two profiles' renderings of one frame: the final image and the
 //! geometry pass's G-buffer (what `run.json`'s `difference` reports).
 
-use super::image_diff::{self, Image, ImageDiff};
+use crate::measure::image_diff::{self, Image, ImageDiff};
 use crate::passes::geometry::{self, GBufferData, GBufferDiff};
 use anyhow::Result;
 

@@ -3,7 +3,7 @@
 //! and normal of the original PN patch there into a storage buffer (the vertex buffer a draw
 //! would read).
 //!
-//! The WGSL is validated by naga with WebGPU's baseline ([`super::wgsl::validated`]) and run
+//! The WGSL is validated by naga with WebGPU's baseline ([`crate::webgpu::wgsl::validated`]) and run
 //! through naga's GLSL back end (GLSL 4.30 compute, its three storage buffers at bindings 0-2) on
 //! the gl4 context. This is naga's translation on this machine's driver, not a WebGPU runtime:
 //! portloss does not build wgpu (Vulkan on lavapipe, or its GL back end, would be the other way
@@ -32,7 +32,7 @@ const OUTPUT_FLOATS: usize = 6;
 /// storage buffers at bindings 0-2), labelled `LABEL (naga GLSL)`.
 fn compute_stage() -> Result<ShaderSource> {
     let source = ShaderSource::expand(LABEL, SOURCE, &|_, _| None)?;
-    Ok(super::program::translate(&source, naga::ShaderStage::Compute, "main", &[])?.source)
+    Ok(crate::webgpu::program::translate(&source, naga::ShaderStage::Compute, "main", &[])?.source)
 }
 
 /// [`compute_stage`]'s GLSL text.
