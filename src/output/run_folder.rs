@@ -438,6 +438,11 @@ fn profile_record<'a>(
     })
 }
 
+/// Where a run folder holds a profile's final image through one AO method.
+pub fn final_png(profile: ProfileKind, method: AoMethod) -> String {
+    format!("{}/final-{method}.png", profile.name())
+}
+
 /// One AO method's images, heat maps and record under one profile.
 fn ao_record<'a>(
     staged: &StagedDir,
@@ -453,7 +458,7 @@ fn ao_record<'a>(
     staged.write(&ao_png, &grey_png(size, &m.ao)?)?;
     let raw_png = format!("{dir}/ao/{}-unblurred.png", m.method);
     staged.write(&raw_png, &grey_png(size, &m.raw_ao)?)?;
-    let final_png = format!("{dir}/final-{}.png", m.method);
+    let final_png = final_png(run.under.profile(), m.method);
     staged.write(
         &final_png,
         &png_bytes(size.0, size.1, &m.final_image.to_rgba8())?,

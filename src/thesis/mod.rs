@@ -7,6 +7,9 @@
 //! with portloss's verdicts, and how much of its GL-vs-WebGL difference each of its faults
 //! accounts for.
 //!
+//! One more run, webgl2's HBAO+ on the church (texture arrays), answers the thesis' WebGL 2
+//! claim against the grid's gl4 image.
+//!
 //! [`grid`] runs the scenes, [`budget`] counts copies, [`attribution`] runs the faults,
 //! [`claims`] judges the claims, [`figures`] holds the thesis' own numbers, [`page`] writes
 //! thesis.html; [`faults`] is the switches themselves (used by `run --thesis-fault` too).
@@ -19,10 +22,14 @@ pub mod figures;
 pub mod grid;
 pub mod page;
 
+use crate::measure::image_diff::Image;
+use crate::measure::metrics;
 use crate::measure::timing::{self, median};
-use crate::output::StagedDir;
+use crate::output::{run_folder, StagedDir};
 use crate::passes::ao::AoParams;
+use crate::profile::{ProfileChoice, ProfileKind};
 use crate::rig::frames::{time_ao, AoTiming, FrameArgs};
+use crate::rig::run::{self, RunArgs};
 use crate::rig::scene::{DrawnScene, SceneSetup};
 use crate::rig::truth::TruthArgs;
 use crate::rig::{Progress, Rig, Under};
@@ -71,6 +78,23 @@ pub struct TessLevel {
     pub cpu_ms: f64,
 }
 
+/// webgl2's HBAO+ on the church at the grid's size, against gl4's of the grid: the WebGL 2
+/// array claim's figures ([`claims::webgl2_arrays`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct Webgl2HbaoPlus {
+    pub scene: String,
+    /// Its run folder (inside the thesis folder).
+    pub run: String,
+    /// Whether HBAO+ ran on texture arrays: its pass record names no fallback (webgl1's 16
+    /// separate textures are its one fallback).
+    pub texture_arrays: bool,
+    /// The fallback it needed, where it needed one.
+    pub fallback: Option<String>,
+    /// Its final image against gl4's HBAO+ final image of the grid (same scene and size): FLIP
+    /// mean.
+    pub flip_vs_gl4: f64,
+}
+
 /// Everything the reproduction measured (thesis.json), and what the page shows.
 #[derive(Debug, Clone, Serialize)]
 pub struct ThesisRecord {
@@ -87,6 +111,7 @@ pub struct ThesisRecord {
     /// Suzanne's triangles before tessellation.
     pub input_triangles: usize,
     pub tess_levels: Vec<TessLevel>,
+    pub webgl2_hbao_plus: Option<Webgl2HbaoPlus>,
     pub attribution: attribution::Attribution,
     pub claims: Vec<claims::Claim>,
     /// Each context's version, renderer and vendor.
@@ -139,6 +164,7 @@ pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
         }
     }
     let church = &scenes[0];
+    let webgl2_hbao_plus = Some(webgl2_hbao_plus(church, &cells, opts, &truth, &staged)?);
     let ssao_samples = Some(ssao_samples(&mut rigs[0], church, opts)?);
     drop(rigs);
     let suzanne = scenes
@@ -166,6 +192,7 @@ pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
         ssao_samples,
         input_triangles,
         tess_levels,
+        webgl2_hbao_plus,
         attribution,
         claims: Vec::new(),
         contexts,
@@ -221,6 +248,78 @@ fn ssao_samples(
         scene: church.name.clone(),
         ms_16: ms[0],
         ms_64: ms[1],
+    })
+}
+
+/// webgl2's HBAO+ on the church at the grid's size (one run, `runs/<church>-webgl2/`, no
+/// truth: the grid's gl4 run already has it), its final image against the grid's gl4 HBAO+
+/// final image as that run wrote it (8-bit PNG, as read back).
+fn webgl2_hbao_plus(
+    church: &grid::GridScene,
+    cells: &[grid::GridCell],
+    opts: &ThesisOptions,
+    truth: &TruthArgs,
+    staged: &StagedDir,
+) -> Result<Webgl2HbaoPlus> {
+    let method = AoMethod::HbaoPlus;
+    let gl4 = cells
+        .iter()
+        .find(|c| {
+            c.scene == church.name && c.profile == ProfileKind::Gl4.name() && c.method == method
+        })
+        .context("the grid has gl4's HBAO+ of the church")?;
+    let gl4_png = staged
+        .path(&gl4.run)?
+        .join(run_folder::final_png(ProfileKind::Gl4, method));
+    let gl4_image = read_png(&gl4_png)?;
+    let rel = format!("runs/{}-webgl2", church.name);
+    opts.progress.say(format!(
+        "thesis: webgl2 HBAO+ on `{}` (texture arrays)",
+        church.name
+    ));
+    let args = RunArgs {
+        scene: Some(church.scene.clone()),
+        profile: ProfileChoice::Webgl2,
+        ao: Some(vec![method]),
+        size: Some(opts.size),
+        out: staged.path(&rel)?,
+        frames: opts.frames,
+        quiet: !opts.progress.on,
+        truth: TruthArgs {
+            no_truth: true,
+            ..truth.clone()
+        },
+        ..RunArgs::default()
+    };
+    let summary = run::run(&args).with_context(|| format!("thesis, {rel}"))?;
+    let ao = summary
+        .profiles
+        .first()
+        .and_then(|p| p.ao.iter().find(|a| a.method == method))
+        .context("the webgl2 run has HBAO+")?;
+    let pass = ao
+        .passes
+        .iter()
+        .find(|p| p.pass == crate::passes::PassId::HbaoPlus)
+        .context("the HBAO+ pipeline records its pass")?;
+    Ok(Webgl2HbaoPlus {
+        scene: church.name.clone(),
+        run: rel,
+        texture_arrays: pass.fallback.is_none(),
+        fallback: pass.fallback.clone(),
+        flip_vs_gl4: metrics::compare(&gl4_image, &ao.final_image)?.flip_mean,
+    })
+}
+
+/// An 8-bit PNG a run wrote, as an [`Image`].
+fn read_png(path: &Path) -> Result<Image> {
+    let png = image::open(path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .to_rgba8();
+    Ok(Image {
+        width: png.width(),
+        height: png.height(),
+        rgba: png.as_raw().iter().map(|&b| b as f32 / 255.0).collect(),
     })
 }
 

@@ -396,7 +396,7 @@ fn claims_section(record: &ThesisRecord) -> String {
             c.claim.into(),
             c.source.into(),
             c.measured.as_str().into(),
-            c.verdict.into(),
+            c.verdict.text().into(),
         ]);
     }
     s += &t.html();

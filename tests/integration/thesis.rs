@@ -127,16 +127,135 @@ fn the_thesis_record_has_every_cell_budget_fault_run_and_claim() {
     }
     // Faults: every scene with none, each fault and all.
     assert_eq!(r["attribution"]["runs"].as_array().unwrap().len(), 3 * 11);
-    let claims = r["claims"].as_array().unwrap();
-    assert!(claims.len() >= 7, "{claims:?}");
-    for c in claims {
-        let v = c["verdict"].as_str().unwrap();
-        assert!(
-            ["holds", "does not hold", "holds in part"].contains(&v),
-            "{c}"
-        );
-    }
     assert_eq!(r["tess_levels"].as_array().unwrap().len(), 7);
+    // The webgl2 profile's HBAO+ runs on texture arrays.
+    let w = &r["webgl2_hbao_plus"];
+    assert_eq!(w["texture_arrays"], true, "{w}");
+    assert!(w["fallback"].is_null(), "{w}");
+}
+
+/// Mean of a cell figure over the record's cells of one profile (and scene, and method).
+fn mean(
+    cells: &[serde_json::Value],
+    profile: &str,
+    scene: Option<&str>,
+    method: Option<&str>,
+    key: &str,
+) -> Option<f64> {
+    let v: Vec<f64> = cells
+        .iter()
+        .filter(|c| c["profile"] == profile)
+        .filter(|c| scene.is_none_or(|s| c["scene"] == s))
+        .filter(|c| method.is_none_or(|m| c["method"] == m))
+        .filter_map(|c| c[key].as_f64())
+        .collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// A claim read in parts, `held` of `of` holding, as thesis.json writes its verdict.
+fn parts(held: usize, of: usize) -> &'static str {
+    assert!(of > 0);
+    match held {
+        0 => "does_not_hold",
+        n if n == of => "holds",
+        _ => "holds_in_part",
+    }
+}
+
+/// Every verdict, computed here from the record's figures by the rules `src/thesis/claims.rs`
+/// states (its thresholds taken from there), against the verdict the record gives.
+#[test]
+fn every_thesis_verdict_is_the_one_its_figures_imply() {
+    use portloss::thesis::claims::{
+        FRAME_AT_60_HZ_MS, MUCH_WORSE, SAME_TIME, SCRIPT_BUDGET_MS, THESIS_LEVEL_CAP,
+    };
+    let r = record();
+    let cells = r["cells"].as_array().unwrap();
+    let profiles = ["gl4", "webgl1 (desktop)", "webgl1 (min)"];
+    let web = &profiles[1..];
+    let ao = |p, m| mean(cells, p, None, Some(m), "ao_ms").unwrap();
+    let faster = |a, b| {
+        parts(
+            profiles
+                .iter()
+                .filter(|p| ao(p, b) > SAME_TIME * ao(p, a))
+                .count(),
+            3,
+        )
+    };
+    let loss = |p, m| mean(cells, p, None, Some(m), "flip_vs_gl4").unwrap();
+    let much_worse = web
+        .iter()
+        .filter(|p| loss(p, "hbao+") > MUCH_WORSE * loss(p, "ssao").max(loss(p, "hbao")))
+        .count();
+    let mae = |p, m| mean(cells, p, None, Some(m), "occlusion_mae").unwrap();
+    let better = profiles
+        .iter()
+        .filter(|p| mae(p, "hbao") < mae(p, "ssao") && mae(p, "hbao+") < mae(p, "ssao"))
+        .count();
+    let samples = &r["ssao_samples"];
+    let ms = |k: &str| samples[k].as_f64().unwrap();
+    // The level cap: levels 0-6 measured, later ones 4x a level from level 6.
+    let levels = r["tess_levels"].as_array().unwrap();
+    let lattice = |l: usize| match levels.get(l) {
+        Some(t) => t["cpu_ms"].as_f64().unwrap(),
+        None => levels[6]["cpu_ms"].as_f64().unwrap() * 4f64.powi(l as i32 - 6),
+    };
+    let fits = (0..=9)
+        .take_while(|&l| lattice(l) <= SCRIPT_BUDGET_MS)
+        .count();
+    let cap = match fits.checked_sub(1) {
+        Some(l) if THESIS_LEVEL_CAP.contains(&(l as u32)) => "holds",
+        Some(9) => "does_not_hold",
+        _ => "holds_in_part",
+    };
+    // The tessellation's cost: per webgl1 tier a level change and a frame.
+    let frame = |p, s| mean(cells, p, Some(s), None, "frame_ms").unwrap();
+    let extra = |p| frame(p, "suzanne-tess") - frame(p, "suzanne");
+    let tess_held: usize = web
+        .iter()
+        .map(|p| {
+            let cpu = mean(cells, p, Some("suzanne-tess"), None, "cpu_tessellation_ms").unwrap();
+            let per_frame = extra(p) > MUCH_WORSE * extra("gl4").max(0.0)
+                && extra(p) > (SAME_TIME - 1.0) * frame(p, "suzanne");
+            (cpu > FRAME_AT_60_HZ_MS) as usize + per_frame as usize
+        })
+        .sum();
+    let w = &r["webgl2_hbao_plus"];
+    let arrays = match (
+        w["texture_arrays"].as_bool().unwrap(),
+        w["flip_vs_gl4"].as_f64().unwrap() <= portloss::browser::FLIP_MEAN_BAR,
+    ) {
+        (false, _) => "holds",
+        (true, true) => "does_not_hold",
+        (true, false) => "holds_in_part",
+    };
+    let expected = [
+        ("hbao-plus-faster-than-hbao", faster("hbao+", "hbao")),
+        ("ssao-faster-than-hbao", faster("ssao", "hbao")),
+        ("hbao-plus-much-worse-on-webgl", parts(much_worse, 2)),
+        ("hbao-better-than-ssao", parts(better, 3)),
+        (
+            "ssao-64-samples-faster",
+            parts((ms("ms_16") > SAME_TIME * ms("ms_64")) as usize, 1),
+        ),
+        ("cpu-tessellation-level-cap", cap),
+        ("cpu-tessellation-much-worse", parts(tess_held, 4)),
+        ("webgl2-lacks-array-textures", arrays),
+    ];
+    let claims = r["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), expected.len(), "{claims:#?}");
+    for (c, (id, verdict)) in claims.iter().zip(expected) {
+        assert_eq!(c["id"], id, "{c}");
+        assert_eq!(c["verdict"], verdict, "{c}");
+    }
+    // The page prints the verdicts as words.
+    let html = html();
+    let start = html.find("<table class=\"claims\">").unwrap();
+    let table = &html[start..start + html[start..].find("</table>").unwrap()];
+    for raw in ["does_not_hold", "holds_in_part"] {
+        assert!(!table.contains(raw), "{table}");
+    }
 }
 
 #[test]

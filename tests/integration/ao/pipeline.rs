@@ -4,6 +4,7 @@
 //! away from its borders; the records name every pass's parameters and fallbacks.
 
 use crate::support::ao::*;
+use crate::support::driver::{Driver, MESA_22_3_LLVMPIPE};
 use crate::support::tolerance::ImageTolerance;
 use portloss::measure::{image_diff, metrics};
 use portloss::passes::ao::AoParams;
@@ -14,17 +15,15 @@ use portloss::scene::CameraDesc;
 
 const SIZE: (u32, u32) = (160, 90);
 
-/// gl4 against webgl1 `desktop` on the hall at 160×90, per method. Measured on llvmpipe
-/// (blurred AO RMSE / max abs; final image RMSE / max abs / FLIP mean):
-///   ssao  0.0045 / 0.056;  0.0031 / 0.035 / 0.0083
-///   hbao  0.0048 / 0.103;  0.0030 / 0.075 / 0.0112
-///   hbao+ 0.0031 / 0.081;  0.0022 / 0.059 / 0.0092
-/// The bounds below leave 1.5–2× headroom. Both profiles run the same math in fp32, but on this
-/// Mesa every webgl1 float render-target write goes through `gl_FragColor`, which GLSL ES 1.00
-/// declares `mediump`, and is stored at fp16: the geometry pass's linear depth carries a
-/// relative error up to 2^-11 (4.9e-4), which flips single occlusion tests and tilts the
-/// depth-reconstructed normals of HBAO / HBAO+. Raw (unblurred) AO differs by up to ~0.3 at
-/// single pixels; the blur and the 8-bit final image hide most of it.
+/// gl4 against webgl1 `desktop` on the hall at 160×90, per method. The gate computes the
+/// desktop tier's floats at fp32 whatever the driver does with precision qualifiers
+/// (`webgl1::precision`), so on Mesa 22.3 llvmpipe the two profiles give the same bits at every
+/// pass (every figure 0: [`RECORDED`]). The bounds are for other drivers, whose GL and GL ES
+/// contexts may round the same fp32 math apart. They were set, with 1.5–2× headroom, when this
+/// Mesa still stored webgl1's float render-target writes (`gl_FragColor`) at fp16, a larger
+/// error than any fp32 rounding: blurred AO RMSE / max abs then ssao 0.0045 /
+/// 0.056, hbao 0.0048 / 0.103, hbao+ 0.0031 / 0.081; final image RMSE / max abs / FLIP mean
+/// ssao 0.0031 / 0.035 / 0.0083, hbao 0.0030 / 0.075 / 0.0112, hbao+ 0.0022 / 0.059 / 0.0092.
 /// Blurred AO (grey): RMSE and max abs.
 const AO_TOLERANCE: ImageTolerance = ImageTolerance {
     rmse: Some(0.008),
@@ -442,6 +441,35 @@ struct Recorded {
 /// The figures below are written with 7 significant digits.
 const RECORDED_REL: f64 = 1e-6;
 
+/// The driver [`RECORDED`] was taken on: its bits and 7-digit figures hold there only.
+const RECORDED_ON: Driver = MESA_22_3_LLVMPIPE;
+
+/// Bounds on webgl1 − gl4 that hold on any driver, checked where [`RECORDED`] does not apply:
+/// blurred AO RMSE, final image RMSE and FLIP mean.
+struct Bounds {
+    blur_rmse: f64,
+    composite_rmse: f64,
+    composite_flip_mean: f64,
+}
+
+/// `desktop`: [`AO_TOLERANCE`] and [`FINAL_TOLERANCE`]'s. `min` and `mobile` (RGBA8-packed
+/// depth, binary16 fragment mediump, the gate's rounding on any driver): twice the largest
+/// figure [`RECORDED`] (blur RMSE 1.02e-2, composite RMSE 5.69e-3, FLIP 1.71e-2).
+fn bounds(tier: &str) -> Bounds {
+    match tier {
+        "desktop" => Bounds {
+            blur_rmse: 0.008,
+            composite_rmse: 0.005,
+            composite_flip_mean: 0.02,
+        },
+        _ => Bounds {
+            blur_rmse: 0.02,
+            composite_rmse: 0.012,
+            composite_flip_mean: 0.035,
+        },
+    }
+}
+
 /// Measured on the hall at 160×90 at commit 3440de9, before the shared library, and again
 /// after it (the same figures and bits); re-recorded when the gate began to enforce the tier's
 /// precision model (webgl1::precision), which changed every webgl1 figure. In short, webgl1 −
@@ -734,8 +762,9 @@ const RECORDED: [Recorded; 9] = [
 /// The two dialects' passes (glsl_gl4/ and glsl_es2/, sharing glsl_shared/) on the hall at
 /// 160×90: per tier and method, the webgl1 − gl4 difference of every pass is the one
 /// [`RECORDED`] before the shared library (to the digits written there), and every pass's
-/// output under each profile is the same to the bit (checksums). Recorded on this machine's
-/// Mesa 22.3 llvmpipe: another driver gives other bits, and another record.
+/// output under each profile is the same to the bit (checksums). Recorded on Mesa 22.3
+/// llvmpipe ([`RECORDED_ON`]): another driver gives other bits, so there the test says the
+/// record does not apply and checks [`bounds`] instead.
 #[test]
 fn every_pass_differs_between_dialects_as_recorded() {
     let (mesh, camera) = hall();
@@ -763,6 +792,26 @@ fn every_pass_differs_between_dialects_as_recorded() {
         }
     }
     assert_eq!(seen.len(), RECORDED.len(), "one record per tier and method");
+    if !RECORDED_ON.applies("ao/pipeline.rs RECORDED") {
+        for (tier, method, d, _, _) in &seen {
+            let b = bounds(tier);
+            for (name, now, bound) in [
+                ("blur rmse", d.blur_rmse, b.blur_rmse),
+                ("composite rmse", d.composite_rmse, b.composite_rmse),
+                (
+                    "composite FLIP mean",
+                    d.composite_flip_mean,
+                    b.composite_flip_mean,
+                ),
+            ] {
+                assert!(
+                    now <= bound,
+                    "{tier} {method}: {name} is {now:e}, bound {bound}"
+                );
+            }
+        }
+        return;
+    }
     for (tier, method, d, c4, c1) in &seen {
         let r = RECORDED
             .iter()

@@ -4,6 +4,7 @@
 
 pub mod ao;
 pub mod browser_page;
+pub mod driver;
 pub mod tolerance;
 pub mod truth;
 

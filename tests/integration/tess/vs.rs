@@ -12,6 +12,7 @@
 //!    draws), compared with `geometry::compare` (tolerances at each assertion).
 
 use crate::support::ao::checksum;
+use crate::support::driver::{Driver, MESA_22_3_LLVMPIPE};
 use glam::Vec3;
 use portloss::passes::geometry::{compare, GBufferData, GeometryPass};
 use portloss::passes::tess_vs::{lattice_coords, VertexShaderTess, VsFeed};
@@ -381,9 +382,9 @@ struct PnRecord {
     vs_checksum: u64,
 }
 
-/// Recorded before glsl_shared/ on this machine's Mesa 22.3 llvmpipe (figures to 7 digits): the
-/// dialects agree to the bit at every shared point (the angle is acos rounding of identical
-/// unit vectors).
+/// Recorded before glsl_shared/ on Mesa 22.3 llvmpipe ([`PN_RECORDED_ON`]; figures to 7
+/// digits): the dialects agree to the bit at every shared point (the angle is acos rounding of
+/// identical unit vectors).
 const PN_RECORDED: PnRecord = PnRecord {
     pos_max_rel: 0.0,
     normal_max_deg: 1.707547e-6,
@@ -393,10 +394,20 @@ const PN_RECORDED: PnRecord = PnRecord {
     vs_checksum: 0x92f8c13eb7039af9,
 };
 
+/// The driver [`PN_RECORDED`] was taken on: its bits hold there only.
+const PN_RECORDED_ON: Driver = MESA_22_3_LLVMPIPE;
+
+/// Where [`PN_RECORDED`] does not apply, the two dialects still evaluate the same PN patch in
+/// fp32: positions within 1e-6 of the bounding-box diagonal and normals within 1e-3 degrees,
+/// the capture test's tolerances (module comment).
+const PN_POS_MAX_REL: f64 = 1e-6;
+const PN_NORMAL_MAX_DEG: f64 = 1e-3;
+
 /// gl4's PN (pn.tesc + pn.tese) and webgl1's (pn_lattice.vert) on the blob, at the points both
 /// evaluate: hardware level 4 (equal spacing) puts every patch edge's vertices at i/4, which
 /// lattice level 2 holds too. Their difference and each dialect's output bits are what
-/// [`PN_RECORDED`] says.
+/// [`PN_RECORDED`] says (on another driver: within [`PN_POS_MAX_REL`] and
+/// [`PN_NORMAL_MAX_DEG`]).
 #[test]
 fn vertex_shader_and_tes_agree_where_both_evaluate_as_recorded() {
     let (mesh, _) = blob();
@@ -447,6 +458,11 @@ fn vertex_shader_and_tes_agree_where_both_evaluate_as_recorded() {
     );
     // Every patch's edges: 3 corners and 3 × 3 interior edge points.
     assert_eq!(d.compared, 12 * pm.triangle_count(), "shared points");
+    if !PN_RECORDED_ON.applies("tess/vs.rs PN_RECORDED") {
+        assert!(d.pos_max_rel <= PN_POS_MAX_REL, "{d:?}");
+        assert!(d.normal_max_deg <= PN_NORMAL_MAX_DEG, "{d:?}");
+        return;
+    }
     let r = &PN_RECORDED;
     let close = |now: f64, then: f64| (now - then).abs() <= 1e-6 * then.abs();
     assert!(close(d.pos_max_rel, r.pos_max_rel), "{d:?}");
