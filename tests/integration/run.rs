@@ -28,8 +28,9 @@ fn options(out: &Path, tier: &str) -> RunArgs {
 
 /// Tolerances at tessellation level 0 (both profiles draw the original triangles: gl4 through
 /// the TES at hardware level 1, which reproduces the corners exactly): the desktop tier renders
-/// the same float G-buffer as gl4, so only shader rounding differs (measured: max 1/255); the min
-/// tier stores normals in RGBA8 (measured: max 1/255, RMSE 0.0008 at 640x360).
+/// the same float G-buffer as gl4 and the gate computes its floats at fp32, so at most shader
+/// rounding could differ (measured at 320x180 on Mesa 22.3 llvmpipe: identical); the min tier
+/// stores normals in RGBA8 (measured at 320x180: max 1/255, RMSE 0.0008, 10 % of pixels).
 const DESKTOP: ImageTolerance = ImageTolerance {
     max_abs: Some(2.0 / 255.0),
     rmse: Some(0.001),
@@ -73,8 +74,9 @@ fn untessellated_blob_agrees_between_profiles_within_tolerance() {
 
 /// At the default level 3 the profiles render different tessellations of one surface (lattice
 /// 64 triangles a patch against the hardware's nearest count, 73 at level 7): silhouettes move by
-/// a pixel here and there, interiors agree. Measured at 640x360: RMSE 0.0019, 4.7% of pixels
-/// differ at all. Tolerance: RMSE <= 0.004, PSNR >= 45 dB.
+/// a pixel here and there, interiors agree. Measured at 320x180 on Mesa 22.3 llvmpipe: RMSE
+/// 0.0032, PSNR 49.9 dB, 4.0 % of pixels differ at all (max abs 0.59, at silhouettes).
+/// Tolerance: RMSE <= 0.004, PSNR >= 45 dB.
 #[test]
 fn tessellated_blob_agrees_within_the_tessellation_difference() {
     let dir = tempfile::tempdir().unwrap();

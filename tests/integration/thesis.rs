@@ -246,6 +246,7 @@ fn every_thesis_verdict_is_the_one_its_figures_imply() {
     let claims = r["claims"].as_array().unwrap();
     assert_eq!(claims.len(), expected.len(), "{claims:#?}");
     for (c, (id, verdict)) in claims.iter().zip(expected) {
+        eprintln!("{id}: {} — {}", c["verdict"], c["measured"]);
         assert_eq!(c["id"], id, "{c}");
         assert_eq!(c["verdict"], verdict, "{c}");
     }

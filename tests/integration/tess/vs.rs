@@ -282,9 +282,11 @@ fn vertex_shader_gbuffer_matches_the_cpu_path() {
             let gpu_vs = geometry.read(gpu, frame.far).unwrap();
             let d = compare(&cpu, &gpu_vs);
             let covered = cpu.depth.iter().filter(|d| **d > 0.0).count();
-            // Depth tolerance 1e-3 relative: two fp16 steps (this Mesa lowers the float G-buffer
-            // write to fp16, see pn_capture.frag) or 1/4 of the RGBA8 normal step; positions
-            // themselves differ by ~3e-8 (the capture test).
+            // Depth tolerance 1e-3 relative: two fp16 steps (a driver that stores the float
+            // G-buffer write at fp16, as Mesa did before the gate's fp32 rewrite,
+            // webgl1::precision) or 1/4 of the RGBA8 normal step; positions themselves differ by
+            // ~3e-8 (the capture test). Measured on Mesa 22.3 llvmpipe: depth max rel 3.0e-6
+            // (desktop), 0 (min, mobile); no pixel over 1e-3.
             let outliers = depth_outliers(&cpu, &gpu_vs, 1e-3);
             println!(
                 "{tier_name} {} L{level}: {covered} px covered, {d:?}, {outliers} px with depth rel > 1e-3",
