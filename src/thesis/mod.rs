@@ -251,9 +251,10 @@ fn ssao_samples(
     })
 }
 
-/// webgl2's HBAO+ on the church at the grid's size (one run, `runs/<church>-webgl2/`, no
-/// truth: the grid's gl4 run already has it), its final image against the grid's gl4 HBAO+
-/// final image as that run wrote it (8-bit PNG, as read back).
+/// webgl2's HBAO+ on the church at the grid's size and WebGL 2 tier `desktop` (one run,
+/// `runs/<church>-webgl2/`; no truth, whose references would render gl4 again: the claim asks
+/// about gl4's image), its final image against the grid's gl4 HBAO+ final image as that run
+/// wrote it (8-bit PNG, as read back).
 fn webgl2_hbao_plus(
     church: &grid::GridScene,
     cells: &[grid::GridCell],

@@ -1,5 +1,6 @@
 //! What several areas' tests share: AO set-up on a rig, ground-truth requests, and image
-//! tolerances that print every statistic and write PNGs when they fail.
+//! tolerances that print every statistic and write PNGs when they fail, and the driver a
+//! driver-bound record was taken on.
 #![allow(dead_code)]
 
 pub mod ao;
