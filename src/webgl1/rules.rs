@@ -615,7 +615,13 @@ mod tests {
             .collect();
         assert_eq!(names.len(), ALL.len(), "a rule is missing from ALL");
         let citing = [
-            include_str!("gate.rs"),
+            include_str!("gate/mod.rs"),
+            include_str!("gate/state.rs"),
+            include_str!("gate/state_calls.rs"),
+            include_str!("gate/buffers.rs"),
+            include_str!("gate/textures.rs"),
+            include_str!("gate/framebuffers.rs"),
+            include_str!("gate/programs.rs"),
             include_str!("angle.rs"),
             include_str!("link.rs"),
             include_str!("../render/webgl1.rs"),

@@ -1,0 +1,258 @@
+//! The program and uniform rules: precision formats, sampler units, what a draw's samplers
+//! read, and the names ANGLE gives the page's variables. (Shaders themselves are checked by
+//! ANGLE and the link checks, [`crate::webgl1::angle`] and [`crate::webgl1::link`].)
+
+use super::enums::enum_name;
+use super::state::{GateState, ProgramInfo};
+use super::textures;
+use super::GateResult;
+use crate::profile::PrecisionFormat;
+use crate::webgl1::rules;
+use glow::{NativeProgram, NativeUniformLocation};
+
+/// `getShaderPrecisionFormat(shadertype, precisiontype)`: the tier's format for that stage,
+/// qualifier and type (`[0, 0, 0]` for fragment highp on a tier without it, as ES 2.0 says).
+pub fn get_shader_precision_format(
+    s: &GateState,
+    shadertype: u32,
+    precisiontype: u32,
+) -> GateResult<PrecisionFormat> {
+    let call = || {
+        format!(
+            "getShaderPrecisionFormat({}, {})",
+            enum_name(shadertype),
+            enum_name(precisiontype)
+        )
+    };
+    let stage = match shadertype {
+        glow::VERTEX_SHADER => &s.tier.precision.vertex,
+        glow::FRAGMENT_SHADER => &s.tier.precision.fragment,
+        other => {
+            return s.err(
+                call(),
+                &rules::PRECISION_FORMAT_ENUMS,
+                format!("shadertype {} is not a shader type", enum_name(other)),
+            )
+        }
+    };
+    let format = match precisiontype {
+        glow::LOW_FLOAT => stage.low_float,
+        glow::MEDIUM_FLOAT => stage.medium_float,
+        glow::HIGH_FLOAT => stage.high_float,
+        glow::LOW_INT => stage.low_int,
+        glow::MEDIUM_INT => stage.medium_int,
+        glow::HIGH_INT => stage.high_int,
+        other => {
+            return s.err(
+                call(),
+                &rules::PRECISION_FORMAT_ENUMS,
+                format!("precisiontype {} is not a precision type", enum_name(other)),
+            )
+        }
+    };
+    Ok(format)
+}
+
+/// `uniform1i(loc, v)`: a program must be in use, and a sampler takes a texture unit.
+pub fn uniform_1_i(s: &GateState, loc: Option<&NativeUniformLocation>, v: i32) -> GateResult<()> {
+    let program = s.current_program("uniform1i")?;
+    let Some(loc) = loc else {
+        return Ok(());
+    };
+    let max = s.tier.max_combined_texture_image_units as i32;
+    let info = s.programs.get(&program).expect("programs are tracked");
+    if let Some(sampler) = info.samplers.iter().find(|x| &x.location == loc) {
+        if !(0..max).contains(&v) {
+            return s.err(
+                format!("uniform1i({}, {v})", sampler.name),
+                &rules::TEXTURE_UNIT_RANGE,
+                format!("sampler unit {v} outside 0..MAX_COMBINED_TEXTURE_IMAGE_UNITS {max}"),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// At a draw (`call`) with `program`: every sampler reads a unit with a texture that is complete.
+pub fn samplers_ready(s: &GateState, program: NativeProgram, call: &str) -> GateResult<()> {
+    let info = &s.programs[&program];
+    let call = format!("{call} with program {}", info.labels);
+    for sampler in &info.samplers {
+        let (name, unit) = (&sampler.name, sampler.unit);
+        let Some(tex) = s.bound_textures.get(&unit) else {
+            return s.err(
+                call,
+                &rules::SAMPLER_UNIT_EMPTY,
+                format!("sampler {name} reads unit {unit}, which has no texture"),
+            );
+        };
+        if let Some((rule, reason)) = s
+            .textures
+            .get(tex)
+            .and_then(|t| textures::incomplete_reason(s, t))
+        {
+            return s.err(
+                call,
+                rule,
+                format!("the texture on unit {unit} (sampler {name}): {reason}"),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The driver's name for the page's uniform `name` (maybe `base[i]`) in `info`'s program: ANGLE's
+/// renaming undone.
+pub fn driver_uniform_name(info: &ProgramInfo, name: &str) -> String {
+    let (base, suffix) = match name.find('[') {
+        Some(i) => (&name[..i], &name[i..]),
+        None => (name, ""),
+    };
+    let mapped_base = info
+        .uniform_names
+        .get(base)
+        .map(String::as_str)
+        .unwrap_or(base);
+    format!("{mapped_base}{suffix}")
+}
+
+/// The name ANGLE gave a user variable in its output: `_u` + name for WebGL output, or the name
+/// itself if ANGLE kept it.
+pub fn angle_mapped_name(translated: &str, name: &str) -> String {
+    let prefixed = format!("_u{name}");
+    let has_token = |t: &str| {
+        translated
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .any(|tok| tok == t)
+    };
+    if has_token(&prefixed) {
+        prefixed
+    } else {
+        name.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::state::fixtures::*;
+    use super::*;
+
+    #[test]
+    fn precision_formats_are_the_tiers() {
+        let s = min();
+        let fragment = &s.tier.precision.fragment;
+        assert_eq!(
+            get_shader_precision_format(&s, glow::FRAGMENT_SHADER, glow::HIGH_FLOAT),
+            Ok(fragment.high_float)
+        );
+        assert_eq!(
+            get_shader_precision_format(&s, glow::VERTEX_SHADER, glow::LOW_INT),
+            Ok(s.tier.precision.vertex.low_int)
+        );
+    }
+
+    #[test]
+    fn precision_formats_of_other_enums_are_refused() {
+        let s = min();
+        let e = refused(get_shader_precision_format(
+            &s,
+            glow::GEOMETRY_SHADER,
+            glow::HIGH_FLOAT,
+        ));
+        assert_eq!(e.rule.id, "precision-format-enums");
+        assert!(e.detail.contains("is not a shader type"), "{e}");
+        let e = refused(get_shader_precision_format(
+            &s,
+            glow::VERTEX_SHADER,
+            glow::FLOAT,
+        ));
+        assert_eq!(e.rule.id, "precision-format-enums");
+        assert_eq!(e.detail, "precisiontype FLOAT is not a precision type");
+        assert_eq!(e.call, "getShaderPrecisionFormat(VERTEX_SHADER, FLOAT)");
+    }
+
+    #[test]
+    fn uniforms_need_a_program_in_use() {
+        let e = refused(uniform_1_i(&min(), Some(&location(1)), 0));
+        assert_eq!(e.rule.id, "no-current-program");
+        assert_eq!(e.call, "uniform1i");
+    }
+
+    #[test]
+    fn a_sampler_takes_only_a_texture_unit() {
+        let mut s = min();
+        program_with_sampler(&mut s, program(1));
+        let max = s.tier.max_combined_texture_image_units as i32;
+        assert_eq!(uniform_1_i(&s, Some(&location(1)), max - 1), Ok(()));
+        let e = refused(uniform_1_i(&s, Some(&location(1)), max));
+        assert_eq!(e.rule.id, "texture-unit-range");
+        assert_eq!(e.call, format!("uniform1i(uTex, {max})"));
+        assert_eq!(
+            rule_of(uniform_1_i(&s, Some(&location(1)), -1)),
+            "texture-unit-range"
+        );
+        // Other uniforms take any int, and a null location is a no-op.
+        assert_eq!(uniform_1_i(&s, Some(&location(2)), max), Ok(()));
+        assert_eq!(uniform_1_i(&s, None, max), Ok(()));
+    }
+
+    #[test]
+    fn a_sampler_on_an_empty_unit_is_refused_at_draw() {
+        let mut s = min();
+        program_with_sampler(&mut s, program(1));
+        let e = refused(samplers_ready(&s, program(1), "drawArrays(0x4, 0, 3)"));
+        assert_eq!(e.rule.id, "sampler-unit-empty");
+        assert_eq!(e.call, "drawArrays(0x4, 0, 3) with program a.vert + a.frag");
+        assert_eq!(e.detail, "sampler uTex reads unit 0, which has no texture");
+        complete_texture(&mut s, texture(1), (4, 4), glow::UNSIGNED_BYTE);
+        assert_eq!(samplers_ready(&s, program(1), "drawArrays"), Ok(()));
+    }
+
+    #[test]
+    fn a_sampler_reads_the_unit_uniform1i_set() {
+        let mut s = min();
+        program_with_sampler(&mut s, program(1));
+        complete_texture(&mut s, texture(1), (4, 4), glow::UNSIGNED_BYTE);
+        s.uniform_1_i(&location(1), 3);
+        let e = refused(samplers_ready(&s, program(1), "drawArrays"));
+        assert_eq!(e.detail, "sampler uTex reads unit 3, which has no texture");
+        s.active_texture(3);
+        s.bind_texture(Some(texture(1)));
+        assert_eq!(samplers_ready(&s, program(1), "drawArrays"), Ok(()));
+    }
+
+    #[test]
+    fn an_incomplete_texture_on_a_sampled_unit_is_refused_at_draw_not_sampled_black() {
+        let mut s = min();
+        program_with_sampler(&mut s, program(1));
+        complete_texture(&mut s, texture(1), (6, 4), glow::UNSIGNED_BYTE);
+        s.tex_parameter_i(texture(1), glow::TEXTURE_WRAP_S, glow::REPEAT);
+        let e = refused(samplers_ready(&s, program(1), "drawArrays"));
+        assert_eq!(e.rule.id, "npot-needs-clamp");
+        assert!(
+            e.detail
+                .starts_with("the texture on unit 0 (sampler uTex): it is 6x4"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn uniform_names_map_to_angles_keeping_the_array_index() {
+        let info = ProgramInfo {
+            uniform_names: [("uKernel".to_string(), "_uuKernel".to_string())].into(),
+            ..Default::default()
+        };
+        assert_eq!(driver_uniform_name(&info, "uKernel[3]"), "_uuKernel[3]");
+        assert_eq!(driver_uniform_name(&info, "uKernel"), "_uuKernel");
+        assert_eq!(driver_uniform_name(&info, "other"), "other");
+    }
+
+    #[test]
+    fn attribute_names_are_angles_when_its_output_has_them() {
+        let code = "attribute vec3 _uaPos;\nvoid main() { gl_Position = vec4(_uaPos, 1.0); }";
+        assert_eq!(angle_mapped_name(code, "aPos"), "_uaPos");
+        assert_eq!(angle_mapped_name(code, "aNormal"), "aNormal");
+        // A token, not a substring.
+        assert_eq!(angle_mapped_name(code, "aPo"), "aPo");
+    }
+}
