@@ -260,8 +260,9 @@ mod tests {
     #[test]
     fn a_set_splits_by_profile() {
         let all = ThesisFaults::all();
-        assert_eq!(all.on(ProfileKind::Gl4).names(), vec!["doubled-passes"]);
-        assert_eq!(all.on(ProfileKind::Webgl1).iter().count(), 8);
+        use ProfileKind::{Gl4, Webgl1};
+        assert_eq!(all.on(Gl4).names(), vec!["doubled-passes"]);
+        assert_eq!(all.on(Webgl1).iter().count(), 8);
         assert_eq!(ThesisFaults::NONE.to_string(), "none");
     }
 }

@@ -145,7 +145,7 @@ impl Gpu for Webgl1Gpu {
     }
 
     fn set_thesis_faults(&mut self, faults: ThesisFaults) {
-        self.faults = faults.on(ProfileKind::Webgl1);
+        self.faults = faults.on(self.profile());
     }
 
     fn profile(&self) -> ProfileKind {

@@ -203,8 +203,8 @@ pub fn plan(args: &RunOptions) -> Result<RunPlan> {
     if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {
         anyhow::bail!(
             "--trace records what the webgl1 profile sends through the WebGL 1 gate: it needs \
-             --profile webgl1 or both, not {}",
-            ProfileKind::Gl4
+             --profile webgl1, both or all, not {}",
+            args.profile.name()
         );
     }
     let mut scene = match &args.scene {

@@ -299,3 +299,46 @@ pub fn standalone(profile: ProfileKind, name: &str) -> Result<ShaderSource> {
     let harness = format!("{label} (alone)");
     ShaderSource::expand(&harness, &src, &resolve_library)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_library_file_says_what_it_needs() {
+        for (_, label, text) in library_files() {
+            let says_nothing = text.contains("// Needs nothing from the entry file.");
+            let lists = text.lines().any(|l| l.starts_with(NEEDS_HEADER));
+            assert!(
+                says_nothing != lists,
+                "{label}: one of the two header forms"
+            );
+            if lists {
+                let (defines, functions) = library_needs(text);
+                assert!(!defines.is_empty() || !functions.is_empty(), "{label}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_library_file_names_what_it_needs() {
+        let (_, _, text) = SHARED
+            .iter()
+            .find(|(n, _, _)| *n == "horizon.glsl")
+            .unwrap();
+        let (defines, functions) = library_needs(text);
+        assert_eq!(
+            defines,
+            [
+                "DIRECTIONS",
+                "STEPS",
+                "FULL_RES_FIRST_STEP",
+                "FIRST_GRID_STEP"
+            ]
+        );
+        assert_eq!(
+            functions,
+            ["float depthAt(vec2 pix);", "float cellDepthAt(vec2 cell);"]
+        );
+    }
+}

@@ -1208,9 +1208,10 @@ mod tests {
     fn every_pipeline_shader_transforms_at_every_tier() {
         for tier in Tier::BUILT_IN.map(|n| Tier::resolve(n).unwrap()) {
             let mut transformed = 0;
-            for (file, label) in crate::shaders::entries(ProfileKind::Webgl1) {
+            let webgl1 = ProfileKind::Webgl1;
+            for (file, label) in crate::shaders::entries(webgl1) {
                 let stage = Stage::from_path(std::path::Path::new(label)).unwrap();
-                let src = crate::shaders::load(ProfileKind::Webgl1, file, &[]).unwrap();
+                let src = crate::shaders::load(webgl1, file, &[]).unwrap();
                 let Ok(t) = translate(stage, label, &src.text, &tier, &Extension::ALL) else {
                     continue; // a shader the tier cannot run (e.g. 16 samplers on min)
                 };

@@ -211,7 +211,7 @@ fn every_es2_entry_expands_and_translates_with_its_defaults() {
 
 #[test]
 fn every_webgl2_entry_and_library_file_passes_angles_webgl2_validation() {
-    let tier = portloss::webgl2::ProfileKind::Webgl2Tier::desktop();
+    let tier = portloss::webgl2::Webgl2Tier::desktop();
     let mut checked = 0;
     for (file, _) in entries(ProfileKind::Webgl2) {
         let s = load(ProfileKind::Webgl2, file, &[]).unwrap();
@@ -253,42 +253,4 @@ fn a_webgl2_error_names_the_gl4_file_and_line() {
     );
     assert_eq!(s.lines.origin(3), Some((WEBGL2_HEADER_LABEL, 1)));
     assert_eq!(s.lines.origin(7), Some(("glsl_gl4/linearize.frag", 2)));
-}
-
-#[test]
-fn every_library_file_says_what_it_needs() {
-    for (_, label, text) in library_files() {
-        let says_nothing = text.contains("// Needs nothing from the entry file.");
-        let lists = text.lines().any(|l| l.starts_with(NEEDS_HEADER));
-        assert!(
-            says_nothing != lists,
-            "{label}: one of the two header forms"
-        );
-        if lists {
-            let (defines, functions) = library_needs(text);
-            assert!(!defines.is_empty() || !functions.is_empty(), "{label}");
-        }
-    }
-}
-
-#[test]
-fn a_library_file_names_what_it_needs() {
-    let (_, _, text) = SHARED
-        .iter()
-        .find(|(n, _, _)| *n == "horizon.glsl")
-        .unwrap();
-    let (defines, functions) = library_needs(text);
-    assert_eq!(
-        defines,
-        [
-            "DIRECTIONS",
-            "STEPS",
-            "FULL_RES_FIRST_STEP",
-            "FIRST_GRID_STEP"
-        ]
-    );
-    assert_eq!(
-        functions,
-        ["float depthAt(vec2 pix);", "float cellDepthAt(vec2 cell);"]
-    );
 }
