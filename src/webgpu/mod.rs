@@ -7,4 +7,5 @@
 pub mod pn;
 pub mod program;
 pub mod tier;
+pub mod uniformity;
 pub mod wgsl;

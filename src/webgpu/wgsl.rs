@@ -1,9 +1,9 @@
 //! WGSL as a WebGPU page's `createShaderModule` would take it: parsed and validated by naga (the
 //! WGSL front end and validator of wgpu and Firefox) with WebGPU's baseline — no capability
-//! beyond the core language — and every validation stage on, the uniformity analysis included
-//! as far as naga runs it (naga 31 leaves the fragment stage's derivative uniformity
-//! unchecked: a test below pins that).
-//! An error names the file, the line and column, naga's message, and the rule of the WGSL
+//! beyond the core language — and every validation stage on, then WGSL's uniformity analysis
+//! as a browser runs it ([`super::uniformity`]: naga 31 leaves the fragment stage's derivative
+//! uniformity unchecked, a test below pins that).
+//! An error names the file, the line and column, the message, and the rule of the WGSL
 //! specification it breaks.
 
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -59,6 +59,16 @@ pub fn validated(
     file: &str,
     source: &str,
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), WgslError> {
+    validated_at(file, source, &|_| None)
+}
+
+/// [`validated`], with `origin` placing a line of `source` in the file it came from (for the
+/// lines an error's notes name).
+fn validated_at(
+    file: &str,
+    source: &str,
+    origin: &dyn Fn(u32) -> Option<(String, u32)>,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), WgslError> {
     let module = naga::front::wgsl::parse_str(source).map_err(|e| {
         let at = e.location(source);
         WgslError {
@@ -79,6 +89,32 @@ pub fn validated(
             rule: rule_of(e.as_inner()),
         }
     })?;
+    super::uniformity::check(&module).map_err(|e| {
+        let at = e.span.location(source);
+        let notes: Vec<String> = e
+            .notes
+            .iter()
+            .map(|(span, note)| {
+                let line = span.location(source).line_number;
+                match origin(line) {
+                    Some((f, l)) if f != file => format!("line {l} of {f}: {note}"),
+                    Some((_, l)) => format!("line {l}: {note}"),
+                    None => format!("line {line}: {note}"),
+                }
+            })
+            .collect();
+        WgslError {
+            file: file.to_string(),
+            line: Some(at.line_number),
+            column: Some(at.line_position),
+            message: if notes.is_empty() {
+                e.message
+            } else {
+                format!("{} ({})", e.message, notes.join("; "))
+            },
+            rule: super::uniformity::RULE,
+        }
+    })?;
     Ok((module, info))
 }
 
@@ -88,7 +124,13 @@ pub fn validated(
 pub fn validated_expanded(
     source: &ShaderSource,
 ) -> Result<(naga::Module, naga::valid::ModuleInfo), WgslError> {
-    validated(&source.label, &source.text).map_err(|mut e| {
+    let origin = |l: u32| {
+        source
+            .lines
+            .origin(l)
+            .map(|(file, line)| (file.to_string(), line))
+    };
+    validated_at(&source.label, &source.text, &origin).map_err(|mut e| {
         if let Some((file, line)) = e.line.and_then(|l| source.lines.origin(l)) {
             e.file = file.to_string();
             e.line = Some(line);
@@ -157,8 +199,7 @@ fn error_chain(e: &(dyn std::error::Error + 'static)) -> String {
 /// a requirement of uniform control flow broken; otherwise the validation rules.
 fn rule_of(e: &naga::valid::ValidationError) -> &'static str {
     if error_chain(e).to_lowercase().contains("uniformity") {
-        "WGSL uniformity analysis (§ Uniformity Analysis): derivatives, implicit-LOD texture \
-         samples and barriers need uniform control flow"
+        super::uniformity::RULE
     } else {
         "WGSL validation (§ Type Checking and the rules of each declaration)"
     }
@@ -184,14 +225,7 @@ mod tests {
         assert!(e.rule.contains("Grammar"), "{e}");
     }
 
-    /// naga 31 leaves the fragment stage's derivative uniformity unchecked (its analyzer's
-    /// DISABLE_UNIFORMITY_REQ_FOR_FRAGMENT_STAGE), and passed a workgroupBarrier() under an `if`
-    /// on local_invocation_index too: a sample in non-uniform control flow, which WGSL's
-    /// derivative_uniformity diagnostic makes an error in a browser, passes here. Asserted so
-    /// that the day naga checks it, this test fails and the README's note is corrected.
-    #[test]
-    fn naga_does_not_check_the_fragment_stages_derivative_uniformity() {
-        let src = "@group(0) @binding(0) var t: texture_2d<f32>;\n\
+    const NON_UNIFORM_SAMPLE: &str = "@group(0) @binding(0) var t: texture_2d<f32>;\n\
                    @group(0) @binding(1) var s: sampler;\n\
                    @fragment fn fs(@location(0) uv: vec2f) -> @location(0) vec4f {\n\
                    \x20   if (uv.x > 0.5) {\n\
@@ -199,6 +233,32 @@ mod tests {
                    \x20   }\n\
                    \x20   return vec4f(0.0);\n\
                    }\n";
-        assert!(check_source("nonuniform.wgsl", src).is_ok());
+
+    /// naga 31 leaves the fragment stage's derivative uniformity unchecked (its analyzer's
+    /// DISABLE_UNIFORMITY_REQ_FOR_FRAGMENT_STAGE), and passed a workgroupBarrier() under an `if`
+    /// on local_invocation_index too: a sample in non-uniform control flow, which WGSL's
+    /// derivative_uniformity diagnostic makes an error in a browser, passes naga's validator.
+    /// Asserted so that the day naga checks it, this test fails and portloss's own analysis
+    /// ([`super::super::uniformity`]) can be reconsidered.
+    #[test]
+    fn naga_does_not_check_the_fragment_stages_derivative_uniformity() {
+        let module = naga::front::wgsl::parse_str(NON_UNIFORM_SAMPLE).unwrap();
+        assert!(validator().validate(&module).is_ok());
+    }
+
+    /// What naga lets pass, portloss refuses as a browser does: the line of the sample, the
+    /// condition it depends on, the input that is not uniform, and the rule.
+    #[test]
+    fn a_sample_in_non_uniform_control_flow_is_refused_with_line_and_rule() {
+        let e = check_source("nonuniform.wgsl", NON_UNIFORM_SAMPLE).unwrap_err();
+        assert_eq!((e.line, e.column), (Some(5), Some(16)), "{e}");
+        assert!(
+            e.message
+                .starts_with("'textureSample' must only be called from uniform control flow"),
+            "{e}"
+        );
+        assert!(e.message.contains("line 4: control flow depends"), "{e}");
+        assert!(e.message.contains("line 3: user-defined input 'uv'"), "{e}");
+        assert!(e.rule.contains("§ 15.2 Uniformity"), "{e}");
     }
 }

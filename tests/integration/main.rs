@@ -23,6 +23,7 @@ mod tess;
 mod thesis;
 mod thesis_faults;
 mod truth;
+mod uniformity;
 mod webgl1;
 mod webgl2;
 mod webgpu;

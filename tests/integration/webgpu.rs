@@ -198,7 +198,7 @@ const WEBGPU_FLAGS: [&str; 3] = [
 ];
 
 /// What `script` logged in headless Chromium with WebGPU on SwiftShader.
-fn in_chromiums_webgpu(script: &str) -> serde_json::Value {
+pub(crate) fn in_chromiums_webgpu(script: &str) -> serde_json::Value {
     use crate::support::browser_page::{script_result, COMPARE_JS};
     script_result(&format!("{COMPARE_JS}\n{script}"), &WEBGPU_FLAGS)
 }

@@ -1,0 +1,16 @@
+// verdict: accepted
+// source: portloss (control flow reconverges after an if whose branches all go on)
+@group(0) @binding(0) var t: texture_2d<f32>;
+@group(0) @binding(1) var s: sampler;
+@group(0) @binding(2) var<uniform> u: vec4f;
+@group(0) @binding(3) var<storage, read_write> rw: array<f32, 4>;
+@fragment
+fn main(@location(0) uv: vec2f) -> @location(0) vec4f {
+  var c = vec4f(0.0);
+  if uv.x > 0.5 {
+    c = vec4f(1.0);
+  } else {
+    c = vec4f(0.5);
+  }
+  return c * textureSample(t, s, uv);
+}
