@@ -173,7 +173,9 @@ fn block_behaviors(block: &Block) -> Behaviors {
 fn statement_behaviors(stmt: &Statement) -> Behaviors {
     match stmt {
         Statement::Block(b) => block_behaviors(b),
-        Statement::If { accept, reject, .. } => block_behaviors(accept).with(block_behaviors(reject)),
+        Statement::If { accept, reject, .. } => {
+            block_behaviors(accept).with(block_behaviors(reject))
+        }
         Statement::Switch { cases, .. } => {
             // A case that falls through is one selector of the next case's clause (`case 1, 2:`).
             let all = cases
@@ -477,7 +479,10 @@ impl<'a> Analysis<'a> {
             };
             notes.push((span, how));
         } else if let Requirement::Argument { span, .. } = requirement {
-            notes.push((*span, "a possibly non-uniform value passed here".to_string()));
+            notes.push((
+                *span,
+                "a possibly non-uniform value passed here".to_string(),
+            ));
         }
         // The path from the requirement to MayBeNonUniform: the first branch on it and the
         // last labelled source before it.
@@ -489,8 +494,10 @@ impl<'a> Analysis<'a> {
             path.push(n);
         }
         path.reverse();
-        let labels: Vec<&(Span, Label)> =
-            path.iter().filter_map(|&n| self.graph.labels[n].as_ref()).collect();
+        let labels: Vec<&(Span, Label)> = path
+            .iter()
+            .filter_map(|&n| self.graph.labels[n].as_ref())
+            .collect();
         if let Some((span, _)) = labels.iter().find(|(_, l)| matches!(l, Label::Branch)) {
             notes.push((
                 *span,
@@ -714,7 +721,9 @@ impl<'a> Analysis<'a> {
                 // Subgroups need a capability WebGPU's baseline does not grant: naga refuses
                 // them before this analysis. Their results are non-uniform.
                 let span = self.fun.expressions.get_span(*result);
-                let n = self.graph.source(span, "a subgroup operation's result".into());
+                let n = self
+                    .graph
+                    .source(span, "a subgroup operation's result".into());
                 self.values[result.index()] = Some(n);
                 cf
             }
@@ -788,20 +797,24 @@ impl<'a> Analysis<'a> {
         let module = self.module;
         let callee = &module.functions[function];
         let callee_name = callee.name.clone().unwrap_or_default();
-        let tags = self.callees.get(function.index()).cloned().unwrap_or_else(|| {
-            // naga's order puts callees first; were it not so, assume the worst of the callee.
-            Tags {
-                return_non_uniform: true,
-                params: vec![
-                    ParamTags {
-                        pointer_may_become_non_uniform: true,
-                        ..ParamTags::default()
-                    };
-                    arguments.len()
-                ],
-                ..Tags::default()
-            }
-        });
+        let tags = self
+            .callees
+            .get(function.index())
+            .cloned()
+            .unwrap_or_else(|| {
+                // naga's order puts callees first; were it not so, assume the worst of the callee.
+                Tags {
+                    return_non_uniform: true,
+                    params: vec![
+                        ParamTags {
+                            pointer_may_become_non_uniform: true,
+                            ..ParamTags::default()
+                        };
+                        arguments.len()
+                    ],
+                    ..Tags::default()
+                }
+            });
         let mut args = Vec::new();
         let mut contents = Vec::new();
         for (i, &a) in arguments.iter().enumerate() {
@@ -822,7 +835,9 @@ impl<'a> Analysis<'a> {
             self.graph.labelled(
                 &[call, MAY_BE_NON_UNIFORM],
                 span,
-                Label::Source(format!("the return value of '{callee_name}' may be non-uniform")),
+                Label::Source(format!(
+                    "the return value of '{callee_name}' may be non-uniform"
+                )),
             )
         } else {
             self.graph.node(&[call])
@@ -938,7 +953,9 @@ impl<'a> Analysis<'a> {
         let uniform_builtin = |b: &Option<Binding>| {
             matches!(
                 b,
-                Some(Binding::BuiltIn(BuiltIn::WorkGroupId | BuiltIn::NumWorkGroups))
+                Some(Binding::BuiltIn(
+                    BuiltIn::WorkGroupId | BuiltIn::NumWorkGroups
+                ))
             )
         };
         let uniform = match (&arg.binding, &module.types[arg.ty].inner) {
@@ -951,7 +968,7 @@ impl<'a> Analysis<'a> {
             return UNIFORM;
         }
         let kind = match &arg.binding {
-            Some(Binding::BuiltIn(b)) => format!("builtin {b:?}"),
+            Some(Binding::BuiltIn(b)) => format!("builtin {}", builtin_name(b)),
             Some(Binding::Location { .. }) => "user-defined input".to_string(),
             None => "input".to_string(),
         };
@@ -984,9 +1001,16 @@ impl<'a> Analysis<'a> {
                 depth_ref,
                 clamp_to_edge: _,
             } => {
-                for e in [Some(image), Some(sampler), Some(coordinate), array_index, offset, depth_ref]
-                    .into_iter()
-                    .flatten()
+                for e in [
+                    Some(image),
+                    Some(sampler),
+                    Some(coordinate),
+                    array_index,
+                    offset,
+                    depth_ref,
+                ]
+                .into_iter()
+                .flatten()
                 {
                     operands.push(e);
                 }
@@ -1100,7 +1124,9 @@ impl<'a> Analysis<'a> {
         self.graph.labelled(
             &[call, MAY_BE_NON_UNIFORM],
             span,
-            Label::Source(format!("the return value of '{builtin}' may be non-uniform")),
+            Label::Source(format!(
+                "the return value of '{builtin}' may be non-uniform"
+            )),
         )
     }
 
@@ -1151,9 +1177,10 @@ impl<'a> Analysis<'a> {
                     format!("reading from {kind} '{name}' may result in a non-uniform value"),
                 )
             }
-            Root::Unknown => self
-                .graph
-                .source(self.fun.expressions.get_span(h), "a pointer's target".into()),
+            Root::Unknown => self.graph.source(
+                self.fun.expressions.get_span(h),
+                "a pointer's target".into(),
+            ),
         }
     }
 
@@ -1177,6 +1204,22 @@ fn innermost(r: &Requirement) -> Trigger {
         Requirement::Builtin(t)
         | Requirement::CallSite { trigger: t, .. }
         | Requirement::Argument { trigger: t, .. } => t.clone(),
+    }
+}
+
+/// A built-in input's WGSL name.
+fn builtin_name(b: &BuiltIn) -> String {
+    match b {
+        BuiltIn::Position { .. } => "position".into(),
+        BuiltIn::FrontFacing => "front_facing".into(),
+        BuiltIn::SampleIndex => "sample_index".into(),
+        BuiltIn::SampleMask => "sample_mask".into(),
+        BuiltIn::VertexIndex => "vertex_index".into(),
+        BuiltIn::InstanceIndex => "instance_index".into(),
+        BuiltIn::GlobalInvocationId => "global_invocation_id".into(),
+        BuiltIn::LocalInvocationId => "local_invocation_id".into(),
+        BuiltIn::LocalInvocationIndex => "local_invocation_index".into(),
+        other => format!("{other:?}"),
     }
 }
 
@@ -1255,7 +1298,10 @@ mod tests {
              }}\n"
         );
         let e = verdict(&src).unwrap_err();
-        assert_eq!(e.message, "'textureSample' must only be called from uniform control flow");
+        assert_eq!(
+            e.message,
+            "'textureSample' must only be called from uniform control flow"
+        );
         assert_eq!(e.span.location(&src).line_number, 5);
         let notes: Vec<(u32, &str)> = e
             .notes
@@ -1292,7 +1338,8 @@ mod tests {
 
     #[test]
     fn a_barrier_after_a_non_uniform_return_is_refused() {
-        let src = "@compute @workgroup_size(64) fn main(@builtin(local_invocation_index) i: u32) {\n\
+        let src =
+            "@compute @workgroup_size(64) fn main(@builtin(local_invocation_index) i: u32) {\n\
                    \x20   if (i > 3u) { return; }\n\
                    \x20   workgroupBarrier();\n\
                    }\n";
@@ -1311,7 +1358,10 @@ mod tests {
         );
         let e = verdict(&src).unwrap_err();
         assert_eq!(e.span.location(&src).line_number, 3);
-        assert!(e.notes[0].1.contains("called by 'helper' from 'fs'"), "{e:?}");
+        assert!(
+            e.notes[0].1.contains("called by 'helper' from 'fs'"),
+            "{e:?}"
+        );
     }
 
     #[test]

@@ -152,5 +152,9 @@ fn chromium_refuses_the_corpus_cases_portloss_refuses() {
         cases.len() - disagree.len(),
         cases.len()
     );
-    assert!(disagree.is_empty(), "disagreements:\n{}", disagree.join("\n"));
+    assert!(
+        disagree.is_empty(),
+        "disagreements:\n{}",
+        disagree.join("\n")
+    );
 }
