@@ -6,4 +6,5 @@
 
 pub mod program;
 pub use crate::profile::webgpu_tier as tier;
+pub mod uniformity;
 pub mod wgsl;
