@@ -37,10 +37,18 @@ pub fn parse_tier(s: &str) -> anyhow::Result<Tier> {
 /// The outcome for one file.
 #[derive(Debug)]
 pub enum FileOutcome {
-    Ok(Stage),
+    Ok(Accepted),
     Rejected(ShaderError),
     /// Not read or stage unknown: the reason.
     Unusable(String),
+}
+
+/// An accepted shader: its stage, and what portloss could not check, if anything
+/// ([`link::UniformCount::warning`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Accepted {
+    pub stage: Stage,
+    pub warning: Option<String>,
 }
 
 pub fn stage_of(path: &Path, stage: Option<Stage>) -> Result<Stage, String> {
@@ -89,15 +97,28 @@ pub fn check_file(
         Ok(s) => s,
         Err(e) => return FileOutcome::Unusable(e),
     };
-    // No program to link: the uniforms this shader uses are counted as a link would count
-    // them, since they are the same in every program it is linked into.
-    match angle::translate(stage, &source.label, &source.text, tier, exts).and_then(|t| {
-        link::check_uniforms(stage, &source.label, &t.code, tier)
-            .map_err(|e| e.to_shader_error(stage))
-    }) {
-        Ok(_) => FileOutcome::Ok(stage),
+    match check_source(stage, &source.label, &source.text, tier, exts) {
+        Ok(count) => FileOutcome::Ok(Accepted {
+            stage,
+            warning: count.warning(),
+        }),
         Err(e) => FileOutcome::Rejected(e.in_sources(&source.lines)),
     }
+}
+
+/// Check the text of one shader (includes already expanded) as `portloss check` does: ANGLE's
+/// validation and translation under `tier` with `exts` enabled, then the uniforms it uses
+/// counted as a link would count them (no program here: they are the same in every program the
+/// shader is linked into). Lines are lines of `text`. `tier` must already grant `exts`.
+pub fn check_source(
+    stage: Stage,
+    label: &str,
+    text: &str,
+    tier: &Tier,
+    exts: &[Extension],
+) -> Result<link::UniformCount, ShaderError> {
+    let t = angle::translate(stage, label, text, tier, exts)?;
+    link::check_uniforms(stage, label, &t.code, tier).map_err(|e| e.to_shader_error(stage))
 }
 
 /// The text after `PATH: rejected: ` for a shader error in file `checked`: line (`line N`, or
@@ -115,7 +136,8 @@ pub fn describe_error(e: &ShaderError, checked: &str) -> String {
 }
 
 /// Check each file and write one line per file to `out`: `PATH: ok (vertex, tier min)` or
-/// `PATH: rejected: <why>`. `stage` overrides the stage the file extension gives. Each of `exts`
+/// `PATH: rejected: <why>`, and after an accepted one that portloss could not check in full, a
+/// line `PATH: warning: <what was not checked>`. `stage` overrides the stage the file extension gives. Each of `exts`
 /// is granted on top of `tier` and enabled. Returns whether every file was accepted.
 pub fn check_files(
     files: &[PathBuf],
@@ -128,8 +150,12 @@ pub fn check_files(
     let mut all_ok = true;
     for path in files {
         let line = match check_file(path, stage, &tier, exts) {
-            FileOutcome::Ok(stage) => {
-                format!("{}: ok ({}, tier {})", path.display(), stage, tier.name)
+            FileOutcome::Ok(a) => {
+                let ok = format!("{}: ok ({}, tier {})", path.display(), a.stage, tier.name);
+                match a.warning {
+                    Some(w) => format!("{ok}\n{}: warning: {w}", path.display()),
+                    None => ok,
+                }
             }
             FileOutcome::Rejected(e) => {
                 all_ok = false;
@@ -148,7 +174,8 @@ pub fn check_files(
 
 /// Check a vertex + fragment pair as one program: both shaders (as [`check_files`] would), then
 /// the link checks (varyings, varying packing, samplers, attributes). Writes one line:
-/// `VS + FS: link ok (...)` or `VS + FS: rejected: <why>`. Returns whether the program links.
+/// `VS + FS: link ok (...)` or `VS + FS: rejected: <why>` (after a `PATH: warning: ...` line for
+/// a shader portloss could not check in full). Returns whether the program links.
 pub fn check_program(
     vs: &Path,
     fs: &Path,
@@ -161,7 +188,12 @@ pub fn check_program(
     let mut sources = Vec::new();
     for (path, stage) in [(vs, Stage::Vertex), (fs, Stage::Fragment)] {
         match check_file(path, Some(stage), &tier, exts) {
-            FileOutcome::Ok(_) => sources.push(read_expanded(path).map_err(anyhow::Error::msg)?),
+            FileOutcome::Ok(a) => {
+                if let Some(w) = a.warning {
+                    writeln!(out, "{}: warning: {w}", path.display())?;
+                }
+                sources.push(read_expanded(path).map_err(anyhow::Error::msg)?)
+            }
             FileOutcome::Rejected(e) => {
                 let checked = path.display().to_string();
                 writeln!(

@@ -10,6 +10,7 @@
 //! anywhere outside its own declaration (the GLSL ES 1.00 meaning: reachable or not, any
 //! reference counts; a local that shadows it also counts, which errs on the safe side).
 
+use super::essl::strip_comments;
 use std::collections::HashMap;
 use std::fmt;
 
@@ -180,38 +181,6 @@ impl Interface {
 pub struct ParseError {
     pub line: u32,
     pub message: String,
-}
-
-/// Replace comments by spaces (newlines kept, so line numbers stay right).
-pub fn strip_comments(source: &str) -> String {
-    let b = source.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'/' && i + 1 < b.len() && b[i + 1] == b'/' {
-            while i < b.len() && b[i] != b'\n' {
-                out.push(b' ');
-                i += 1;
-            }
-        } else if b[i] == b'/' && i + 1 < b.len() && b[i + 1] == b'*' {
-            out.extend_from_slice(b"  ");
-            i += 2;
-            while i < b.len() && !(b[i] == b'*' && i + 1 < b.len() && b[i + 1] == b'/') {
-                out.push(if b[i] == b'\n' { b'\n' } else { b' ' });
-                i += 1;
-            }
-            if i < b.len() {
-                out.extend_from_slice(b"  ");
-                i += 2;
-            }
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    // Only ASCII bytes were replaced by ASCII bytes, and whole comments (which may contain UTF-8)
-    // were replaced: the result is valid UTF-8.
-    String::from_utf8(out).unwrap_or_default()
 }
 
 #[derive(Debug, Clone, PartialEq)]

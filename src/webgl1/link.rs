@@ -10,6 +10,7 @@
 //! ([`super::uniforms`]).
 
 use super::angle::{ShaderError, Stage};
+use super::essl::EsslError;
 use super::interface::{self, Interface, Qualifier, Variable};
 use super::packing::{self, PackVar, Packing};
 use super::rules::{self, Rule};
@@ -247,34 +248,61 @@ pub fn check_link(
     })
 }
 
+/// What [`check_uniforms`] counted.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum UniformCount {
+    /// The uniforms the shader uses, packed: they fit.
+    Used(Packing),
+    /// ANGLE's translation could not be read (`unread`: the line and why), so the uniforms the
+    /// shader uses could not be told from those it only declares. A shader is not refused for
+    /// portloss's own failure to read it: `declared` is every uniform the translation declares,
+    /// packed, when they all fit (so the used ones fit too), or `None` when they do not or
+    /// cannot be listed (then the shader's uniforms were not counted).
+    Unread {
+        unread: EsslError,
+        declared: Option<Packing>,
+    },
+}
+
+impl UniformCount {
+    /// The packing of the uniforms the shader uses, when they could be told.
+    pub fn used(&self) -> Option<&Packing> {
+        match self {
+            UniformCount::Used(p) => Some(p),
+            UniformCount::Unread { .. } => None,
+        }
+    }
+
+    /// What a report says when the translation was not read: what was not read and what was
+    /// counted instead. `None` when it was read.
+    pub fn warning(&self) -> Option<String> {
+        let UniformCount::Unread { unread, declared } = self else {
+            return None;
+        };
+        let counted = match declared {
+            Some(_) => "every uniform it declares was counted instead, and they fit",
+            None => "its uniforms were not counted against the stage's limit",
+        };
+        Some(format!(
+            "portloss could not read {unread}, so it cannot tell which uniforms the shader uses: \
+             {counted}"
+        ))
+    }
+}
+
 /// Check that the uniforms a shader uses fit its stage's MAX_VERTEX_UNIFORM_VECTORS or
 /// MAX_FRAGMENT_UNIFORM_VECTORS by the GLSL ES 1.00 Appendix A §7 packing, as a browser's link
 /// does. `code` is ANGLE's translation of the shader (`label`). Only the uniforms the shader
 /// statically uses count, so the result is the same in every program the shader is linked into:
-/// `portloss check FILE`, which has no program, checks a single shader this way.
+/// `portloss check FILE`, which has no program, checks a single shader this way. A translation
+/// portloss cannot read is not refused ([`UniformCount::Unread`]).
 #[allow(clippy::result_large_err)]
 pub fn check_uniforms(
     stage: Stage,
     label: &str,
     code: &str,
     tier: &Tier,
-) -> Result<Packing, LinkError> {
-    let err = |rule, limit, variable: Option<&str>, message: String| LinkError {
-        rule,
-        files: vec![label.to_string()],
-        tier: tier.name.clone(),
-        limit,
-        variable: variable.map(str::to_string),
-        message,
-    };
-    let used = uniforms::used(code, stage).map_err(|e| {
-        err(
-            &rules::LINK_PARSE,
-            None,
-            None,
-            format!("cannot count the uniforms: {e}"),
-        )
-    })?;
+) -> Result<UniformCount, LinkError> {
     let (name, max) = match stage {
         Stage::Vertex => (
             "MAX_VERTEX_UNIFORM_VECTORS",
@@ -285,12 +313,26 @@ pub fn check_uniforms(
             tier.max_fragment_uniform_vectors,
         ),
     };
-    packing::pack(&used, max, &tier.name).map_err(|e| {
-        err(
-            &rules::UNIFORM_PACKING,
-            Some((name, max)),
-            Some(&e.variable),
-            format!(
+    let used = match uniforms::used(code, stage) {
+        Ok(used) => used,
+        Err(unread) => {
+            // The declarations alone, read the lenient way: if all of them fit, the used do.
+            let declared = interface::parse(code).ok().and_then(|i| {
+                let all: Vec<PackVar> = i.uniforms().map(PackVar::from).collect();
+                packing::pack(&all, max, &tier.name).ok()
+            });
+            return Ok(UniformCount::Unread { unread, declared });
+        }
+    };
+    packing::pack(&used, max, &tier.name)
+        .map(UniformCount::Used)
+        .map_err(|e| LinkError {
+            rule: &rules::UNIFORM_PACKING,
+            files: vec![label.to_string()],
+            tier: tier.name.clone(),
+            limit: Some((name, max)),
+            variable: Some(e.variable.clone()),
+            message: format!(
                 "uniform '{}' ({}) does not fit after packing the uniforms {label} uses ({} \
                  in all; an unpacked count would need {} rows)",
                 e.variable,
@@ -298,8 +340,7 @@ pub fn check_uniforms(
                 used.len(),
                 e.unpacked_rows
             ),
-        )
-    })
+        })
 }
 
 impl LinkError {
@@ -391,7 +432,8 @@ mod tests {
         };
         // An unused vec4[5000] is not counted; a used one does not fit 128 rows.
         let unused = "uniform vec4 big[5000]; attribute vec4 p; void main() { gl_Position = p; }";
-        assert_eq!(check(unused).unwrap().rows_used, 0);
+        let rows = |src: &str| check(src).unwrap().used().unwrap().rows_used;
+        assert_eq!(rows(unused), 0);
         let used =
             "uniform vec4 big[5000]; attribute vec4 p; void main() { gl_Position = p + big[1]; }";
         let e = check(used).unwrap_err();
@@ -413,7 +455,7 @@ mod tests {
         // column 1.
         let floats =
             "uniform float f[128]; attribute vec4 p; void main() { gl_Position = p * f[0]; }";
-        assert_eq!(check(floats).unwrap().rows_used, 128);
+        assert_eq!(rows(floats), 128);
         let scalars: String = (0..200)
             .map(|i| format!("uniform float f{i};\n"))
             .collect::<String>()
@@ -423,7 +465,7 @@ mod tests {
                 .collect::<Vec<_>>()
                 .join(" + ")
             + "); }";
-        let p = check(&scalars).unwrap();
+        let p = check(&scalars).unwrap().used().unwrap().clone();
         assert_eq!((p.rows_used, p.components_used), (128, 200));
     }
 }

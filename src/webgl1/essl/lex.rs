@@ -1,6 +1,9 @@
-//! Tokens of ANGLE's ESSL output. Preprocessor lines (`#extension`, `#pragma`, `#version`) are
-//! kept whole, in order, for the printer to put back; comments are skipped.
+//! Tokens of a shader's text, preprocessed ([`super::preprocess`]): comments and continuation
+//! lines removed, conditionals resolved, macros replaced. The lines for the printer to put back
+//! (`#version`, `#extension`, `#pragma`) are kept whole, in order; they must come before the
+//! code, as ANGLE writes them.
 
+use super::preprocess::{Directive, Preprocessor};
 use super::{error, EsslError};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +22,8 @@ pub enum Tok {
 pub struct Token {
     pub tok: Tok,
     pub line: u32,
+    /// No space before it on its line (a function-like macro's `(` is glued to its name).
+    pub glued: bool,
 }
 
 /// Operators, longest first so that `<<=` wins over `<<` and `<`.
@@ -28,100 +33,143 @@ const PUNCTS: [&str; 47] = [
     "-", "*", "/", "%", "<", ">", "=", "!", "~", "&", "|", "^", "#", "\\",
 ];
 
-/// The tokens of `text` and its preprocessor lines.
+/// Replace comments by spaces, keeping newlines so that line numbers stay right.
+pub fn strip_comments(source: &str) -> String {
+    let b = source.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
+            while i < b.len() && b[i] != b'\n' {
+                out.push(b' ');
+                i += 1;
+            }
+        } else if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
+            out.extend_from_slice(b"  ");
+            i += 2;
+            while i < b.len() && !(b[i] == b'*' && b.get(i + 1) == Some(&b'/')) {
+                out.push(if b[i] == b'\n' { b'\n' } else { b' ' });
+                i += 1;
+            }
+            if i < b.len() {
+                out.extend_from_slice(b"  ");
+                i += 2;
+            }
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    // Only ASCII bytes were replaced by ASCII bytes, and whole comments (which may contain UTF-8)
+    // were replaced: the result is valid UTF-8.
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// The tokens of `text`, preprocessed, and its lines for the printer to put back.
 pub fn lex(text: &str) -> Result<(Vec<Token>, Vec<String>), EsslError> {
+    let text = strip_comments(text);
+    let mut pp = Preprocessor::new();
     let mut tokens = Vec::new();
     let mut directives = Vec::new();
-    let b = text.as_bytes();
-    let mut i = 0;
-    let mut line = 1u32;
-    let mut line_start = true;
-    while i < b.len() {
-        let c = b[i];
-        if c == b'\n' {
-            line += 1;
-            line_start = true;
-            i += 1;
-            continue;
+    // Code lines not yet expanded: a macro call may span lines, never a directive.
+    let mut pending = Vec::new();
+    let mut lines = text.split('\n').enumerate();
+    while let Some((n, first)) = lines.next() {
+        let line = n as u32 + 1;
+        let mut logical = first.to_string();
+        while logical.ends_with('\\') {
+            logical.pop();
+            match lines.next() {
+                Some((_, next)) => logical.push_str(next),
+                None => break,
+            }
         }
-        if c.is_ascii_whitespace() {
-            i += 1;
+        let Some(body) = logical.trim_start().strip_prefix('#') else {
+            if pp.active() {
+                line_tokens(&logical, line, &mut pending)?;
+            }
             continue;
+        };
+        pp.expand(&pending, &mut tokens)?;
+        pending.clear();
+        let body = body.trim_start();
+        let word_len = body
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(body.len());
+        let (word, rest_text) = body.split_at(word_len);
+        // The tokens after the word, for the directives that read them; text in a group that
+        // is skipped need not be tokens.
+        let mut rest = Vec::new();
+        if ["define", "undef", "if", "ifdef", "ifndef", "elif"].contains(&word) {
+            let read = line_tokens(rest_text, line, &mut rest);
+            if pp.active() {
+                read?;
+            }
         }
-        if c == b'#' && line_start {
-            let end = text[i..].find('\n').map_or(b.len(), |n| i + n);
+        if let Directive::Keep = pp.directive(word, &rest, line)? {
             if !tokens.is_empty() {
                 return error(
                     line,
                     format!(
-                        "preprocessor line `{}` after code: only leading ones are kept",
-                        &text[i..end]
+                        "preprocessor line `#{}` after code: only leading ones are kept",
+                        body.trim()
                     ),
                 );
             }
-            directives.push(text[i..end].trim_end().to_string());
-            i = end;
-            continue;
-        }
-        line_start = false;
-        if c == b'/' && b.get(i + 1) == Some(&b'/') {
-            while i < b.len() && b[i] != b'\n' {
-                i += 1;
-            }
-            continue;
-        }
-        if c == b'/' && b.get(i + 1) == Some(&b'*') {
-            i += 2;
-            while i < b.len() && !(b[i] == b'*' && b.get(i + 1) == Some(&b'/')) {
-                if b[i] == b'\n' {
-                    line += 1;
-                }
-                i += 1;
-            }
-            i += 2;
-            continue;
-        }
-        if c.is_ascii_alphabetic() || c == b'_' {
-            let start = i;
-            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
-                i += 1;
-            }
-            tokens.push(Token {
-                tok: Tok::Ident(text[start..i].to_string()),
-                line,
-            });
-            continue;
-        }
-        if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) {
-            let (tok, len) = number(&text[i..]).ok_or_else(|| EsslError {
-                line,
-                message: format!("cannot read the number at `{}`", snippet(&text[i..])),
-            })?;
-            tokens.push(Token { tok, line });
-            i += len;
-            continue;
-        }
-        match PUNCTS.iter().find(|p| text[i..].starts_with(**p)) {
-            Some(p) => {
-                tokens.push(Token {
-                    tok: Tok::Punct(p),
-                    line,
-                });
-                i += p.len();
-            }
-            None => {
-                return error(
-                    line,
-                    format!("unexpected character `{}`", snippet(&text[i..])),
-                )
-            }
+            directives.push(format!("#{}", body.trim()));
         }
     }
+    pp.expand(&pending, &mut tokens)?;
+    pp.finish()?;
+    let line = text.split('\n').count() as u32;
     tokens.push(Token {
         tok: Tok::Eof,
         line,
+        glued: false,
     });
     Ok((tokens, directives))
+}
+
+/// The tokens of one line (no comments, no newline) into `out`.
+fn line_tokens(text: &str, line: u32, out: &mut Vec<Token>) -> Result<(), EsslError> {
+    let b = text.as_bytes();
+    let mut i = 0;
+    let mut glued = true;
+    while i < b.len() {
+        let c = b[i];
+        if c.is_ascii_whitespace() {
+            i += 1;
+            glued = false;
+            continue;
+        }
+        let (tok, len) = if c.is_ascii_alphabetic() || c == b'_' {
+            let len = b[i..]
+                .iter()
+                .take_while(|c| c.is_ascii_alphanumeric() || **c == b'_')
+                .count();
+            (Tok::Ident(text[i..i + len].to_string()), len)
+        } else if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit))
+        {
+            number(&text[i..]).ok_or_else(|| EsslError {
+                line,
+                message: format!("cannot read the number at `{}`", snippet(&text[i..])),
+            })?
+        } else {
+            match PUNCTS.iter().find(|p| text[i..].starts_with(**p)) {
+                Some(p) => (Tok::Punct(p), p.len()),
+                None => {
+                    return error(
+                        line,
+                        format!("unexpected character `{}`", snippet(&text[i..])),
+                    )
+                }
+            }
+        };
+        out.push(Token { tok, line, glued });
+        i += len;
+        glued = true;
+    }
+    Ok(())
 }
 
 fn snippet(s: &str) -> &str {

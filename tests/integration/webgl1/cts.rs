@@ -1,14 +1,15 @@
 //! GLSL ES 1.00 cases from the Khronos WebGL conformance suite (`tests/data/webgl1-cts/`, MIT
-//! licence, attribution in its README): every case goes through `webgl1::angle::translate` and
-//! the count of the uniforms it uses (`webgl1::link::check_uniforms`, what a browser's link
-//! counts) under tier `min` with the case's extensions granted and enabled, as `portloss check`
-//! does, and the verdict (compiles or is rejected) is compared with the suite's. The cases are
-//! part of the repository: a missing file is a failure, not a skip.
+//! licence, attribution in its README): every case goes through the function `portloss check`
+//! runs on a file (`webgl1::check::check_source`: ANGLE's validation and translation, then the
+//! count of the uniforms it uses, what a browser's link counts) under every built-in tier with
+//! the case's extensions granted and enabled, as `portloss check --ext` does, and the verdict
+//! (compiles or is rejected) is compared with the suite's. The cases are part of the
+//! repository: a missing file is a failure, not a skip.
 
 use portloss::profile::{Extension, Tier};
-use portloss::webgl1::angle::{translate, ShaderError, Stage};
-use portloss::webgl1::check::check_files;
-use portloss::webgl1::link::check_uniforms;
+use portloss::webgl1::angle::{translate, Stage};
+use portloss::webgl1::check::{check_files, check_source};
+use portloss::webgl1::link::{check_uniforms, UniformCount};
 
 const CASES: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -90,11 +91,12 @@ fn agreement(base: &Tier) -> (usize, usize, Vec<String>) {
             })
             .unwrap_or_default();
         let tier = base.clone().with_extensions(&exts);
-        let result: Result<_, ShaderError> = translate(stage, id, field("source"), &tier, &exts)
-            .and_then(|t| {
-                check_uniforms(stage, id, &t.code, &tier).map_err(|e| e.to_shader_error(stage))
-            });
+        let result = check_source(stage, id, field("source"), &tier, &exts);
         total += 1;
+        // Every accepted case's translation is read in full.
+        if let Some(w) = result.as_ref().ok().and_then(UniformCount::warning) {
+            exceptions.push(format!("{id} ({}): {w}", field("path")));
+        }
         if result.is_ok() == expect_compile {
             agree += 1;
         } else {
@@ -155,7 +157,8 @@ fn correct_full_passes_check_at_min() {
         &[],
     )
     .unwrap();
-    let used = check_uniforms(Stage::Vertex, "c", &t.code, &Tier::min()).unwrap();
+    let count = check_uniforms(Stage::Vertex, "c", &t.code, &Tier::min()).unwrap();
+    let used = count.used().expect("ANGLE's translation read");
     println!(
         "CorrectFull_vert.vert at min: {} of 128 rows used",
         used.rows_used
