@@ -343,6 +343,34 @@ mod tests {
     }
 
     #[test]
+    fn two_argument_atan_is_accepted_in_both_stages() {
+        let dir = tempfile::tempdir().unwrap();
+        let fs = dir.path().join("polar.frag");
+        std::fs::write(
+            &fs,
+            "precision mediump float;\nvarying vec2 v;\nvoid main() { gl_FragColor = vec4(atan(v.y, v.x)); }\n",
+        )
+        .unwrap();
+        let vs = dir.path().join("polar.vert");
+        std::fs::write(
+            &vs,
+            "attribute vec4 p;\nvarying vec2 v;\nvoid main() { v = vec2(atan(p.y, p.x)); gl_Position = p; }\n",
+        )
+        .unwrap();
+        for tier in Tier::BUILT_IN {
+            let tier = Tier::resolve(tier).unwrap();
+            let mut out = Vec::new();
+            let files = [fs.clone(), vs.clone()];
+            let ok = check_files(&files, None, &tier, &[], &mut out).unwrap();
+            let text = String::from_utf8(out).unwrap();
+            assert!(ok, "{text}");
+            assert_eq!(text.lines().count(), 2, "no warning: {text}");
+            let mut out = Vec::new();
+            assert!(check_program(&vs, &fs, &tier, &[], &mut out).unwrap());
+        }
+    }
+
+    #[test]
     fn ext_grants_and_enables() {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("d.frag");

@@ -468,4 +468,45 @@ mod tests {
         let p = check(&scalars).unwrap().used().unwrap().clone();
         assert_eq!((p.rows_used, p.components_used), (128, 200));
     }
+
+    #[test]
+    #[allow(clippy::result_large_err)]
+    fn a_translation_portloss_cannot_read_is_not_refused() {
+        let tier = Tier::min();
+        // Not ESSL any reader knows: the declared uniforms are counted instead.
+        let code = "uniform highp vec4 _ua[4];\nvoid main(){ @ }\n";
+        let count = check_uniforms(Stage::Fragment, "x.frag", code, &tier).unwrap();
+        let UniformCount::Unread { unread, declared } = &count else {
+            panic!("{count:?}")
+        };
+        assert_eq!(unread.line, 2);
+        assert_eq!(declared.as_ref().map(|p| p.rows_used), Some(4));
+        let w = count.warning().unwrap();
+        assert!(
+            w.contains("line 2 of ANGLE's translation") && w.contains("they fit"),
+            "{w}"
+        );
+        // Declared uniforms that do not fit: not counted, still not refused.
+        let code = "uniform highp vec4 _ua[40];\nvoid main(){ @ }\n";
+        let count = check_uniforms(Stage::Fragment, "x.frag", code, &tier).unwrap();
+        assert!(matches!(count, UniformCount::Unread { declared: None, .. }));
+        assert!(count.warning().unwrap().contains("not counted"));
+    }
+
+    #[test]
+    #[allow(clippy::result_large_err)]
+    fn emulated_builtins_are_read_and_their_uniforms_counted() {
+        use crate::webgl1::angle::translate;
+        let fs = "precision mediump float;\nuniform vec2 y;\nuniform vec2 x;\n\
+                  void main() { gl_FragColor = vec4(atan(y, x), 0.0, 1.0); }\n";
+        let t = translate(Stage::Fragment, "a.frag", fs, &Tier::min(), &[]).unwrap();
+        assert!(t.code.contains("atan_emu"), "{}", t.code);
+        let count = check_uniforms(Stage::Fragment, "a.frag", &t.code, &Tier::min()).unwrap();
+        assert_eq!(
+            count.used().map(|p| p.components_used),
+            Some(4),
+            "{count:?}"
+        );
+        assert_eq!(count.warning(), None);
+    }
 }

@@ -432,3 +432,65 @@ impl Eval<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::lex::{lex, Tok};
+
+    fn words(text: &str) -> Vec<String> {
+        let (tokens, _) = lex(text).unwrap();
+        tokens
+            .into_iter()
+            .filter_map(|t| match t.tok {
+                Tok::Ident(s) => Some(s),
+                Tok::Int(v) => Some(v.to_string()),
+                Tok::Punct(p) => Some(p.to_string()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn angle_emulation_header_and_macros() {
+        // What ANGLE writes before an emulated `atan(y, x)`.
+        let text = "#extension GL_EXT_frag_depth : enable\n\
+            // BEGIN: Generated code for built-in function emulation\n\
+            \n\
+            #if defined(GL_FRAGMENT_PRECISION_HIGH)\n\
+            #define emu_precision highp\n\
+            #else\n\
+            #define emu_precision mediump\n\
+            #endif\n\
+            emu_precision float atan_emu(emu_precision float y);\n";
+        let (tokens, directives) = lex(text).unwrap();
+        assert_eq!(directives, ["#extension GL_EXT_frag_depth : enable"]);
+        assert_eq!(tokens[0].tok, Tok::Ident("highp".into()));
+        assert_eq!(tokens[0].line, 9);
+        assert_eq!(
+            words("#define TWICE(x) ((x) + (x))\n#define N 2\nTWICE(N * a)\nTWICE (1)\n"),
+            [
+                "(", "(", "2", "*", "a", ")", "+", "(", "2", "*", "a", ")", ")", "(", "(", "1",
+                ")", "+", "(", "1", ")", ")"
+            ]
+        );
+        // A name that is not a macro's `(`: just a name; a self-reference stops.
+        assert_eq!(
+            words("#define F(x) x\n#define S S + 1\nF; S;"),
+            ["F", ";", "S", "+", "1", ";"]
+        );
+    }
+
+    #[test]
+    fn conditionals_decide_by_the_defined_macros() {
+        let text = "#define A 3\n#if A > 2 && !defined(B)\nyes1\n#elif 1\nno\n#else\nno\n#endif\n\
+                    #ifdef B\nno\n#elif A == 3\nyes2\n#endif\n#ifndef GL_ES\nno\n#endif\n\
+                    #undef A\n#ifdef A\nno\n#endif\n#if __VERSION__ == 100\nyes3 __LINE__\n#endif\n";
+        assert_eq!(words(text), ["yes1", "yes2", "yes3", "22"]);
+        let e = lex("#if UNKNOWN\n#endif\n").unwrap_err();
+        assert!(e.message.contains("`UNKNOWN` in `#if`"), "{e}");
+        assert_eq!(lex("x;\n#if 1\n").unwrap_err().line, 2);
+        assert_eq!(lex("#endif\n").unwrap_err().line, 1);
+        // A skipped group's text need not be tokens.
+        assert_eq!(words("#if 0\n#define X @\n$\n#endif\nok"), ["ok"]);
+    }
+}
