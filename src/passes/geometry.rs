@@ -4,6 +4,7 @@
 //! Without them (WebGL 1 `min`, `mobile`) the documented fallback draws the geometry twice into
 //! RGBA8 targets: normals as n·0.5+0.5, and linear depth / far packed into four bytes.
 
+use super::port::{Capability, Cause, Fallback, PortChange};
 use super::{FrameParams, PassId, PassRecord};
 use crate::measure::image_diff::Image;
 use crate::profile::ProfileKind;
@@ -111,14 +112,21 @@ impl GeometryPass {
     }
 
     pub fn record(&self, gpu: &dyn Gpu, mesh: &GpuMesh) -> PassRecord {
-        let fallback = match self.layout {
-            GBufferLayout::Float => None,
-            GBufferLayout::Rgba8Packed => Some(
-                "no float colour targets (needs OES_texture_float + WEBGL_color_buffer_float): \
-                 normals in RGBA8 (8 bits a channel) and linear depth / far packed into RGBA8 \
-                 (about 24 bits with highp, about 11 where mediump is fp16); geometry drawn twice"
-                    .to_string(),
-            ),
+        let fallbacks = match self.layout {
+            GBufferLayout::Float => vec![],
+            GBufferLayout::Rgba8Packed => vec![
+                Fallback::new(
+                    PortChange::FloatTargetsToRgba8Packing,
+                    Cause::tier(Capability::FloatColourTargets),
+                    "normals in RGBA8 (8 bits a channel) and linear depth / far packed into \
+                     RGBA8 (about 24 bits with highp, about 11 where mediump is fp16)",
+                ),
+                Fallback::new(
+                    PortChange::GeometryDrawnTwice,
+                    Cause::tier(Capability::FloatColourTargets),
+                    "the geometry drawn twice, once into each RGBA8 target",
+                ),
+            ],
         };
         let mut params = json!({
             "gbuffer": match self.layout {
@@ -141,7 +149,7 @@ impl GeometryPass {
         }
         PassRecord {
             pass: PassId::Geometry,
-            fallback,
+            fallbacks,
             params,
         }
     }

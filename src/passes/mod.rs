@@ -1,10 +1,12 @@
 //! The pass list, built from what a scene needs and nothing more (docs/DESIGN.md §2), and the passes.
 //!
 //! Each pass is written once against [`crate::render::Gpu`]; where a profile lacks a feature the
-//! pass picks its documented fallback and says so in [`PassRecord::fallback`].
+//! pass picks its documented fallback and says so in [`PassRecord::fallbacks`] (as data:
+//! [`port`]).
 
 pub mod ao;
 pub mod geometry;
+pub mod port;
 pub mod shade;
 pub mod tess_instanced;
 pub mod tess_vs;
@@ -12,6 +14,7 @@ pub mod tessellate;
 
 use crate::scene::AoMethod;
 use glam::{Mat3, Mat4};
+use port::Fallback;
 use serde::{Deserialize, Serialize};
 
 /// A pass of the pipeline: the one name the plan, the records and the timers use. Serialized as
@@ -189,8 +192,9 @@ impl FrameParams {
 #[derive(Debug, Clone, Serialize)]
 pub struct PassRecord {
     pub pass: PassId,
-    /// The fallback this profile needed, and why; None when the pass ran as designed.
-    pub fallback: Option<String>,
+    /// The changes this profile needed, each with what forced it; empty when the pass ran as
+    /// designed.
+    pub fallbacks: Vec<Fallback>,
     pub params: serde_json::Value,
 }
 

@@ -43,7 +43,7 @@ impl ShadePass {
     pub fn record(&self) -> PassRecord {
         PassRecord {
             pass: PassId::Shade,
-            fallback: None,
+            fallbacks: vec![],
             params: json!({
                 "light_dir_view": [0.3, 0.5, 0.8],
                 "albedo": [0.80, 0.78, 0.74],

@@ -14,6 +14,7 @@
 //! (OpenGL ES 3 has no `glGetBufferSubData`).
 
 use super::geometry::Surface;
+use super::port::{Capability, Cause, Fallback, PortChange};
 use super::tess_vs::{lattice_coords, VsCapture};
 use super::{tessellate, PassId, PassRecord};
 use crate::render::native::NativeGpu;
@@ -104,12 +105,16 @@ pub fn surface(gpu: &mut dyn Gpu, mesh: &Mesh, level: u32) -> Result<(Mesh, Surf
     let per_patch = lattice.triangles.len() as u64;
     let record = PassRecord {
         pass: PassId::Tessellate,
-        fallback: Some(
-            "WebGL 2 has no tessellation shaders: the original PN patch evaluated in the vertex \
-             shader on the lattice of L midpoint splits, one instance a patch, its corners \
-             fetched from a float texture by gl_InstanceID (runs inside the geometry pass)"
-                .into(),
-        ),
+        fallbacks: vec![Fallback::new(
+            PortChange::TessellationInVertexShader,
+            Cause::api(
+                Capability::TessellationShaders,
+                crate::webgl2::NO_TESSELLATION.id,
+            ),
+            "the original PN patch evaluated in the vertex shader on the lattice of L midpoint \
+             splits, one instance a patch, its corners fetched from a float texture by \
+             gl_InstanceID (runs inside the geometry pass)",
+        )],
         params: serde_json::json!({
             "path": "vertex-shader lattice, instanced (drawElementsInstanced)",
             "level": level,

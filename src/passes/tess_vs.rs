@@ -35,6 +35,7 @@
 use std::cell::Cell;
 
 use super::geometry::GeometryPass;
+use super::port::{Capability, Cause, Fallback, PortChange};
 use super::{FrameParams, PassId, PassRecord};
 use crate::profile::Extension;
 use crate::render::webgl1::Webgl1Gpu;
@@ -103,6 +104,8 @@ pub struct VertexShaderTess {
     feed: VsFeed,
     /// Why this feed was chosen (for the record).
     why: String,
+    /// What chose the replicated feed: the tier (no instancing) or the command.
+    replicated_by: Cause,
     patches: usize,
     /// 19 floats a patch (CPU copy: the replicated buffers are built from it per level).
     corners: Vec<f32>,
@@ -216,6 +219,10 @@ impl VertexShaderTess {
             .gate_ref()
             .enabled_extensions()
             .contains(&Extension::ANGLE_instanced_arrays);
+        let replicated_by = match feed {
+            Some(VsFeed::Replicated) => Cause::Asked,
+            _ => Cause::tier(Capability::Instancing),
+        };
         let (feed, why) = match (feed, has_instancing) {
             (None | Some(VsFeed::Instanced), true) => (
                 VsFeed::Instanced,
@@ -248,6 +255,7 @@ impl VertexShaderTess {
             capture_program: Cell::new(None),
             feed,
             why,
+            replicated_by,
             patches: mesh.triangle_count(),
             corners,
             corner_buffer: None,
@@ -564,17 +572,21 @@ impl VertexShaderTess {
 
     /// The run record of this pass at `level`.
     pub fn record(&self, level: u32) -> PassRecord {
-        let fallback = match self.feed {
-            VsFeed::Instanced => None,
-            VsFeed::Replicated => Some(format!(
-                "no instancing: {}; {} vertices of 92 bytes at level {level}",
-                self.why,
-                self.vertices_per_frame(level)
-            )),
+        let fallbacks = match self.feed {
+            VsFeed::Instanced => vec![],
+            VsFeed::Replicated => vec![Fallback::new(
+                PortChange::InstancingToReplicatedVertices,
+                self.replicated_by.clone(),
+                format!(
+                    "{}; {} vertices of 92 bytes at level {level}",
+                    self.why,
+                    self.vertices_per_frame(level)
+                ),
+            )],
         };
         PassRecord {
             pass: PassId::Tessellate,
-            fallback,
+            fallbacks,
             params: json!({
                 "path": "vertex-shader",
                 "feed": self.feed.name(),

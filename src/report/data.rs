@@ -4,6 +4,7 @@
 //! `report.html` a run writes are one code path. Figures are `Option<f64>`: a NaN is written to
 //! JSON as null, and the report shows it as missing rather than refusing the file.
 
+use crate::passes::port::Fallback;
 use crate::passes::PassId;
 use crate::profile::{ProfileKind, Tier};
 use crate::scene::AoMethod;
@@ -117,7 +118,10 @@ impl ProfileData {
 #[derive(Debug, Clone, Deserialize)]
 pub struct PassRecordData {
     pub pass: PassId,
-    pub fallback: Option<String>,
+    /// What the port changed, as [`crate::passes::PassRecord`] writes it (absent in runs
+    /// before the changes were typed: those show none).
+    #[serde(default)]
+    pub fallbacks: Vec<Fallback>,
     pub params: serde_json::Value,
 }
 

@@ -4,13 +4,16 @@
 //! writes one beside its outputs (`report.html`); `portloss report DIR...` merges several
 //! folders, e.g. one run per tier, scene by scene.
 //!
-//! [`data`] reads the records, [`page`] lays out the sections, [`html`] escapes and embeds,
-//! [`svg`] draws the plots.
+//! [`data`] reads the records, [`model`] concludes from them (so far: what the port changes),
+//! [`views`] shows those conclusions section by section, [`page`] lays out the rest of the
+//! sections, [`html`] escapes and embeds, [`svg`] draws the plots.
 
 pub mod data;
 pub mod html;
+pub mod model;
 pub mod page;
 pub mod svg;
+pub mod views;
 
 use anyhow::{bail, Context, Result};
 use data::{RunData, StiffData, SweepData};

@@ -9,8 +9,11 @@ use super::data::{
     TimeData,
 };
 use super::html::{esc, image_uri, list, num, para, Cell, Table};
+use super::model::{self, causes, fallbacks_of, ProfileRecords, Section};
 use super::svg::{self, Point, Series};
+use super::views;
 use super::{Input, Record};
+use crate::passes::port::{Fallback, PortChange};
 use crate::passes::PassId;
 use crate::profile::{FloatModel, Precision, ProfileKind, StagePrecision, Tier};
 use crate::scene::AoMethod;
@@ -37,42 +40,6 @@ const SCRIPT: &str = "for (const img of document.querySelectorAll('img[data-togg
   img.addEventListener('pointerdown', () => { img.src = other.src; });\n\
   for (const e of ['pointerup', 'pointerleave']) img.addEventListener(e, () => { img.src = own; });\n\
 }\n";
-
-/// The changes a port to WebGL 1 makes, each found in a fallback record by these words.
-const CHANGES: [(&str, &[&str]); 7] = [
-    (
-        "texelFetch → texture2D at texel centres (UV sampling, NEAREST)",
-        &["texelFetch"],
-    ),
-    (
-        "texture array layer → separate textures, the slice chosen by an if-else chain",
-        &["texture arrays", "if-else"],
-    ),
-    (
-        "multiple render targets → repeated draws",
-        &["single-target draws", "drawn twice"],
-    ),
-    ("float targets → values packed into RGBA8", &["RGBA8"]),
-    ("one-channel R32F → four-channel RGBA float", &["R32F"]),
-    (
-        "tessellation shaders → PN evaluated on the CPU, in the vertex shader or in a compute pass",
-        &["tessellation shaders", "no instancing"],
-    ),
-    (
-        "loop bounds → constants (#define)",
-        &["constant loop bound"],
-    ),
-];
-
-/// What every pass changes under webgpu, beside the fallbacks the table lists.
-const WEBGPU_CHANGES: &str = "Under webgpu every pass is its WGSL port (wgsl/, the same math as \
-    glsl_shared/, validated by naga with WebGPU's rules and run here through naga's GLSL on the \
-    OpenGL 4.5 context): texelFetch → textureLoad; loose uniforms → one uniform buffer a stage \
-    (a bind group); #define constants → pipeline-overridable constants; WebGPU's framebuffer and \
-    textures count rows from the top, so each entry file turns @builtin(position) into gl4's y-up \
-    pixel and reads textures at flipped rows (wgsl/texel.wgsl); clip-space depth is [0, w], so \
-    the geometry pass's vertex stage maps gl4's projection onto it. The timings are naga's GLSL on \
-    this machine's driver, not a browser's WebGPU.";
 
 /// One run as the page uses it.
 #[derive(Clone, Copy)]
@@ -156,9 +123,6 @@ struct Scene<'a> {
     sweeps: Vec<Sweep<'a>>,
 }
 
-/// A part of the frame: the passes every method shares (`None`) or one AO method's.
-type Section = Option<AoMethod>;
-
 fn times(p: &ProfileData, section: Section) -> &[TimeData] {
     match section {
         None => &p.times,
@@ -180,29 +144,10 @@ fn median(p: Option<&ProfileData>, section: Section, pass: PassId) -> Option<f64
         .and_then(|t| t.median_ms)
 }
 
-fn fallback(p: Option<&ProfileData>, section: Section, pass: PassId) -> Option<&str> {
-    records(p?, section)
-        .iter()
-        .find(|r| r.pass == pass)
-        .and_then(|r| r.fallback.as_deref())
-}
-
-/// A fallback record reads "what forced it: what ran instead"; split at the first ": ".
-fn split_fallback(text: &str) -> (&str, &str) {
-    match text.split_once(": ") {
-        Some((why, what)) => (why, what),
-        None => ("", text),
-    }
-}
-
-/// What forced a fallback, said plainly: a record that only says "WebGL 1" means the language
-/// or the API itself, whatever the tier.
-fn forced_by(why: &str) -> String {
-    if why == "WebGL 1" {
-        "WebGL 1 itself (GLSL ES 1.00 / the WebGL 1 API, at every tier)".into()
-    } else {
-        why.to_string()
-    }
+/// What profile `p` changed in `pass` of `section`.
+fn fallbacks(p: Option<&ProfileData>, section: Section, pass: PassId) -> &[Fallback] {
+    p.map(|p| fallbacks_of(records(p, section), pass))
+        .unwrap_or_default()
 }
 
 fn section_name(section: Section) -> String {
@@ -519,7 +464,7 @@ fn summary(r: &Run) -> String {
             .map(|&sec| {
                 records(w, sec)
                     .iter()
-                    .filter(|x| x.fallback.is_some())
+                    .filter(|x| !x.fallbacks.is_empty())
                     .count()
             })
             .sum::<usize>();
@@ -576,11 +521,7 @@ fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String
             // Where the profiles tessellate differently, the largest angles are at silhouettes
             // one profile's surface covers and the other's just misses: say so beside them.
             let why = if r.passes(None).contains(&PassId::Tessellate) {
-                let on = match kind {
-                    ProfileKind::Webgl2 => "in the vertex shader on the lattice",
-                    ProfileKind::Webgpu => "in a WGSL compute pass on the lattice",
-                    _ => "on the CPU lattice",
-                };
+                let on = tessellated_on(r.profile(kind));
                 format!(
                     " (gl4 tessellates in hardware, {kind} {on}: the surfaces differ slightly, \
                      so at a silhouette a pixel can see the object under one profile and the \
@@ -610,6 +551,18 @@ fn quality(r: &Run, kind: ProfileKind, section: Section, pass: PassId) -> String
         _ => None,
     };
     text.unwrap_or_else(|| "not measured alone".into())
+}
+
+/// Where profile `p` evaluated the PN surface, from its tessellate record.
+fn tessellated_on(p: Option<&ProfileData>) -> &'static str {
+    let changes = fallbacks(p, None, PassId::Tessellate);
+    let path = changes.iter().find_map(|f| match f.kind {
+        PortChange::TessellationOnCpu => Some("on the CPU lattice"),
+        PortChange::TessellationInVertexShader => Some("in the vertex shader on the lattice"),
+        PortChange::TessellationInComputePass => Some("in a compute pass on the lattice"),
+        _ => None,
+    });
+    path.unwrap_or("on the lattice")
 }
 
 /// One cell for every profile compared with gl4: the text alone when there is one profile,
@@ -746,10 +699,9 @@ fn verdict(runs: &[Run]) -> Table {
         for section in r.sections() {
             let rank = sections.iter().position(|s| *s == section).unwrap_or(0);
             for pass in r.passes(section) {
-                let fallbacks: Vec<(ProfileKind, &str)> = compared
+                let any_fallback = compared
                     .iter()
-                    .filter_map(|&k| Some((k, fallback(r.profile(k), section, pass)?)))
-                    .collect();
+                    .any(|&k| !fallbacks(r.profile(k), section, pass).is_empty());
                 let truth = match section {
                     Some(m) if pass == PassId::from(m) => vs_truth(r, m),
                     _ => "—".into(),
@@ -763,17 +715,28 @@ fn verdict(runs: &[Run]) -> Table {
                     truth.into(),
                 ];
                 cells.extend(timed(&|p| median(p, section, pass)));
-                // (what forced it, what ran instead) of profile k's fallback, if it had one.
-                let split = |k: ProfileKind| {
-                    fallbacks
-                        .iter()
-                        .find(|(f, _)| *f == k)
-                        .map(|(_, t)| split_fallback(t))
+                // What profile k ran instead (the records' words), and what forced it.
+                let what = |k| {
+                    let f = fallbacks(r.profile(k), section, pass);
+                    if f.is_empty() {
+                        return "none: as on gl4".to_string();
+                    }
+                    f.iter()
+                        .map(|f| f.detail.as_str())
+                        .collect::<Vec<_>>()
+                        .join("; ")
                 };
-                let what = |k| split(k).map_or("none: as on gl4".into(), |(_, w)| w.to_string());
-                let why = |k| split(k).map_or(String::new(), |(w, _)| forced_by(w));
+                let why = |k| {
+                    let p = r.profile(k);
+                    let tier = p.and_then(|p| p.tier_name()).unwrap_or("—");
+                    causes(fallbacks(p, section, pass))
+                        .into_iter()
+                        .map(|c| views::changes::cause_text(c, k, tier))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                };
                 cells.push(per_profile(&compared, what).into());
-                cells.push(if fallbacks.is_empty() {
+                cells.push(if !any_fallback {
                     String::new().into()
                 } else {
                     per_profile(&compared, why).into()
@@ -1238,103 +1201,34 @@ fn time_bars(index: usize, runs: &[Run]) -> String {
     )
 }
 
-/// The changes webgl1's fallbacks make, by kind, per pass and tier.
-/// The changes each web profile's fallbacks make, found in their records; where webgl1 and
-/// webgl2 ran together, which of webgl1's vanish under webgl2 and which remain.
+/// The changes each web profile's fallbacks make, from their records' kinds and causes.
 fn port_changes(runs: &[Run]) -> String {
-    let mut t = Table::new(
-        "changes",
-        &[
-            "what the port changes",
-            "profile",
-            "pass",
-            "AO method",
-            "tier",
-            "why (from the record)",
-        ],
-    );
-    let mut s = String::new();
-    for r in runs {
-        let mut used_by: Vec<(ProfileKind, Vec<bool>)> = Vec::new();
-        for kind in r.compared() {
-            let Some(w) = r.profile(kind) else { continue };
-            let mut used = vec![false; CHANGES.len()];
-            for section in r.sections() {
-                for rec in records(w, section) {
-                    let Some(text) = rec.fallback.as_deref() else {
-                        continue;
-                    };
-                    for (k, (change, words)) in CHANGES.iter().enumerate() {
-                        if words.iter().any(|word| text.contains(word)) {
-                            used[k] = true;
-                            t.row(vec![
-                                (*change).into(),
-                                kind.name().into(),
-                                rec.pass.name().into(),
-                                section_name(section).into(),
-                                w.tier_name().unwrap_or("—").into(),
-                                Cell {
-                                    text: forced_by(split_fallback(text).0),
-                                    title: Some(text.to_string()),
-                                },
-                            ]);
-                        }
-                    }
-                }
-            }
-            let unused: Vec<String> = CHANGES
-                .iter()
-                .zip(&used)
-                .filter(|(_, u)| !**u)
-                .map(|((c, _), _)| c.to_string())
-                .collect();
-            if !unused.is_empty() {
-                s += &para(&format!(
-                    "Not needed under {kind} at tier {} in this scene: {}.",
-                    w.tier_name().unwrap_or("—"),
-                    unused.join("; ")
-                ));
-            }
-            used_by.push((kind, used));
-        }
-        let of = |k: ProfileKind| used_by.iter().find(|(p, _)| *p == k).map(|(_, u)| u);
-        if let (Some(w1), Some(w2)) = (of(ProfileKind::Webgl1), of(ProfileKind::Webgl2)) {
-            let changes = |keep: bool| -> Vec<&str> {
-                CHANGES
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| w1[*k] && w2[*k] == keep)
-                    .map(|(_, (c, _))| *c)
-                    .collect()
-            };
-            let (vanish, remain) = (changes(false), changes(true));
-            s += &para(&format!(
-                "webgl1's changes under webgl2: {} vanish ({}); {} remain ({}).",
-                vanish.len(),
-                if vanish.is_empty() {
-                    "none".to_string()
-                } else {
-                    vanish.join("; ")
-                },
-                remain.len(),
-                if remain.is_empty() {
-                    "none".to_string()
-                } else {
-                    remain.join("; ")
-                }
-            ));
-        }
-    }
-    if runs
+    let changes: Vec<model::RunChanges> = runs
         .iter()
-        .any(|r| r.profile(ProfileKind::Webgpu).is_some())
-    {
-        s += &para(WEBGPU_CHANGES);
-    }
-    if t.is_empty() {
-        return para("Every web profile ran every pass as gl4 does: no fallback was needed.") + &s;
-    }
-    t.html() + &s
+        .map(|r| {
+            let profiles: Vec<ProfileRecords> = r
+                .compared()
+                .into_iter()
+                .filter_map(|kind| {
+                    let p = r.profile(kind)?;
+                    Some(ProfileRecords {
+                        profile: kind,
+                        tier: p.tier_name().unwrap_or("—"),
+                        sections: r
+                            .sections()
+                            .into_iter()
+                            .map(|s| (s, records(p, s)))
+                            .collect(),
+                    })
+                })
+                .collect();
+            model::port_changes(&profiles)
+        })
+        .collect();
+    let webgpu = runs
+        .iter()
+        .any(|r| r.profile(ProfileKind::Webgpu).is_some());
+    views::changes::html(&changes, webgpu)
 }
 
 /// Contexts, driver, clock, frames, tiers and what the times mean on this machine.

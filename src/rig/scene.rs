@@ -7,6 +7,7 @@
 use super::Rig;
 use crate::measure::timing::{OutsideFrame, OutsideFrameTime};
 use crate::passes::geometry::{GBufferData, GeometryPass, Surface};
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::tess_instanced;
 use crate::passes::tessellate::{self, Gl4TessCounts};
 use crate::passes::{FrameParams, PassId, PassRecord};
@@ -153,7 +154,7 @@ fn gl4_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, lattice_level: u32) -> Res
         },
         record: PassRecord {
             pass: PassId::Tessellate,
-            fallback: None,
+            fallbacks: vec![],
             params: serde_json::json!({
                 "path": "hardware: GL_PATCHES, pn.tesc sets the levels, pn.tese evaluates the PN patch (runs inside the geometry pass)",
                 "spacing": spacing.glsl(),
@@ -189,11 +190,15 @@ fn webgl1_tessellation(
         surface: Surface::Triangles,
         record: PassRecord {
             pass: PassId::Tessellate,
-            fallback: Some(
-                "WebGL 1 has no tessellation shaders: the original PN patch evaluated on the CPU on the \
-                 lattice of L midpoint splits (one-shot), uploaded as triangles"
-                    .into(),
-            ),
+            fallbacks: vec![Fallback::new(
+                PortChange::TessellationOnCpu,
+                Cause::api(
+                    Capability::TessellationShaders,
+                    crate::webgl1::rules::NO_TESSELLATION.id,
+                ),
+                "the original PN patch evaluated on the CPU on the lattice of L midpoint splits \
+                 (one-shot), uploaded as triangles",
+            )],
             params: serde_json::json!({
                 "path": "cpu lattice, one-shot",
                 "level": level,
@@ -238,11 +243,11 @@ fn webgpu_tessellation(gpu: &mut NativeGpu, mesh: &Mesh, level: u32) -> Result<T
     Ok(Tessellation {
         record: PassRecord {
             pass: PassId::Tessellate,
-            fallback: Some(
-                "WebGPU has no tessellation shaders: PN evaluated by a WGSL compute pass on the \
-                 lattice, written to a storage buffer"
-                    .into(),
-            ),
+            fallbacks: vec![Fallback::new(
+                PortChange::TessellationInComputePass,
+                Cause::api_without_rule(Capability::TessellationShaders),
+                "PN evaluated by a WGSL compute pass on the lattice, written to a storage buffer",
+            )],
             params: serde_json::json!({
                 "path": "WGSL compute pass (wgsl/pn_compute.wgsl through naga's GLSL 4.30): one \
                          invocation per (patch, lattice point) into a storage buffer, read back and \

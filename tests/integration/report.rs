@@ -101,7 +101,12 @@ fn an_ao_runs_report_has_every_section_a_row_per_pass_and_reads_back_from_its_fo
     }
     assert!(html.contains("shade: AO scenes end in the composite pass"));
     // The tessellation fallback and what forced it.
-    assert!(rows_of(verdict, "tessellate")[0].contains("WebGL 1 has no tessellation shaders"));
+    let tess = rows_of(verdict, "tessellate")[0];
+    assert!(
+        tess.contains("webgl1 itself, at every tier: no tessellation shaders"),
+        "{tess}"
+    );
+    assert!(tess.contains("evaluated on the CPU"), "{tess}");
     // Self-contained: every image inline, nothing fetched.
     let images = html.matches("<img ").count();
     assert_eq!(

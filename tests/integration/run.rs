@@ -122,12 +122,26 @@ fn run_record_names_passes_fallbacks_times_and_differences() {
             .cloned()
             .unwrap()
     };
+    // Each fallback as its kind, its cause and the sentence.
+    let kinds = |record: &serde_json::Value| -> Vec<String> {
+        record["fallbacks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["kind"].as_str().unwrap().to_string())
+            .collect()
+    };
     let geometry = pass(1, "geometry");
-    assert!(
-        geometry["fallback"].as_str().unwrap().contains("RGBA8"),
+    assert_eq!(
+        kinds(&geometry),
+        ["float-targets-to-rgba8-packing", "geometry-drawn-twice"],
         "min has no float targets: {geometry}"
     );
-    assert!(pass(0, "geometry")["fallback"].is_null());
+    let packed = &geometry["fallbacks"][0];
+    assert_eq!(packed["cause"]["by"], "tier");
+    assert_eq!(packed["cause"]["lacks"], "float-colour-targets");
+    assert!(packed["detail"].as_str().unwrap().contains("RGBA8"));
+    assert!(kinds(&pass(0, "geometry")).is_empty());
     // The tessellate pass: hardware on gl4, paired by triangle count; the CPU lattice on webgl1.
     let hw = pass(0, "tessellate");
     assert_eq!(hw["params"]["paired_with_webgl1_lattice_level"], 3);
@@ -136,7 +150,12 @@ fn run_record_names_passes_fallbacks_times_and_differences() {
         .unwrap()
         .contains("nearest triangle count"));
     let cpu = pass(1, "tessellate");
-    assert!(cpu["fallback"].as_str().unwrap().contains("CPU"));
+    assert_eq!(kinds(&cpu), ["tessellation-on-cpu"]);
+    assert_eq!(cpu["fallbacks"][0]["cause"]["rule"], "no-tessellation");
+    assert!(cpu["fallbacks"][0]["detail"]
+        .as_str()
+        .unwrap()
+        .contains("CPU"));
     assert_eq!(cpu["params"]["triangles_per_patch"], 64);
     let outside: Vec<&str> = profiles[1]["outside_frame"]
         .as_array()

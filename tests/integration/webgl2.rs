@@ -3,6 +3,7 @@
 //! gate refuses, each with its rule.
 
 use crate::support::run_all;
+use portloss::passes::port::PortChange;
 use portloss::passes::PassId;
 use portloss::render::{ColorFormat, ShaderSource};
 use portloss::rig::{Rig, Under};
@@ -65,11 +66,7 @@ fn hbao_plus_under_webgl2_matches_gl4_on_hall_in_a_run_of_every_profile() {
     let hbao_plus = &webgl2.ao[0];
     assert_eq!(hbao_plus.method, AoMethod::HbaoPlus);
     for record in &hbao_plus.passes {
-        assert_eq!(
-            record.fallback, None,
-            "{:?}: {}",
-            record.pass, record.params
-        );
+        assert_eq!(record.fallbacks, [], "{:?}: {}", record.pass, record.params);
     }
     assert!(hbao_plus.passes.iter().any(|r| r.pass == PassId::HbaoPlus));
 
@@ -324,8 +321,16 @@ fn the_webgl2_and_webgpu_lattices_draw_webgl1s_cpu_lattice() {
     );
     let webgl1 = &summary.profiles[1];
     for (k, path, triangles) in [
-        (2, "in the vertex shader", "triangles_per_patch"),
-        (3, "compute pass", "lattice_triangles_per_patch"),
+        (
+            2,
+            PortChange::TessellationInVertexShader,
+            "triangles_per_patch",
+        ),
+        (
+            3,
+            PortChange::TessellationInComputePass,
+            "lattice_triangles_per_patch",
+        ),
     ] {
         let web = &summary.profiles[k];
         let tess = web
@@ -333,7 +338,8 @@ fn the_webgl2_and_webgpu_lattices_draw_webgl1s_cpu_lattice() {
             .iter()
             .find(|r| r.pass == PassId::Tessellate)
             .expect("a tessellate record");
-        assert!(tess.fallback.as_deref().unwrap().contains(path), "{tess:?}");
+        let kinds: Vec<PortChange> = tess.fallbacks.iter().map(|f| f.kind).collect();
+        assert_eq!(kinds, [path], "{tess:?}");
         assert_eq!(tess.params[triangles], 64, "{tess:?}");
         let d = portloss::passes::geometry::compare(&webgl1.gbuffer, &web.gbuffer);
         println!(

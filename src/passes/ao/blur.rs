@@ -5,7 +5,6 @@
 
 use super::{draw_fullscreen_pass, fullscreen_program, AoParams, Storage, ViewUniforms};
 use crate::passes::{PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::json;
@@ -90,17 +89,15 @@ impl BlurPass {
 
     pub fn record(&self) -> PassRecord {
         let a = &self.params;
-        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
-            format!(
-                "WebGL 1: constant loop bound (BLUR_RADIUS = {} as a #define), texture2D at texel \
-                 centres (NEAREST); AO targets {}",
-                a.blur_radius,
-                self.storage.ao_description()
-            )
-        });
+        let s = &self.storage;
+        let fallbacks = [
+            s.loop_bounds(&format!("BLUR_RADIUS = {}", a.blur_radius)),
+            s.texel_reads(),
+            s.ao_targets(),
+        ];
         PassRecord {
             pass: PassId::Blur,
-            fallback,
+            fallbacks: fallbacks.into_iter().flatten().collect(),
             params: json!({
                 "passes": ["x", "y"],
                 "radius_pixels": a.blur_radius,

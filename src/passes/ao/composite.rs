@@ -3,8 +3,8 @@
 
 use super::{draw_fullscreen_pass, fullscreen_program, target_size, Storage};
 use crate::passes::geometry::GeometryPass;
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::{ColorFormat, Gpu, Program, Target};
 use anyhow::Result;
 use serde_json::json;
@@ -48,18 +48,19 @@ impl CompositePass {
     }
 
     pub fn record(&self) -> PassRecord {
-        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
-            if self.storage.normals_packed {
-                "WebGL 1: texture2D at texel centres (NEAREST); normals from the RGBA8 G-buffer \
-                 (8 bits a component)"
-                    .to_string()
-            } else {
-                "WebGL 1: texture2D at texel centres (NEAREST) instead of texelFetch".to_string()
-            }
+        let packed = self.storage.normals_packed.then(|| {
+            Fallback::new(
+                PortChange::FloatTargetsToRgba8Packing,
+                Cause::tier(Capability::FloatColourTargets),
+                "normals from the RGBA8 G-buffer (8 bits a component)",
+            )
         });
         PassRecord {
             pass: PassId::Composite,
-            fallback,
+            fallbacks: [self.storage.texel_reads(), packed]
+                .into_iter()
+                .flatten()
+                .collect(),
             params: json!({
                 "output": "RGBA8: albedo * (ambient + diffuse * max(n . l, 0)) * AO",
                 "light_dir_view": [0.3, 0.5, 0.8],

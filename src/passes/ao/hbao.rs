@@ -26,7 +26,6 @@ use super::{
     draw_fullscreen_pass, fullscreen_program, table_texture, AoParams, Storage, ViewUniforms,
 };
 use crate::passes::{PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::{json, Value};
@@ -157,23 +156,22 @@ impl HbaoPass {
 
     pub fn record(&self) -> PassRecord {
         let a = &self.params;
-        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
-            format!(
-                "WebGL 1: constant loop bounds (DIRECTIONS = {}, STEPS = {} as #defines), \
-                 texture2D at texel centres (NEAREST) instead of texelFetch, floor(x + 0.5) for \
-                 round (gl4 uses the same); jitter in {}",
-                a.hbao_directions,
-                a.hbao_steps,
-                self.storage.tables_description()
-            )
-        });
+        let s = &self.storage;
+        let fallbacks = [
+            s.loop_bounds(&format!(
+                "DIRECTIONS = {}, STEPS = {}",
+                a.hbao_directions, a.hbao_steps
+            )),
+            s.texel_reads(),
+            s.tables("jitter"),
+        ];
         let mut params = horizon_json(a);
         params["jitter"] = json!("4x4 texture read at gl_FragCoord mod 4");
         params["tables"] = self.tables.jitter_json();
         params["storage"] = self.storage.json();
         PassRecord {
             pass: PassId::Hbao,
-            fallback,
+            fallbacks: fallbacks.into_iter().flatten().collect(),
             params,
         }
     }

@@ -26,9 +26,11 @@ use super::{
     fullscreen_program, set_uniforms, size_vec4, target_size, AoParams, DepthStorage, Storage,
     ViewUniforms,
 };
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{PassId, PassRecord};
 use crate::render::{ColorFormat, Gpu, LayerTarget, Program, Target, TextureArray, Uniform};
 use crate::thesis::faults::ThesisFault;
+use crate::webgl1::rules;
 use anyhow::{bail, Result};
 use serde_json::json;
 
@@ -393,46 +395,73 @@ impl HbaoPlusPass {
     pub fn record(&self) -> PassRecord {
         let (de, sl, re) = self.draw_calls();
         let (qw, qh) = self.quarter;
-        let fallback = match &self.backend {
-            Backend::Array { .. } => None,
-            Backend::Slices {
-                mrt,
-                slices_per_pass,
-                units,
-                ..
-            } => {
-                let deinterleave = if *mrt > 1 {
-                    format!("deinterleave through WEBGL_draw_buffers, {mrt} render targets a draw, {de} draws")
-                } else {
-                    "no WEBGL_draw_buffers (the tier does not grant it): deinterleave in 16 \
-                     single-target draws"
-                        .to_string()
-                };
-                let reinterleave = if *slices_per_pass == 16 {
-                    "reinterleave in one pass choosing among 16 samplers by an if-else chain"
-                        .to_string()
-                } else {
+        let mut fallbacks = Vec::new();
+        if let Backend::Slices {
+            mrt,
+            slices_per_pass,
+            units,
+            ..
+        } = &self.backend
+        {
+            let depth = match self.storage.depth {
+                DepthStorage::Rgba8Packed => "RGBA8-packed depth / far (copied bytes)",
+                _ => "float depth in .x of RGBA float textures",
+            };
+            let deinterleave = if *mrt > 1 {
+                format!("through WEBGL_draw_buffers, {mrt} render targets a draw, {de} draws")
+            } else {
+                "in 16 single-target draws".to_string()
+            };
+            let reinterleave = if *slices_per_pass == 16 {
+                "in one pass choosing among 16 samplers".to_string()
+            } else {
+                format!("in {re} passes of {slices_per_pass} samplers")
+            };
+            fallbacks.push(Fallback::new(
+                PortChange::ArrayToTexturesAndIfChain,
+                Cause::api(Capability::TextureArrays, rules::NO_TEXTURE_ARRAYS.id),
+                format!(
+                    "16 separate {qw}x{qh} textures instead of a 16-layer array, holding \
+                     {depth}; deinterleave {deinterleave}; per-slice AO in 16 draws; reinterleave \
+                     {reinterleave} by an if-else chain (samplers are indexed by constants only)"
+                ),
+            ));
+            if *mrt < 8 {
+                fallbacks.push(Fallback::new(
+                    PortChange::TargetsToRepeatedDraws,
+                    Cause::tier(Capability::DrawBuffers),
+                    if *mrt > 1 {
+                        format!("MAX_DRAW_BUFFERS_WEBGL < 8: deinterleave in {de} draws of {mrt} targets")
+                    } else {
+                        "no WEBGL_draw_buffers (the tier does not grant it): deinterleave in 16 \
+                         single-target draws"
+                            .to_string()
+                    },
+                ));
+            }
+            if *slices_per_pass < 16 {
+                fallbacks.push(Fallback::new(
+                    PortChange::SamplersOverPasses,
+                    Cause::tier(Capability::TextureUnits),
                     format!(
                         "MAX_TEXTURE_IMAGE_UNITS {units} < 16: reinterleave in {re} passes of \
-                         {slices_per_pass} samplers (if-else chain), each discarding the pixels of \
-                         the other slices"
-                    )
-                };
-                let depth = match self.storage.depth {
-                    DepthStorage::Rgba8Packed => {
-                        "slices hold RGBA8-packed depth / far (copied bytes)"
-                    }
-                    _ => "slices hold float depth in .x of RGBA float textures",
-                };
-                Some(format!(
-                    "WebGL 1 has no texture arrays, no texelFetch and no dynamic sampler indexing: \
-                     16 separate {qw}x{qh} textures instead of a 16-layer array ({depth}); \
-                     {deinterleave}; per-slice AO in 16 draws; {reinterleave}; every read is \
-                     texture2D at a texel centre with NEAREST; AO targets {}",
-                    self.storage.ao_description()
-                ))
+                         {slices_per_pass} samplers (if-else chain), each discarding the pixels \
+                         of the other slices"
+                    ),
+                ));
             }
-        };
+        }
+        let s = &self.storage;
+        let a = &self.params;
+        let bounds = format!(
+            "DIRECTIONS = {}, STEPS = {}",
+            a.hbao_directions, a.hbao_steps
+        );
+        fallbacks.extend(
+            [s.loop_bounds(&bounds), s.texel_reads(), s.ao_targets()]
+                .into_iter()
+                .flatten(),
+        );
         let mut params = horizon_json(&self.params);
         params["interleave"] = json!({
             "slices": SLICES,
@@ -455,7 +484,7 @@ impl HbaoPlusPass {
         params["storage"] = self.storage.json();
         PassRecord {
             pass: PassId::HbaoPlus,
-            fallback,
+            fallbacks,
             params,
         }
     }

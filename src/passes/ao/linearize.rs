@@ -8,9 +8,11 @@ use super::{
     draw_fullscreen_pass, fullscreen_program, read_channel, target_size, DepthStorage, Storage,
 };
 use crate::passes::geometry::{unpack_depth, GeometryPass};
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{PassId, PassRecord};
 use crate::render::{Gpu, Program, Target};
 use crate::thesis::faults::ThesisFault;
+use crate::webgl1::rules;
 use anyhow::{anyhow, Result};
 use serde_json::json;
 
@@ -87,29 +89,38 @@ impl LinearizePass {
     }
 
     pub fn record(&self) -> PassRecord {
-        let fallback = match self.storage.depth {
+        let depth = match self.storage.depth {
             DepthStorage::R32F => None,
-            DepthStorage::RgbaF32 => Some(
-                "WebGL 1 has no one-channel float colour buffer and no texelFetch: linear depth \
-                 in .x of an RGBA float target (OES_texture_float + WEBGL_color_buffer_float), \
-                 16 bytes a pixel instead of R32F's 4, read with texture2D at texel centres \
-                 (NEAREST)"
-                    .to_string(),
-            ),
-            DepthStorage::Rgba8Packed => Some(format!(
-                "no float colour buffers (needs OES_texture_float + WEBGL_color_buffer_float): \
-                 linear depth stays as the geometry pass packed it, depth / far in RGBA8 (the \
-                 pass copies the bytes; every AO pass decodes them {})",
-                if self.storage.highp {
-                    "in highp, about 24 bits"
-                } else {
-                    "in mediump: about 11 bits where the tier's mediump is fp16, about 24 at fp32"
-                }
+            DepthStorage::RgbaF32 => Some(Fallback::new(
+                PortChange::R32fToRgbaFloat,
+                Cause::api(
+                    Capability::OneChannelFloatTargets,
+                    rules::COLOR_RENDERABLE.id,
+                ),
+                "linear depth in .x of an RGBA float target (OES_texture_float + \
+                 WEBGL_color_buffer_float), 16 bytes a pixel instead of R32F's 4",
+            )),
+            DepthStorage::Rgba8Packed => Some(Fallback::new(
+                PortChange::FloatTargetsToRgba8Packing,
+                Cause::tier(Capability::FloatColourTargets),
+                format!(
+                    "linear depth stays as the geometry pass packed it, depth / far in RGBA8 (the \
+                     pass copies the bytes; every AO pass decodes them {})",
+                    if self.storage.highp {
+                        "in highp, about 24 bits"
+                    } else {
+                        "in mediump: about 11 bits where the tier's mediump is fp16, about 24 at \
+                         fp32"
+                    }
+                ),
             )),
         };
         PassRecord {
             pass: PassId::LinearizeDepth,
-            fallback,
+            fallbacks: [depth, self.storage.texel_reads()]
+                .into_iter()
+                .flatten()
+                .collect(),
             params: json!({
                 "input": match self.storage.depth {
                     DepthStorage::Rgba8Packed => "geometry pass's RGBA8-packed depth / far",

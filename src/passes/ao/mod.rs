@@ -23,6 +23,7 @@ pub mod tables;
 use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::geometry::{GBufferLayout, GeometryPass};
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{FrameParams, PassId, PassRecord};
 use crate::profile::ProfileKind;
 use crate::render::{
@@ -30,6 +31,7 @@ use crate::render::{
 };
 use crate::scene::AoMethod;
 use crate::thesis::faults::{ThesisFault, ThesisFaults};
+use crate::webgl1::rules;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -175,6 +177,10 @@ pub struct Storage {
     pub highp: bool,
     /// HBAO+'s slices in one texture array (gl4); else 16 separate textures.
     pub texture_arrays: bool,
+    /// Texels read with texelFetch; else texture2D at texel centres (NEAREST).
+    pub texel_fetch: bool,
+    /// Loop bounds must be constants: the `#define`s of each pass are its loop bounds.
+    pub constant_loops: bool,
     /// The thesis faults the passes reproduce (none by default; [`crate::thesis::faults`]).
     pub faults: ThesisFaults,
 }
@@ -203,8 +209,65 @@ impl Storage {
             data_float: gpu.float_textures(),
             highp: gpu.fragment_highp(),
             texture_arrays: gpu.texture_arrays(),
+            texel_fetch: profile != ProfileKind::Webgl1,
+            constant_loops: profile == ProfileKind::Webgl1,
             faults: gpu.thesis_faults(),
         }
+    }
+
+    /// Texture reads without texelFetch.
+    pub fn texel_reads(&self) -> Option<Fallback> {
+        (!self.texel_fetch).then(|| {
+            Fallback::new(
+                PortChange::TexelFetchToTexture2D,
+                Cause::api(Capability::TexelFetch, rules::NO_TEXEL_FETCH.id),
+                "texture2D at texel centres (NEAREST) instead of texelFetch",
+            )
+        })
+    }
+
+    /// Loop bounds as constants where the profile needs them: `bounds` says which
+    /// (`"SAMPLES = 16"`).
+    pub fn loop_bounds(&self, bounds: &str) -> Option<Fallback> {
+        self.constant_loops.then(|| {
+            Fallback::new(
+                PortChange::LoopBoundsToDefines,
+                Cause::api(Capability::DynamicLoopBounds, rules::LOOP_FORM.id),
+                format!("constant loop bounds ({bounds} as #defines)"),
+            )
+        })
+    }
+
+    /// The AO targets' format where it is not gl4's R32F.
+    pub fn ao_targets(&self) -> Option<Fallback> {
+        let detail = format!("AO targets {}", self.ao_description());
+        match self.ao {
+            ColorFormat::R32F => None,
+            ColorFormat::RgbaF32 => Some(Fallback::new(
+                PortChange::R32fToRgbaFloat,
+                Cause::api(
+                    Capability::OneChannelFloatTargets,
+                    rules::COLOR_RENDERABLE.id,
+                ),
+                detail,
+            )),
+            ColorFormat::Rgba8 => Some(Fallback::new(
+                PortChange::FloatTargetsToRgba8Packing,
+                Cause::tier(Capability::FloatColourTargets),
+                detail,
+            )),
+        }
+    }
+
+    /// The data tables (`what`: "kernel and noise") where they cannot be float textures.
+    pub fn tables(&self, what: &str) -> Option<Fallback> {
+        (!self.data_float).then(|| {
+            Fallback::new(
+                PortChange::FloatTablesToRgba8,
+                Cause::tier(Capability::FloatTextures),
+                format!("{what} in {}", self.tables_description()),
+            )
+        })
     }
 
     /// Whether the passes reproduce `fault` here (LINEAR filtering applies to packed depth

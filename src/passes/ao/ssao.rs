@@ -10,7 +10,6 @@ use super::{
 };
 use crate::passes::geometry::GeometryPass;
 use crate::passes::{PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::{Gpu, Program, Target, Uniform};
 use anyhow::Result;
 use serde_json::json;
@@ -108,17 +107,15 @@ impl SsaoPass {
 
     pub fn record(&self) -> PassRecord {
         let a = &self.params;
-        let fallback = (self.storage.profile == ProfileKind::Webgl1).then(|| {
-            format!(
-                "WebGL 1: constant loop bound (SAMPLES = {} as a #define), texture2D at texel \
-                 centres (NEAREST) instead of texelFetch; kernel and noise in {}",
-                a.ssao_samples,
-                self.storage.tables_description()
-            )
-        });
+        let s = &self.storage;
+        let fallbacks = [
+            s.loop_bounds(&format!("SAMPLES = {}", a.ssao_samples)),
+            s.texel_reads(),
+            s.tables("kernel and noise"),
+        ];
         PassRecord {
             pass: PassId::Ssao,
-            fallback,
+            fallbacks: fallbacks.into_iter().flatten().collect(),
             params: json!({
                 "samples": a.ssao_samples,
                 "radius": a.radius,

@@ -7,7 +7,8 @@ use crate::support::ao::*;
 use crate::support::tolerance::ImageTolerance;
 use portloss::measure::{image_diff, metrics};
 use portloss::passes::ao::AoParams;
-use portloss::passes::PassId;
+use portloss::passes::port::PortChange;
+use portloss::passes::{PassId, PassRecord};
 use portloss::profile::Tier;
 use portloss::scene::AoMethod;
 use portloss::scene::CameraDesc;
@@ -110,26 +111,35 @@ fn fallbacks_give_finite_images(tier: Tier) {
         assert!(r.depth.iter().any(|&d| d > 0.0), "{method}: no depth");
         let mean = r.ao.iter().sum::<f32>() / r.ao.len() as f32;
         assert!(mean > 0.5 && mean < 0.999, "{method}: mean AO {mean}");
-        // Every pass names the fallback it ran, and why.
+        // Every pass names the fallbacks it ran, and why.
         for rec in &r.records {
-            let f = rec.fallback.as_deref().unwrap_or_else(|| {
-                panic!(
-                    "{method}: pass {} ran under min without a fallback",
-                    rec.pass
-                )
-            });
-            assert!(!f.is_empty());
+            assert!(
+                !rec.fallbacks.is_empty(),
+                "{method}: pass {} ran under min without a fallback",
+                rec.pass
+            );
+            assert!(rec.fallbacks.iter().all(|f| !f.detail.is_empty()));
         }
+        let kinds = |rec: &PassRecord| -> Vec<PortChange> {
+            rec.fallbacks.iter().map(|f| f.kind).collect()
+        };
         let lin = &r.records[0];
         assert_eq!(lin.pass, PassId::LinearizeDepth);
         assert!(
-            lin.fallback.as_deref().unwrap().contains("RGBA8"),
+            kinds(lin).contains(&PortChange::FloatTargetsToRgba8Packing),
             "{lin:?}"
         );
         if method == AoMethod::HbaoPlus {
-            let f = r.records[1].fallback.as_deref().unwrap();
+            let rec = &r.records[1];
+            assert!(
+                kinds(rec).contains(&PortChange::TargetsToRepeatedDraws),
+                "{rec:?}"
+            );
+            let split = kinds(rec).contains(&PortChange::SamplersOverPasses);
+            assert_eq!(split, tier.max_texture_image_units < 16, "{rec:?}");
+            let f = &rec.fallbacks[0].detail;
             assert!(f.contains("16 single-target draws"), "{f}");
-            if tier.max_texture_image_units < 16 {
+            if split {
                 assert!(f.contains("2 passes of 8"), "{f}");
             } else {
                 assert!(f.contains("one pass choosing among 16 samplers"), "{f}");
@@ -255,7 +265,7 @@ fn records_name_every_pass_with_its_parameters() {
         );
         // gl4 runs every pass as designed.
         assert!(
-            r.records.iter().all(|p| p.fallback.is_none()),
+            r.records.iter().all(|p| p.fallbacks.is_empty()),
             "{:?}",
             r.records
         );
@@ -285,7 +295,7 @@ fn records_name_every_pass_with_its_parameters() {
         render_ao(g, &mesh, &camera, SIZE, AoMethod::HbaoPlus, &params, 1)
     })
     .unwrap();
-    let f = r.records[1].fallback.as_deref().unwrap();
+    let f = &r.records[1].fallbacks[0].detail;
     assert!(
         f.contains("WEBGL_draw_buffers, 8 render targets a draw, 2 draws"),
         "{f}"

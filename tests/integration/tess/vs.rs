@@ -313,7 +313,7 @@ fn vertex_shader_gbuffer_matches_the_cpu_path() {
         }
         let rec = vs.record(3);
         assert_eq!(rec.params["feed"], feed.name());
-        assert_eq!(rec.fallback.is_some(), feed == VsFeed::Replicated);
+        assert_eq!(!rec.fallbacks.is_empty(), feed == VsFeed::Replicated);
     }
 }
 
