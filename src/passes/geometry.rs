@@ -7,7 +7,6 @@
 use super::port::{Capability, Cause, Fallback, PortChange};
 use super::{FrameParams, PassId, PassRecord};
 use crate::measure::image_diff::Image;
-use crate::profile::ProfileKind;
 use crate::render::{ColorFormat, Gpu, GpuMesh, Program, Target, Uniform, MESH_ATTRIBUTES};
 use crate::thesis::faults::ThesisFault;
 use anyhow::Result;
@@ -79,10 +78,11 @@ pub struct GBufferData {
 impl GeometryPass {
     pub fn new(gpu: &mut dyn Gpu, width: u32, height: u32) -> Result<GeometryPass> {
         let program = gpu.program("geometry.vert", "geometry.frag", &MESH_ATTRIBUTES)?;
-        // The RGBA8-packed layouts are glsl_es2's: webgl2 (gl4's sources) asks for the float
-        // target whatever its tier, and a tier without EXT_color_buffer_float refuses it with
-        // that rule rather than rendering floats into bytes.
-        if gpu.float_targets() || gpu.profile() == ProfileKind::Webgl2 {
+        // The RGBA8-packed layouts are glsl_es2's: a profile of one-channel float targets
+        // (webgl2, gl4's sources) asks for the float target whatever its tier, and a tier
+        // without EXT_color_buffer_float refuses it with that rule rather than rendering floats
+        // into bytes.
+        if gpu.float_targets() || gpu.one_channel_float_targets() {
             let gbuffer = gpu.create_target(width, height, &[ColorFormat::RgbaF32], true)?;
             Ok(GeometryPass {
                 program,

@@ -4,7 +4,6 @@
 use super::ao::size_vec4;
 use super::geometry::{GBufferLayout, GeometryPass};
 use super::{PassId, PassRecord};
-use crate::profile::ProfileKind;
 use crate::render::{ColorFormat, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES};
 use anyhow::{bail, Result};
 use serde_json::json;
@@ -22,9 +21,10 @@ impl ShadePass {
     pub fn new(gpu: &mut dyn Gpu, width: u32, height: u32) -> Result<ShadePass> {
         let packed_normals = !gpu.float_targets();
         // The WGSL pass has one G-buffer layout (float: wgsl/gbuffer.wgsl), nothing to choose.
-        let defines = match gpu.profile() {
-            ProfileKind::Webgpu => vec![],
-            _ => vec![("PACKED_NORMALS", u8::from(packed_normals).to_string())],
+        let defines = if gpu.shader_variants() {
+            vec![("PACKED_NORMALS", u8::from(packed_normals).to_string())]
+        } else {
+            vec![]
         };
         let program = gpu.program_with_defines(
             "fullscreen.vert",

@@ -298,6 +298,30 @@ pub trait Gpu {
     /// Fragment-shader texture units (MAX_TEXTURE_IMAGE_UNITS).
     fn max_texture_units(&self) -> u32;
 
+    // ---- what the passes decide by (they ask these, never which profile they run under) ----
+
+    /// Whether shaders read a texel by its integer coordinates (GLSL `texelFetch`, WGSL
+    /// `textureLoad`); WebGL 1's GLSL ES 1.00 has none (rule `no-texel-fetch`).
+    fn has_texel_fetch(&self) -> bool;
+
+    /// Whether loop bounds must be constant expressions (GLSL ES 1.00 Appendix A: WebGL 1),
+    /// so that each pass's loop bounds are its `#define`s.
+    fn loop_bounds_need_defines(&self) -> bool;
+
+    /// Whether the profile's float colour targets are one-channel (R32F) with no RGBA8
+    /// fallback: gl4, webgpu, and webgl2, whose tier without EXT_color_buffer_float refuses such
+    /// a target by its rule. WebGL 1's float colour buffers are RGBA only (or absent:
+    /// [`Gpu::float_targets`]).
+    fn one_channel_float_targets(&self) -> bool;
+
+    /// Whether the shaders take the storage variants (`PACKED_DEPTH`, ...) as defines: both GLSL
+    /// dialects. A WGSL module has one variant, and a pipeline constant it does not declare is
+    /// an error.
+    fn shader_variants(&self) -> bool;
+
+    /// How a pass's float output reaches its target, for the records.
+    fn output_precision(&self) -> &'static str;
+
     /// Whether fragment shaders get `highp` (gl4: always; webgl1: the tier's
     /// GL_FRAGMENT_PRECISION_HIGH).
     fn fragment_highp(&self) -> bool;

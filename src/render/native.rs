@@ -761,6 +761,38 @@ impl Gpu for NativeGpu {
         true
     }
 
+    fn has_texel_fetch(&self) -> bool {
+        true
+    }
+
+    fn loop_bounds_need_defines(&self) -> bool {
+        false
+    }
+
+    fn one_channel_float_targets(&self) -> bool {
+        true
+    }
+
+    fn shader_variants(&self) -> bool {
+        self.webgpu.is_none()
+    }
+
+    fn output_precision(&self) -> &'static str {
+        match (&self.webgl2, &self.webgpu) {
+            (Some(_), _) => {
+                "the target's format (R32F through EXT_color_buffer_float: fp32); GLSL ES 3.00 \
+                 highp is fp32, and the outputs are written as on gl4: this machine's Mesa keeps \
+                 an ES 3.00 output written in a branch at fp32 (a test pins it), unlike webgl1's \
+                 gl_FragColor"
+            }
+            (None, Some(_)) => {
+                "the target's format (r32float: fp32); WGSL's f32 is fp32 (it has no lower \
+                 precision but the optional f16 type, which the passes do not use)"
+            }
+            (None, None) => "the target's format (R32F: fp32)",
+        }
+    }
+
     fn delete_program(&mut self, program: Program) {
         self.wgsl_delete(&program);
         self.declared.remove(&program.raw);

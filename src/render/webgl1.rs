@@ -506,6 +506,29 @@ impl Gpu for Webgl1Gpu {
         self.tier().fragment_precision_high
     }
 
+    fn has_texel_fetch(&self) -> bool {
+        false
+    }
+
+    fn loop_bounds_need_defines(&self) -> bool {
+        true
+    }
+
+    fn one_channel_float_targets(&self) -> bool {
+        false
+    }
+
+    fn shader_variants(&self) -> bool {
+        true
+    }
+
+    fn output_precision(&self) -> &'static str {
+        "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are written once, \
+         at the end, from highp values, so a driver that stores an output written in a branch at \
+         fp16 (Mesa llvmpipe does) stores the target's precision; fp16 only where the tier's \
+         formats say so, rounded deliberately"
+    }
+
     fn delete_program(&mut self, program: Program) {
         self.declared.remove(&program.raw);
         self.gate.delete_program(program.raw);

@@ -181,6 +181,10 @@ pub struct Storage {
     pub texel_fetch: bool,
     /// Loop bounds must be constants: the `#define`s of each pass are its loop bounds.
     pub constant_loops: bool,
+    /// The shaders take the storage variants as defines ([`Gpu::shader_variants`]).
+    pub variants: bool,
+    /// How a pass's output reaches its target ([`Gpu::output_precision`]).
+    pub output_precision: &'static str,
     /// The thesis faults the passes reproduce (none by default; [`crate::thesis::faults`]).
     pub faults: ThesisFaults,
 }
@@ -189,28 +193,27 @@ impl Storage {
     /// The storage the profile allows: decided from the same capability queries the geometry
     /// pass uses ([`Gpu::float_targets`]).
     pub fn for_gpu(gpu: &dyn Gpu) -> Storage {
-        let profile = gpu.profile();
-        let (depth, ao, normals_packed) = match profile {
-            // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule).
-            // webgpu: r32float is colour-renderable in WebGPU's core.
-            ProfileKind::Gl4 | ProfileKind::Webgl2 | ProfileKind::Webgpu => {
-                (DepthStorage::R32F, ColorFormat::R32F, false)
-            }
-            ProfileKind::Webgl1 if gpu.float_targets() => {
-                (DepthStorage::RgbaF32, ColorFormat::RgbaF32, false)
-            }
-            ProfileKind::Webgl1 => (DepthStorage::Rgba8Packed, ColorFormat::Rgba8, true),
+        // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule); webgpu's
+        // r32float is colour-renderable in its core.
+        let (depth, ao, normals_packed) = if gpu.one_channel_float_targets() {
+            (DepthStorage::R32F, ColorFormat::R32F, false)
+        } else if gpu.float_targets() {
+            (DepthStorage::RgbaF32, ColorFormat::RgbaF32, false)
+        } else {
+            (DepthStorage::Rgba8Packed, ColorFormat::Rgba8, true)
         };
         Storage {
-            profile,
+            profile: gpu.profile(),
             depth,
             ao,
             normals_packed,
             data_float: gpu.float_textures(),
             highp: gpu.fragment_highp(),
             texture_arrays: gpu.texture_arrays(),
-            texel_fetch: profile != ProfileKind::Webgl1,
-            constant_loops: profile == ProfileKind::Webgl1,
+            texel_fetch: gpu.has_texel_fetch(),
+            constant_loops: gpu.loop_bounds_need_defines(),
+            variants: gpu.shader_variants(),
+            output_precision: gpu.output_precision(),
             faults: gpu.thesis_faults(),
         }
     }
@@ -290,7 +293,7 @@ impl Storage {
     pub fn defines(&self) -> Vec<(&'static str, String)> {
         // The WGSL passes have one storage (float everywhere) and no thesis faults: no variants
         // to select (a pipeline constant the module does not declare is an error in WebGPU).
-        if self.profile == ProfileKind::Webgpu {
+        if !self.variants {
             return Vec::new();
         }
         let flag = |b: bool| if b { "1" } else { "0" }.to_string();
@@ -391,25 +394,7 @@ impl Storage {
             },
             "tables": self.tables_description(),
             "fragment_precision": if self.highp { "highp" } else { "mediump" },
-            "output_precision": match self.profile {
-                ProfileKind::Gl4 => "the target's format (R32F: fp32)",
-                ProfileKind::Webgl2 => {
-                    "the target's format (R32F through EXT_color_buffer_float: fp32); GLSL ES 3.00 \
-                     highp is fp32, and the outputs are written as on gl4: this machine's Mesa \
-                     keeps an ES 3.00 output written in a branch at fp32 (a test pins it), unlike \
-                     webgl1's gl_FragColor"
-                }
-                ProfileKind::Webgpu => {
-                    "the target's format (r32float: fp32); WGSL's f32 is fp32 (it has no lower \
-                     precision but the optional f16 type, which the passes do not use)"
-                }
-                ProfileKind::Webgl1 => {
-                    "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are \
-                     written once, at the end, from highp values, so a driver that stores an \
-                     output written in a branch at fp16 (Mesa llvmpipe does) stores the target's \
-                     precision; fp16 only where the tier's formats say so, rounded deliberately"
-                }
-            },
+            "output_precision": self.output_precision,
         });
         let reproduced: Vec<&str> = self
             .faults
