@@ -4,9 +4,9 @@
 //! Without them (WebGL 1 `min`, `mobile`) the documented fallback draws the geometry twice into
 //! RGBA8 targets: normals as n·0.5+0.5, and linear depth / far packed into four bytes.
 
+use super::port::{Capability, Cause, Fallback, PortChange};
 use super::{FrameParams, PassId, PassRecord};
 use crate::measure::image_diff::Image;
-use crate::profile::ProfileKind;
 use crate::render::{ColorFormat, Gpu, GpuMesh, Program, Target, Uniform, MESH_ATTRIBUTES};
 use crate::thesis::faults::ThesisFault;
 use anyhow::Result;
@@ -78,10 +78,11 @@ pub struct GBufferData {
 impl GeometryPass {
     pub fn new(gpu: &mut dyn Gpu, width: u32, height: u32) -> Result<GeometryPass> {
         let program = gpu.program("geometry.vert", "geometry.frag", &MESH_ATTRIBUTES)?;
-        // The RGBA8-packed layouts are glsl_es2's: webgl2 (gl4's sources) asks for the float
-        // target whatever its tier, and a tier without EXT_color_buffer_float refuses it with
-        // that rule rather than rendering floats into bytes.
-        if gpu.float_targets() || gpu.profile() == ProfileKind::Webgl2 {
+        // The RGBA8-packed layouts are glsl_es2's: a profile of one-channel float targets
+        // (webgl2, gl4's sources) asks for the float target whatever its tier, and a tier
+        // without EXT_color_buffer_float refuses it with that rule rather than rendering floats
+        // into bytes.
+        if gpu.float_targets() || gpu.one_channel_float_targets() {
             let gbuffer = gpu.create_target(width, height, &[ColorFormat::RgbaF32], true)?;
             Ok(GeometryPass {
                 program,
@@ -111,14 +112,21 @@ impl GeometryPass {
     }
 
     pub fn record(&self, gpu: &dyn Gpu, mesh: &GpuMesh) -> PassRecord {
-        let fallback = match self.layout {
-            GBufferLayout::Float => None,
-            GBufferLayout::Rgba8Packed => Some(
-                "no float colour targets (needs OES_texture_float + WEBGL_color_buffer_float): \
-                 normals in RGBA8 (8 bits a channel) and linear depth / far packed into RGBA8 \
-                 (about 24 bits with highp, about 11 where mediump is fp16); geometry drawn twice"
-                    .to_string(),
-            ),
+        let fallbacks = match self.layout {
+            GBufferLayout::Float => vec![],
+            GBufferLayout::Rgba8Packed => vec![
+                Fallback::new(
+                    PortChange::FloatTargetsToRgba8Packing,
+                    Cause::tier(Capability::FloatColourTargets),
+                    "normals in RGBA8 (8 bits a channel) and linear depth / far packed into \
+                     RGBA8 (about 24 bits with highp, about 11 where mediump is fp16)",
+                ),
+                Fallback::new(
+                    PortChange::GeometryDrawnTwice,
+                    Cause::tier(Capability::FloatColourTargets),
+                    "the geometry drawn twice, once into each RGBA8 target",
+                ),
+            ],
         };
         let mut params = json!({
             "gbuffer": match self.layout {
@@ -141,7 +149,7 @@ impl GeometryPass {
         }
         PassRecord {
             pass: PassId::Geometry,
-            fallback,
+            fallbacks,
             params,
         }
     }

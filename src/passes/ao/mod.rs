@@ -23,6 +23,7 @@ pub mod tables;
 use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::geometry::{GBufferLayout, GeometryPass};
+use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{FrameParams, PassId, PassRecord};
 use crate::profile::ProfileKind;
 use crate::render::{
@@ -30,6 +31,7 @@ use crate::render::{
 };
 use crate::scene::AoMethod;
 use crate::thesis::faults::{ThesisFault, ThesisFaults};
+use crate::webgl1::rules;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
@@ -175,6 +177,14 @@ pub struct Storage {
     pub highp: bool,
     /// HBAO+'s slices in one texture array (gl4); else 16 separate textures.
     pub texture_arrays: bool,
+    /// Texels read with texelFetch; else texture2D at texel centres (NEAREST).
+    pub texel_fetch: bool,
+    /// Loop bounds must be constants: the `#define`s of each pass are its loop bounds.
+    pub constant_loops: bool,
+    /// The shaders take the storage variants as defines ([`Gpu::shader_variants`]).
+    pub variants: bool,
+    /// How a pass's output reaches its target ([`Gpu::output_precision`]).
+    pub output_precision: &'static str,
     /// The thesis faults the passes reproduce (none by default; [`crate::thesis::faults`]).
     pub faults: ThesisFaults,
 }
@@ -183,28 +193,84 @@ impl Storage {
     /// The storage the profile allows: decided from the same capability queries the geometry
     /// pass uses ([`Gpu::float_targets`]).
     pub fn for_gpu(gpu: &dyn Gpu) -> Storage {
-        let profile = gpu.profile();
-        let (depth, ao, normals_packed) = match profile {
-            // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule).
-            // webgpu: r32float is colour-renderable in WebGPU's core.
-            ProfileKind::Gl4 | ProfileKind::Webgl2 | ProfileKind::Webgpu => {
-                (DepthStorage::R32F, ColorFormat::R32F, false)
-            }
-            ProfileKind::Webgl1 if gpu.float_targets() => {
-                (DepthStorage::RgbaF32, ColorFormat::RgbaF32, false)
-            }
-            ProfileKind::Webgl1 => (DepthStorage::Rgba8Packed, ColorFormat::Rgba8, true),
+        // webgl2 without EXT_color_buffer_float refuses the R32F targets (its rule); webgpu's
+        // r32float is colour-renderable in its core.
+        let (depth, ao, normals_packed) = if gpu.one_channel_float_targets() {
+            (DepthStorage::R32F, ColorFormat::R32F, false)
+        } else if gpu.float_targets() {
+            (DepthStorage::RgbaF32, ColorFormat::RgbaF32, false)
+        } else {
+            (DepthStorage::Rgba8Packed, ColorFormat::Rgba8, true)
         };
         Storage {
-            profile,
+            profile: gpu.profile(),
             depth,
             ao,
             normals_packed,
             data_float: gpu.float_textures(),
             highp: gpu.fragment_highp(),
             texture_arrays: gpu.texture_arrays(),
+            texel_fetch: gpu.has_texel_fetch(),
+            constant_loops: gpu.loop_bounds_need_defines(),
+            variants: gpu.shader_variants(),
+            output_precision: gpu.output_precision(),
             faults: gpu.thesis_faults(),
         }
+    }
+
+    /// Texture reads without texelFetch.
+    pub fn texel_reads(&self) -> Option<Fallback> {
+        (!self.texel_fetch).then(|| {
+            Fallback::new(
+                PortChange::TexelFetchToTexture2D,
+                Cause::api(Capability::TexelFetch, rules::NO_TEXEL_FETCH.id),
+                "texture2D at texel centres (NEAREST) instead of texelFetch",
+            )
+        })
+    }
+
+    /// Loop bounds as constants where the profile needs them: `bounds` says which
+    /// (`"SAMPLES = 16"`).
+    pub fn loop_bounds(&self, bounds: &str) -> Option<Fallback> {
+        self.constant_loops.then(|| {
+            Fallback::new(
+                PortChange::LoopBoundsToDefines,
+                Cause::api(Capability::DynamicLoopBounds, rules::LOOP_FORM.id),
+                format!("constant loop bounds ({bounds} as #defines)"),
+            )
+        })
+    }
+
+    /// The AO targets' format where it is not gl4's R32F.
+    pub fn ao_targets(&self) -> Option<Fallback> {
+        let detail = format!("AO targets {}", self.ao_description());
+        match self.ao {
+            ColorFormat::R32F => None,
+            ColorFormat::RgbaF32 => Some(Fallback::new(
+                PortChange::R32fToRgbaFloat,
+                Cause::api(
+                    Capability::OneChannelFloatTargets,
+                    rules::COLOR_RENDERABLE.id,
+                ),
+                detail,
+            )),
+            ColorFormat::Rgba8 => Some(Fallback::new(
+                PortChange::FloatTargetsToRgba8Packing,
+                Cause::tier(Capability::FloatColourTargets),
+                detail,
+            )),
+        }
+    }
+
+    /// The data tables (`what`: "kernel and noise") where they cannot be float textures.
+    pub fn tables(&self, what: &str) -> Option<Fallback> {
+        (!self.data_float).then(|| {
+            Fallback::new(
+                PortChange::FloatTablesToRgba8,
+                Cause::tier(Capability::FloatTextures),
+                format!("{what} in {}", self.tables_description()),
+            )
+        })
     }
 
     /// Whether the passes reproduce `fault` here (LINEAR filtering applies to packed depth
@@ -227,7 +293,7 @@ impl Storage {
     pub fn defines(&self) -> Vec<(&'static str, String)> {
         // The WGSL passes have one storage (float everywhere) and no thesis faults: no variants
         // to select (a pipeline constant the module does not declare is an error in WebGPU).
-        if self.profile == ProfileKind::Webgpu {
+        if !self.variants {
             return Vec::new();
         }
         let flag = |b: bool| if b { "1" } else { "0" }.to_string();
@@ -328,25 +394,7 @@ impl Storage {
             },
             "tables": self.tables_description(),
             "fragment_precision": if self.highp { "highp" } else { "mediump" },
-            "output_precision": match self.profile {
-                ProfileKind::Gl4 => "the target's format (R32F: fp32)",
-                ProfileKind::Webgl2 => {
-                    "the target's format (R32F through EXT_color_buffer_float: fp32); GLSL ES 3.00 \
-                     highp is fp32, and the outputs are written as on gl4: this machine's Mesa \
-                     keeps an ES 3.00 output written in a branch at fp32 (a test pins it), unlike \
-                     webgl1's gl_FragColor"
-                }
-                ProfileKind::Webgpu => {
-                    "the target's format (r32float: fp32); WGSL's f32 is fp32 (it has no lower \
-                     precision but the optional f16 type, which the passes do not use)"
-                }
-                ProfileKind::Webgl1 => {
-                    "the tier's float model (webgl1::precision): gl_FragColor / gl_FragData are \
-                     written once, at the end, from highp values, so a driver that stores an \
-                     output written in a branch at fp16 (Mesa llvmpipe does) stores the target's \
-                     precision; fp16 only where the tier's formats say so, rounded deliberately"
-                }
-            },
+            "output_precision": self.output_precision,
         });
         let reproduced: Vec<&str> = self
             .faults
