@@ -5,7 +5,7 @@
 //! The modules form layers, stated in [`LAYERS`] (bottom first): a module uses only modules of
 //! lower layers, never one of its own layer or above, so the module graph has no cycle.
 //! `tests/integration/layers.rs` reads every `crate::` reference in `src/` and fails on an
-//! upward one (the few not yet moved are listed there, each with what it waits for).
+//! upward one.
 //!
 //! - foundation: [`scene`] (descriptions, built-in scenes, OBJ loading), [`pn`] (the PN-triangle
 //!   surface), [`profile`] (the four profiles as one table, their tiers, [`profile::Under`]),
@@ -22,8 +22,8 @@
 //! - [`report`]: the HTML port-loss report from run records.
 //! - [`rig`]: a profile's context and backend, scene set-up, frame loops, a whole run and its
 //!   folder, `tess`'s table.
-//! - [`stiff`] (the stiff-case catalogue), [`browser`] (replay in a real browser), [`thesis`]
-//!   (the 2017 thesis reproduced).
+//! - [`stiff`] (the stiff-case catalogue), [`browser`] (replay in a real browser).
+//! - [`thesis`]: the 2017 thesis reproduced (its runs, the browser's FLIP bar).
 //! - [`cli`]: the commands; the only module that uses clap. Commands turn their flags into the
 //!   plain option structs the layers below take.
 
@@ -39,7 +39,8 @@ pub const LAYERS: &[&[&str]] = &[
     &["truth"],
     &["report"],
     &["rig"],
-    &["stiff", "browser", "thesis"],
+    &["stiff", "browser"],
+    &["thesis"],
     &["cli"],
 ];
 

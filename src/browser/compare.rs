@@ -21,7 +21,7 @@
 use crate::measure::image_diff::Image;
 use crate::measure::metrics;
 use crate::passes::geometry::unpack_depth;
-use crate::passes::PassId;
+use crate::scene::PassId;
 use anyhow::{bail, Result};
 use serde::Serialize;
 

@@ -10,9 +10,9 @@ pub mod chromium;
 pub mod compare;
 pub mod server;
 
-use crate::output::run_folder::TRACE_DIR;
 use crate::output::StagedDir;
-use crate::passes::PassId;
+use crate::rig::run_folder::TRACE_DIR;
+use crate::scene::PassId;
 use crate::webgl1::trace::TraceFile;
 use anyhow::{Context, Result};
 use chromium::{Backend, Browser};

@@ -129,9 +129,8 @@ impl clap::ValueEnum for PrecisionSwitch {
 
     fn to_possible_value(&self) -> Option<PossibleValue> {
         Some(match self {
-            PrecisionSwitch::Tier => PossibleValue::new("tier").help(
-                "the tier's formats: fp16 where a qualifier's precision is 10 bits or fewer",
-            ),
+            PrecisionSwitch::Tier => PossibleValue::new("tier")
+                .help("the tier's formats: fp16 where a qualifier's precision is 10 bits or fewer"),
             PrecisionSwitch::Fp32 => PossibleValue::new("fp32")
                 .help("fp32 for every qualifier in both stages, whatever the tier says"),
         })

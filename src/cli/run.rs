@@ -1,14 +1,14 @@
 //! `portloss run`: one scene through the same pipeline under each profile, then the difference
 //! ([`crate::rig::run`] does the work); this file prints what the run found.
 
+use super::args::{self, FrameArgs, TruthArgs};
+use crate::faults::ThesisFaults;
 use crate::measure::ao::{find, OcclusionFigures};
 use crate::measure::timing::PassTime;
-use super::args::{self, FrameArgs, TruthArgs};
 use crate::passes::ao::AoParams;
 use crate::profile::{ProfileChoice, Tier};
 pub use crate::rig::run::{compare, plan, run, RunComparison, RunOptions, RunPlan, RunSummary};
 use crate::scene::{AoMethod, Scene, Size};
-use crate::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::tier::Webgl2Tier;
 use crate::webgpu::tier::WebgpuTier;

@@ -5,8 +5,8 @@ use super::args;
 use crate::passes::FrameParams;
 use crate::profile::{ProfileChoice, Tier};
 use crate::render::Spacing;
-use crate::rig::Under;
 pub use crate::rig::tess_table::{tess_table, TessPath, TessPlan, TessRow};
+use crate::rig::Under;
 use crate::scene::{Scene, Size, TessNeeds};
 use anyhow::Result;
 use clap::builder::PossibleValue;
@@ -71,7 +71,11 @@ impl TessArgs {
 /// `--tess-mode`.
 impl clap::ValueEnum for TessPath {
     fn value_variants<'a>() -> &'a [Self] {
-        &[TessPath::Oneshot, TessPath::Recursive, TessPath::VertexShader]
+        &[
+            TessPath::Oneshot,
+            TessPath::Recursive,
+            TessPath::VertexShader,
+        ]
     }
 
     fn to_possible_value(&self) -> Option<PossibleValue> {

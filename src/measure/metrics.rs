@@ -312,7 +312,7 @@ pub fn flip_heat_map(reference: &Image, test: &Image) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::passes::ao::SplitMix64;
+    use crate::measure::rng::SplitMix64;
 
     fn noise(w: u32, h: u32, seed: u64, amp: f32) -> Vec<f32> {
         let mut g = SplitMix64(seed);

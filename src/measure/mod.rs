@@ -5,6 +5,7 @@ pub mod ao;
 pub mod image_diff;
 pub mod metrics;
 pub mod pareto;
+pub mod rng;
 pub mod timing;
 
 pub use ao::{AoComparison, AoOutputs, AoReferences, TruthReferences};

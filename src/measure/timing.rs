@@ -1,8 +1,8 @@
 //! Pass timing with the CPU clock around `glFinish` (docs/DESIGN.md §4): on llvmpipe GL timer queries
 //! do not measure a pass, so every pass is fenced by a finish before and after.
 
-use crate::passes::PassId;
 use crate::render::Gpu;
+use crate::scene::PassId;
 use anyhow::{bail, Result};
 use serde::Serialize;
 use std::sync::OnceLock;

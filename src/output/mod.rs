@@ -2,8 +2,6 @@
 //! previous output intact (never a half-written report over a good one); single files likewise
 //! ([`write_file_atomically`]). [`run_folder`] is `portloss run`'s folder.
 
-pub mod run_folder;
-
 /// The stiff catalogue's record in `portloss stiff --out`'s folder, and its format: what
 /// `portloss report` reads beside run and sweep records.
 pub const STIFF_JSON: &str = "stiff.json";

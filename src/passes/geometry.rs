@@ -6,9 +6,9 @@
 
 use super::port::{Capability, Cause, Fallback, PortChange};
 use super::{FrameParams, PassId, PassRecord};
+use crate::faults::ThesisFault;
 use crate::measure::image_diff::Image;
 use crate::render::{ColorFormat, Gpu, GpuMesh, Program, Target, Uniform, MESH_ATTRIBUTES};
-use crate::thesis::faults::ThesisFault;
 use anyhow::Result;
 use glam::Vec3;
 use serde_json::json;

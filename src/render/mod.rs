@@ -13,14 +13,14 @@ pub mod webgl1;
 pub mod webgpu_native;
 
 // The shader sources live below the backends; these paths are kept for the layers above.
-pub use crate::shaders::{self, include};
+pub use crate::shaders::{self, include, Uniform};
 
-use crate::thesis::faults::ThesisFaults;
+use crate::faults::ThesisFaults;
 pub use include::ShaderSource;
 
-use crate::passes::PassId;
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
+use crate::scene::PassId;
 use anyhow::Result;
 
 /// Formats a render target's colour attachment can have. Which of them a profile can render
@@ -116,18 +116,6 @@ impl Spacing {
             Spacing::FractionalEven => "fractional_even_spacing",
         }
     }
-}
-
-/// Uniform values the passes set.
-#[derive(Debug, Clone, Copy)]
-pub enum Uniform {
-    Int(i32),
-    Float(f32),
-    Vec2([f32; 2]),
-    Vec3([f32; 3]),
-    Vec4([f32; 4]),
-    Mat3([f32; 9]),
-    Mat4([f32; 16]),
 }
 
 pub trait Gpu {

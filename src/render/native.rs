@@ -10,9 +10,9 @@ use super::{
     include, shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, ShaderSource,
     Spacing, Target, Uniform,
 };
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::profile::ProfileKind;
 use crate::scene::Mesh;
-use crate::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::Stage;
 use crate::webgl2::{self, Webgl2Extension, Webgl2Tier};
 use crate::webgpu::tier::WebgpuTier;

@@ -8,14 +8,14 @@ use super::{
     include, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, ShaderSource, Spacing,
     Target, Uniform,
 };
-use crate::passes::PassId;
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::profile::{Extension, ProfileKind, Tier};
 use crate::scene::Mesh;
+use crate::scene::PassId;
 use crate::tess::{index_plan, split_draws, IndexPlan};
-use crate::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::angle::{ShaderError, Stage};
 use crate::webgl1::gate::{Gate, ShaderFile};
-use crate::webgl1::link::LinkError;
+use crate::webgl1::link::{link_error_in_sources, LinkError};
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::rules;
 use crate::webgl1::trace::{self, Trace};
@@ -583,23 +583,6 @@ fn in_original_lines(e: anyhow::Error, vs: &ShaderSource, fs: &ShaderSource) -> 
         return link_error_in_sources(link.clone(), vs, fs).into();
     }
     e
-}
-
-/// A link check's error in original lines: every `LABEL (line N)` of either source, and a
-/// parse error's leading `line N` of its one file.
-pub fn link_error_in_sources(
-    mut link: LinkError,
-    vs: &ShaderSource,
-    fs: &ShaderSource,
-) -> LinkError {
-    for source in [vs, fs] {
-        link.message = include::rewrite_labelled_lines(&link.message, source);
-    }
-    if let ([file], Some(rest)) = (link.files.as_slice(), link.message.strip_prefix("line ")) {
-        let source = if *file == vs.label { vs } else { fs };
-        link.message = include::rewrite_leading_line(rest, source);
-    }
-    link
 }
 
 impl Webgl1Gpu {

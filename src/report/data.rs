@@ -1,13 +1,13 @@
-//! The records the report reads: the parts of `run.json` ([`crate::output::run_folder`]),
+//! The records the report reads: the parts of `run.json` ([`crate::rig::run_folder`]),
 //! `sweep.json` (`portloss sweep`) and `stiff.json` (`portloss stiff --out`) that it shows, read back with serde. A run hands over the
 //! text of its run.json, read the same way, so `portloss report DIR` and the
 //! `report.html` a run writes are one code path. Figures are `Option<f64>`: a NaN is written to
 //! JSON as null, and the report shows it as missing rather than refusing the file.
 
 use crate::passes::port::Fallback;
-use crate::passes::PassId;
 use crate::profile::{ProfileKind, Tier};
 use crate::scene::AoMethod;
+use crate::scene::PassId;
 use crate::webgl2::Webgl2Tier;
 use serde::Deserialize;
 

@@ -72,20 +72,20 @@ pub fn load(dir: &Path) -> Result<Input> {
                 )
             },
         )?))
-    } else if let Some(text) = read(crate::stiff::STIFF_JSON)? {
-        let path = dir.join(crate::stiff::STIFF_JSON);
+    } else if let Some(text) = read(crate::output::STIFF_JSON)? {
+        let path = dir.join(crate::output::STIFF_JSON);
         let data: StiffData = serde_json::from_str(&text).with_context(|| {
             format!(
                 "{}: not a stiff-case record of this portloss",
                 path.display()
             )
         })?;
-        if data.format != crate::stiff::STIFF_FORMAT {
+        if data.format != crate::output::STIFF_FORMAT {
             bail!(
                 "{}: format `{}`, not `{}`",
                 path.display(),
                 data.format,
-                crate::stiff::STIFF_FORMAT
+                crate::output::STIFF_FORMAT
             );
         }
         Record::Stiff(Box::new(data))

@@ -10,16 +10,17 @@ pub mod profile_diff;
 pub mod references;
 pub mod render;
 pub mod run;
+pub mod run_folder;
 pub mod scene;
 pub mod tess_table;
 pub mod truth;
 
 use crate::context::{GlContext, Headless, LiveObjects};
+use crate::faults::ThesisFaults;
 use crate::profile::{Extension, ProfileKind};
 use crate::render::native::NativeGpu;
 use crate::render::webgl1::Webgl1Gpu;
 use crate::render::Gpu;
-use crate::faults::ThesisFaults;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl1::trace::Trace;
 use anyhow::{Context, Result};

@@ -6,11 +6,11 @@
 
 use super::scene::{DrawnScene, SceneSetup};
 use super::{Progress, Rig};
+use crate::faults::ThesisFaults;
 use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::ao::{AoParams, AoPipeline};
 use crate::scene::{AoMethod, Region};
-use crate::faults::ThesisFaults;
 use anyhow::{bail, Context, Result};
 
 /// SSAO's converged estimate: this many kernel samples (the most the pass takes), the bias as

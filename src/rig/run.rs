@@ -1,26 +1,26 @@
 //! A run, the work of `portloss run` (and of `portloss thesis`, which runs it per scene and
 //! tier): [`plan`] (scene, size, tier, tessellation level, AO methods, pass list), render (each
 //! rig's frames, [`super::render`]), [`compare`] (the profiles' difference, each AO image
-//! against gl4 and the truths), write ([`crate::output::run_folder`]). With `--trace` the webgl1
+//! against gl4 and the truths), write ([`crate::rig::run_folder`]). With `--trace` the webgl1
 //! rig records what it sends through the gate, written as `<out>/trace/`.
 
 use super::frames::FrameOptions;
+use super::profile_diff::{FrameImages, ProfileDiff};
 use super::references::{self, References};
 use super::render::{self, ProfileRun, RenderOptions};
 use super::scene::SceneSetup;
-use super::truth::{self, TruthOptions, TruthInput, TruthRun};
+use super::truth::{self, TruthInput, TruthOptions, TruthRun};
 use super::{OpenOptions, Progress, Recording, Rig, Under};
+use crate::faults::ThesisFaults;
 use crate::measure::image_diff::ImageDiff;
-use super::profile_diff::{FrameImages, ProfileDiff};
 use crate::measure::{AoComparison, AoOutputs, AoReferences, TruthReferences};
-use crate::output::run_folder::{self, RunReport};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
 use crate::passes::{self, PassNeeds, PassPlan};
 use crate::profile::{ProfileChoice, ProfileKind, Tier};
+use crate::rig::run_folder::{self, RunReport};
 use crate::scene::description::DEFAULT_RUN_SCENE;
 use crate::scene::{AoMethod, Region, Scene, Size, TessNeeds};
-use crate::faults::ThesisFaults;
 use crate::truth::Truth;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::tier::Webgl2Tier;
@@ -265,9 +265,7 @@ pub fn compare(
     rigs: &mut [Rig],
     progress: Progress,
 ) -> Result<RunComparison> {
-    let gl4 = profiles
-        .iter()
-        .find(|r| r.under.profile().is_reference());
+    let gl4 = profiles.iter().find(|r| r.under.profile().is_reference());
     let mut differences = Vec::new();
     for (g, r) in profiles
         .iter()

@@ -5,6 +5,7 @@
 //! sweeps and benchmarks time their passes over).
 
 use super::{Backend, Rig};
+use crate::faults::ThesisFault;
 use crate::measure::timing::{OutsideFrame, OutsideFrameTime};
 use crate::passes::geometry::{GBufferData, GeometryPass, Surface};
 use crate::passes::port::{Capability, Cause, Fallback, PortChange};
@@ -15,7 +16,6 @@ use crate::render::native::NativeGpu;
 use crate::render::{Gpu, GpuMesh, Spacing};
 use crate::scene::{Mesh, MeshSource, PreparedMesh, Region, Scene};
 use crate::tess::{EdgeSearch, TessMode, TessOptions};
-use crate::faults::ThesisFault;
 use anyhow::{bail, Context, Result};
 use std::time::Instant;
 

@@ -398,10 +398,7 @@ fn webgl2_rows(
             );
         }
         rows.push(lattice_row(
-            (
-                gpu.profile(),
-                gpu.webgl2_tier().map(|t| t.name.clone()),
-            ),
+            (gpu.profile(), gpu.webgl2_tier().map(|t| t.name.clone())),
             "vertex-shader (instanced)",
             (mesh, &patch_mesh),
             &capture,
@@ -489,10 +486,7 @@ fn webgpu_rows(
             unwritten: 0,
         };
         rows.push(lattice_row(
-            (
-                gpu.profile(),
-                gpu.webgpu_tier().map(|t| t.name.clone()),
-            ),
+            (gpu.profile(), gpu.webgpu_tier().map(|t| t.name.clone())),
             "compute (WGSL, storage buffer)",
             (mesh, &patch_mesh),
             &capture,

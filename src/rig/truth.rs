@@ -87,7 +87,11 @@ pub struct TruthRun {
 }
 
 /// The truth of `input` with `args`' target and cap through the cache, with progress.
-pub fn compute(input: &TruthInput<'_>, args: &TruthOptions, progress: Progress) -> Result<TruthRun> {
+pub fn compute(
+    input: &TruthInput<'_>,
+    args: &TruthOptions,
+    progress: Progress,
+) -> Result<TruthRun> {
     let (mesh, mesh_note) = input.setup.truth_mesh()?;
     let (width, height) = input.setup.size();
     let req = TruthRequest {

@@ -160,18 +160,7 @@ impl CameraDesc {
 
 /// An ambient occlusion method: the one definition the scene descriptions (serde), the command
 /// line (`--ao`) and the passes use. Names: "ssao", "hbao", "hbao+".
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum AoMethod {
     #[serde(rename = "ssao")]
     Ssao,

@@ -12,6 +12,7 @@ pub mod description;
 pub mod error;
 pub mod mesh;
 pub mod obj;
+mod pass_id;
 pub mod procedural;
 pub mod size;
 
@@ -21,5 +22,6 @@ pub use description::{
 pub use error::SceneError;
 pub use mesh::Mesh;
 pub use obj::{load_obj, LoadedMesh};
+pub use pass_id::PassId;
 pub use procedural::{BuiltinMesh, Region};
 pub use size::Size;

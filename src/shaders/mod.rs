@@ -17,14 +17,26 @@
 
 pub mod include;
 
-pub use include::ShaderSource;
 use crate::profile::{Dialect, ProfileKind};
 use anyhow::{anyhow, Result};
+pub use include::ShaderSource;
 
 macro_rules! shader_table {
     ($dir:literal: $($file:literal),* $(,)?) => {
         &[$(($file, concat!($dir, "/", $file), include_str!(concat!("../../", $dir, "/", $file)))),*]
     };
+}
+
+/// Uniform values the passes set (a backend uploads them; WGSL packs them into a uniform buffer).
+#[derive(Debug, Clone, Copy)]
+pub enum Uniform {
+    Int(i32),
+    Float(f32),
+    Vec2([f32; 2]),
+    Vec3([f32; 3]),
+    Vec4([f32; 4]),
+    Mat3([f32; 9]),
+    Mat4([f32; 16]),
 }
 
 /// (file name, label, source).

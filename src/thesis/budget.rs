@@ -59,7 +59,7 @@ pub struct Budget {
 pub fn offsets(setup: &SceneSetup, n: usize) -> Vec<Vec3> {
     let (lo, hi) = setup.mesh().bounds();
     let extent = (hi - lo) * 3.0;
-    let mut rng = crate::passes::ao::SplitMix64(0x00b1_ec75);
+    let mut rng = crate::measure::rng::SplitMix64(0x00b1_ec75);
     let mut out = Vec::with_capacity(n);
     out.push(Vec3::ZERO);
     while out.len() < n {

@@ -26,11 +26,13 @@ pub mod page;
 use crate::measure::image_diff::Image;
 use crate::measure::metrics;
 use crate::measure::timing::{self, median};
-use crate::output::{run_folder, StagedDir};
+use crate::output::StagedDir;
 use crate::passes::ao::AoParams;
+use crate::passes::port::PortChange;
 use crate::profile::{ProfileChoice, ProfileKind};
 use crate::rig::frames::{time_ao, AoTiming, FrameOptions};
 use crate::rig::run::{self, RunOptions};
+use crate::rig::run_folder;
 use crate::rig::scene::{DrawnScene, SceneSetup};
 use crate::rig::truth::TruthOptions;
 use crate::rig::{Progress, Rig, Under};
@@ -86,10 +88,10 @@ pub struct Webgl2HbaoPlus {
     pub scene: String,
     /// Its run folder (inside the thesis folder).
     pub run: String,
-    /// Whether HBAO+ ran on texture arrays: its pass record names no fallback (webgl1's 16
-    /// separate textures are its one fallback).
+    /// Whether HBAO+ ran on texture arrays: its pass record has no
+    /// [`PortChange::ArrayToTexturesAndIfChain`] (webgl1's 16 separate textures).
     pub texture_arrays: bool,
-    /// The fallback it needed, where it needed one.
+    /// The fallbacks it needed (their details), where it needed any.
     pub fallback: Option<String>,
     /// Its final image against gl4's HBAO+ final image of the grid (same scene and size): FLIP
     /// mean.
@@ -307,8 +309,14 @@ fn webgl2_hbao_plus(
     Ok(Webgl2HbaoPlus {
         scene: church.name.clone(),
         run: rel,
-        texture_arrays: pass.fallback.is_none(),
-        fallback: pass.fallback.clone(),
+        texture_arrays: !pass
+            .fallbacks
+            .iter()
+            .any(|f| f.kind == PortChange::ArrayToTexturesAndIfChain),
+        fallback: (!pass.fallbacks.is_empty()).then(|| {
+            let details: Vec<&str> = pass.fallbacks.iter().map(|f| f.detail.as_str()).collect();
+            details.join("; ")
+        }),
         flip_vs_gl4: metrics::compare(&gl4_image, &ao.final_image)?.flip_mean,
     })
 }

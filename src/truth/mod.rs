@@ -80,7 +80,8 @@ use anyhow::{bail, Context, Result};
 use glam::{Mat3, Vec3};
 use serde::Serialize;
 
-use crate::passes::ao::{AoParams, SplitMix64};
+use crate::measure::rng::SplitMix64;
+use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferData;
 use crate::scene::{CameraDesc, Mesh};
 

@@ -9,10 +9,10 @@
 
 use super::angle::{self, ShaderError, Stage};
 use super::link;
+use super::link::link_error_in_sources;
 use crate::profile::{Extension, Tier};
-use crate::render::include::ShaderSource;
-use crate::render::shaders;
-use crate::render::webgl1::link_error_in_sources;
+use crate::shaders;
+use crate::shaders::include::ShaderSource;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

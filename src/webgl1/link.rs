@@ -16,6 +16,7 @@ use super::packing::{self, PackVar, Packing};
 use super::rules::{self, Rule};
 use super::uniforms;
 use crate::profile::Tier;
+use crate::shaders::include::{self, ShaderSource};
 use std::fmt;
 
 /// What a successful link check found.
@@ -360,6 +361,23 @@ impl LinkError {
             rule: Some(self.rule),
         }
     }
+}
+
+/// A link check's error in original lines: every `LABEL (line N)` of either source, and a
+/// parse error's leading `line N` of its one file.
+pub fn link_error_in_sources(
+    mut link: LinkError,
+    vs: &ShaderSource,
+    fs: &ShaderSource,
+) -> LinkError {
+    for source in [vs, fs] {
+        link.message = include::rewrite_labelled_lines(&link.message, source);
+    }
+    if let ([file], Some(rest)) = (link.files.as_slice(), link.message.strip_prefix("line ")) {
+        let source = if *file == vs.label { vs } else { fs };
+        link.message = include::rewrite_leading_line(rest, source);
+    }
+    link
 }
 
 #[cfg(test)]

@@ -44,8 +44,8 @@
 //! the trace stops there so that it is complete and small.
 
 use super::gate::{Gate, GateResult};
-use crate::passes::PassId;
 use crate::profile::Tier;
+use crate::scene::PassId;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;

@@ -15,7 +15,7 @@ use anyhow::{anyhow, bail, Result};
 use naga::back::glsl;
 
 use super::wgsl::validated_expanded;
-use crate::render::{ShaderSource, Uniform};
+use crate::shaders::{ShaderSource, Uniform};
 
 /// A uniform buffer's member: its name, byte offset and type.
 #[derive(Debug, Clone, PartialEq)]
@@ -373,7 +373,7 @@ impl Bindings {
 mod tests {
     use super::*;
     use crate::profile::ProfileKind;
-    use crate::render::shaders;
+    use crate::shaders;
 
     fn stage_of(file: &str) -> (naga::ShaderStage, &'static str) {
         if file.ends_with(".vert") {

@@ -9,7 +9,7 @@
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::path::Path;
 
-use crate::render::ShaderSource;
+use crate::shaders::ShaderSource;
 
 /// Why a WGSL file was refused.
 #[derive(Debug, Clone, PartialEq)]

@@ -126,7 +126,12 @@ fn crate_references(code: &str) -> Vec<(String, usize)> {
 
 fn top_module(file: &Path) -> String {
     let rel = file.strip_prefix(src()).unwrap();
-    let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+    let first = rel
+        .components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy();
     first.trim_end_matches(".rs").to_string()
 }
 
@@ -178,9 +183,7 @@ fn every_module_uses_only_lower_layers() {
 
     let mut report = Vec::new();
     for ((from, to), places) in &upward {
-        let listed = NOT_YET_MOVED
-            .iter()
-            .any(|(f, t, _)| f == from && t == to);
+        let listed = NOT_YET_MOVED.iter().any(|(f, t, _)| f == from && t == to);
         if !listed {
             report.push(format!(
                 "{from} (layer {}) uses {to} (layer {}): {}",
@@ -198,10 +201,7 @@ fn every_module_uses_only_lower_layers() {
             ));
         }
     }
-    println!(
-        "upward references still listed: {}",
-        NOT_YET_MOVED.len()
-    );
+    println!("upward references still listed: {}", NOT_YET_MOVED.len());
     assert!(report.is_empty(), "\n{}", report.join("\n"));
 }
 
@@ -238,6 +238,9 @@ fn the_reader_finds_references_in_paths_and_groups() {
         "use crate::a::b;\n// crate::commented\nlet s = \"crate::quoted\";\n\
          use crate::{c::{x, y}, d, e::f};\nfn g() { crate::h::i(); }",
     );
-    let names: Vec<String> = crate_references(&code).into_iter().map(|(n, _)| n).collect();
+    let names: Vec<String> = crate_references(&code)
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
     assert_eq!(names, ["a", "c", "d", "e", "h"]);
 }

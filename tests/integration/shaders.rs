@@ -6,9 +6,9 @@
 use portloss::context::{GlContext, Headless};
 use portloss::profile::{ProfileKind, Tier};
 use portloss::render::native::NativeGpu;
-use portloss::shaders::{self, entries, library_files, load, standalone, WEBGL2_HEADER_LABEL};
 use portloss::render::webgl1::Webgl1Gpu;
 use portloss::render::{Gpu, ShaderSource, FULLSCREEN_ATTRIBUTES};
+use portloss::shaders::{self, entries, library_files, load, standalone, WEBGL2_HEADER_LABEL};
 use portloss::webgl1::angle::{self, ShaderError, Stage};
 use portloss::webgl1::link::LinkError;
 

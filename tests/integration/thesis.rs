@@ -96,7 +96,7 @@ fn the_thesis_page_has_the_grid_the_tables_beside_the_thesis_figures_and_the_plo
     ] {
         assert!(html.contains(&format!("id=\"{plot}\"")), "plot {plot}");
     }
-    for fault in portloss::thesis::faults::ThesisFault::ALL {
+    for fault in portloss::faults::ThesisFault::ALL {
         assert!(
             html.contains(fault.name()),
             "the fault section names {fault}"

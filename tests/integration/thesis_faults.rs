@@ -4,10 +4,10 @@
 //! the set the fault names, on the profile the thesis had it on, and nothing else.
 
 use portloss::cli::run::{run, RunOptions, RunSummary};
+use portloss::faults::ThesisFaults;
 use portloss::profile::Tier;
 use portloss::rig::frames::FrameOptions;
 use portloss::scene::{AoMethod, Scene, Size};
-use portloss::faults::ThesisFaults;
 use std::collections::BTreeSet;
 
 /// A run of `scene` under both profiles at 160×90, one frame, no truth.

@@ -26,10 +26,10 @@ use super::{
     fullscreen_program, set_uniforms, size_vec4, target_size, AoParams, DepthStorage, Storage,
     ViewUniforms,
 };
+use crate::faults::ThesisFault;
 use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{PassId, PassRecord};
 use crate::render::{ColorFormat, Gpu, LayerTarget, Program, Target, TextureArray, Uniform};
-use crate::thesis::faults::ThesisFault;
 use crate::webgl1::rules;
 use anyhow::{bail, Result};
 use serde_json::json;

@@ -7,11 +7,11 @@
 use super::{
     draw_fullscreen_pass, fullscreen_program, read_channel, target_size, DepthStorage, Storage,
 };
+use crate::faults::ThesisFault;
 use crate::passes::geometry::{unpack_depth, GeometryPass};
 use crate::passes::port::{Capability, Cause, Fallback, PortChange};
 use crate::passes::{PassId, PassRecord};
 use crate::render::{Gpu, Program, Target};
-use crate::thesis::faults::ThesisFault;
 use crate::webgl1::rules;
 use anyhow::{anyhow, Result};
 use serde_json::json;

@@ -20,6 +20,7 @@ pub mod linearize;
 pub mod ssao;
 pub mod tables;
 
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::measure::image_diff::Image;
 use crate::measure::timing::PassTimer;
 use crate::passes::geometry::{GBufferLayout, GeometryPass};
@@ -30,7 +31,6 @@ use crate::render::{
     ColorFormat, DataTexels, Gpu, Program, Target, Uniform, FULLSCREEN_ATTRIBUTES,
 };
 use crate::scene::AoMethod;
-use crate::thesis::faults::{ThesisFault, ThesisFaults};
 use crate::webgl1::rules;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
@@ -91,25 +91,7 @@ impl AoParams {
     }
 }
 
-/// A small deterministic generator (SplitMix64) for the random tables, so both profiles and every
-/// run get the same numbers without a crate dependency.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn next_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+pub use crate::measure::rng::SplitMix64;
 
 impl AoParams {
     /// Refuse parameters the passes cannot honour, with the reason (never clamped silently).
@@ -185,7 +167,7 @@ pub struct Storage {
     pub variants: bool,
     /// How a pass's output reaches its target ([`Gpu::output_precision`]).
     pub output_precision: &'static str,
-    /// The thesis faults the passes reproduce (none by default; [`crate::thesis::faults`]).
+    /// The thesis faults the passes reproduce (none by default; [`crate::faults`]).
     pub faults: ThesisFaults,
 }
 

@@ -2,9 +2,9 @@
 //! truth rays so they stay fast: the AO images, the metrics against gl4 and against the ground
 //! truth, and the sweep's CSV and JSON.
 
+use portloss::cli::args::{FrameArgs, TruthArgs};
 use portloss::cli::bench::{bench_ao, format_bench_ao, BenchAoArgs};
 use portloss::cli::run::{run, RunOptions};
-use portloss::cli::args::{FrameArgs, TruthArgs};
 use portloss::cli::sweep::{sweep, SweepArgs};
 use portloss::passes::PassId;
 use portloss::profile::{ProfileChoice, ProfileKind, Tier};

@@ -5,24 +5,24 @@
 //! `--trace` the webgl1 trace (`trace/`, [`crate::webgl1::trace`]). Written
 //! into a [`StagedDir`] and swapped in only when everything is written.
 
-use super::{png_bytes, side_by_side, StagedDir};
+use crate::faults::ThesisFaults;
 use crate::measure::ao::{OcclusionFigures, AGREE_TOLERANCE};
 use crate::measure::metrics::{self, ErrorMetrics};
-use crate::rig::profile_diff::ProfileDiff;
 use crate::measure::timing::{self, frame_median, OutsideFrameTime, PassTime};
 use crate::measure::{image_diff, AoComparison};
+use crate::output::{png_bytes, side_by_side, StagedDir};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferDiff;
 use crate::passes::{PassId, PassPlan, PassRecord};
 use crate::profile::{ProfileKind, Tier};
 use crate::rig::frames::FrameOptions;
+use crate::rig::profile_diff::ProfileDiff;
 use crate::rig::references::References;
 use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
 use crate::rig::truth::TruthRun;
 use crate::rig::Under;
 use crate::scene::{AoMethod, CameraDesc, MeshSource, NormalSource};
-use crate::thesis::faults::ThesisFaults;
 use crate::truth::TruthSummary;
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::Webgl2Tier;
