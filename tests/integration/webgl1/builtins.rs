@@ -13,11 +13,17 @@
 //! the page enabling the extension is refused citing the extension's rule. A single shader is
 //! checked without a program, so a vertex texture lookup compiles even at a tier with no vertex
 //! texture units (the link refuses it: `link::check_link`, not this test).
+//!
+//! The table's verdicts were checked once against Chromium 156 (SwiftShader, WebGL 1, the
+//! same 496 function shaders with their extensions enabled): all 496 agree, the 24 refused
+//! ones with the message asserted here. Every accepted translation is also read by the
+//! precision transform, the render path's reader of the same text.
 
 use portloss::profile::{Extension, Tier};
-use portloss::webgl1::angle::{ShaderError, Stage};
+use portloss::webgl1::angle::{translate, ShaderError, Stage};
 use portloss::webgl1::check::check_source;
 use portloss::webgl1::link::UniformCount;
+use portloss::webgl1::precision::{transform, PrecisionSwitch, StageModel};
 
 /// Where a built-in exists.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -430,6 +436,18 @@ fn every_builtin_function_compiles_where_the_spec_has_it_at_every_tier() {
                         case.call,
                         describe(&result)
                     ));
+                }
+                // The render path reads the same translation: the precision transform the gate
+                // sends to the driver takes every accepted one.
+                if ok && result.is_ok() {
+                    let t = translate(stage, &case.call, &source, &tier, &exts).unwrap();
+                    let model = StageModel::of(&tier, stage, PrecisionSwitch::Tier);
+                    if let Err(e) = transform(&t.code, stage, &model) {
+                        failures.push(format!(
+                            "{name} {stage} {}: the precision transform cannot read {e}\n{}",
+                            case.call, t.code
+                        ));
+                    }
                 }
                 // Without the extension enabled: refused for the extension, in the stage that
                 // would have it.
