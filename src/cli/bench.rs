@@ -426,7 +426,8 @@ fn ratios(rows: &[BenchAoRow]) -> Vec<BenchAoRatio> {
     }
     for (p, t) in groups.iter().filter(|(p, _)| !p.is_reference()) {
         for m in AoMethod::ALL {
-            if let (Some(a), Some(b)) = (find(m, *p, t), find(m, ProfileKind::Gl4, &None)) {
+            if let (Some(a), Some(b)) = (find(m, *p, t), find(m, crate::profile::REFERENCE, &None))
+            {
                 out.push(BenchAoRatio {
                     ratio: format!("{p}/gl4"),
                     method: m,

@@ -88,6 +88,9 @@ pub struct ProfileSpec {
     pub tessellation: Tessellation,
 }
 
+/// The profile every other is compared against: gl4, the desktop original the port starts from.
+pub const REFERENCE: ProfileKind = ProfileKind::Gl4;
+
 /// The profiles, in [`ProfileKind`]'s order: a new profile is a variant and a line here.
 pub const PROFILES: [ProfileSpec; 4] = [
     ProfileSpec {
@@ -158,7 +161,7 @@ impl ProfileKind {
 
     /// The profile every other is compared against: gl4, the desktop original.
     pub fn is_reference(self) -> bool {
-        self == ProfileKind::Gl4
+        self == REFERENCE
     }
 
     /// The web profiles: every one but the reference.

@@ -3,7 +3,7 @@
 //! WebGL 2.0 / OpenGL ES 3.0 minimums; `desktop`: a typical browser), read and checked by the
 //! same code as a user's file ([`Webgl2Tier::parse`]). No precision table: GLSL ES 3.00 requires
 //! fragment highp and makes it fp32 (§4.5.4), so portloss computes every qualifier at fp32 and
-//! says where a driver does not (README, "WebGL 2").
+//! says where a driver does not (docs/profiles-and-tiers.md, "WebGL 2").
 
 use super::tier::tier_text;
 use serde::{Deserialize, Serialize};

@@ -54,7 +54,7 @@ impl<'a> Run<'a> {
         self.data.profiles.iter().find(|p| p.profile == kind)
     }
     fn gl4(&self) -> Option<&'a ProfileData> {
-        self.profile(ProfileKind::Gl4)
+        self.profile(crate::profile::REFERENCE)
     }
     /// The tiers of the profiles compared with gl4 (`desktop`, or `webgl1 min, webgl2
     /// desktop` when there are several).
@@ -82,7 +82,7 @@ impl<'a> Run<'a> {
             .profiles
             .iter()
             .map(|p| p.profile)
-            .filter(|k| *k != ProfileKind::Gl4)
+            .filter(|k| !k.is_reference())
             .collect();
         kinds.sort();
         kinds.dedup();
@@ -959,7 +959,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             });
         }
         let mut gl4_id = None;
-        if let Some(a) = base.ao(ProfileKind::Gl4, m) {
+        if let Some(a) = base.ao(crate::profile::REFERENCE, m) {
             let id = next_id();
             figs.push(Figure {
                 uri: base.image(&a.images[0])?,
@@ -999,7 +999,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
         // The composite of this method.
         let mut figs = Vec::new();
         let mut gl4_id = None;
-        if let Some(a) = base.ao(ProfileKind::Gl4, m) {
+        if let Some(a) = base.ao(crate::profile::REFERENCE, m) {
             let id = next_id();
             figs.push(Figure {
                 uri: base.image(&a.images[1])?,

@@ -252,15 +252,16 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
     // pair's final image and heat map side by side.
     if let [a, rest @ ..] = report.profiles {
         for (i, b) in rest.iter().enumerate() {
-            let heat = match a.under.profile() {
-                ProfileKind::Gl4 => Some(write_heat_maps(
+            let heat = if a.under.profile().is_reference() {
+                Some(write_heat_maps(
                     &staged,
                     size,
                     a,
                     b,
                     &HeatMaps::of(report, b.under.profile()),
-                )?),
-                _ => None,
+                )?)
+            } else {
+                None
             };
             if i == 0 {
                 let heat = heat.unwrap_or_else(|| {

@@ -121,7 +121,7 @@ fn fault_run(scene: &str, faults: &str, summary: &RunSummary) -> Result<FaultRun
             .find(|p| p.under.profile() == k)
             .with_context(|| format!("the fault run has no {k} profile"))
     };
-    let (gl4, webgl1) = (find(ProfileKind::Gl4)?, find(ProfileKind::Webgl1)?);
+    let (gl4, webgl1) = (find(crate::profile::REFERENCE)?, find(ProfileKind::Webgl1)?);
     let mut flip_vs_gl4 = Vec::new();
     let mut time_ratio = Vec::new();
     for (a, b) in gl4.ao.iter().zip(&webgl1.ao) {

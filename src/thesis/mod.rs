@@ -269,12 +269,14 @@ fn webgl2_hbao_plus(
     let gl4 = cells
         .iter()
         .find(|c| {
-            c.scene == church.name && c.profile == ProfileKind::Gl4.name() && c.method == method
+            c.scene == church.name
+                && c.profile == crate::profile::REFERENCE.name()
+                && c.method == method
         })
         .context("the grid has gl4's HBAO+ of the church")?;
     let gl4_png = staged
         .path(&gl4.run)?
-        .join(run_folder::final_png(ProfileKind::Gl4, method));
+        .join(run_folder::final_png(crate::profile::REFERENCE, method));
     let gl4_image = read_png(&gl4_png)?;
     let rel = format!("runs/{}-webgl2", church.name);
     opts.progress.say(format!(

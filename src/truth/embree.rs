@@ -4,7 +4,7 @@
 //!
 //! Embree is the truth's tracer because it is 3–4× faster than the obvhs CWBVH that served
 //! before on this machine's CPUs (`portloss bench truth` measures both on the same rays); the
-//! README gives the figures. The BVH is built on one thread ([`EmbreeScene::build`] says why),
+//! docs/results.md gives the figures. The BVH is built on one thread ([`EmbreeScene::build`] says why),
 //! and queries are made from the estimator's threads, which Embree allows on a committed scene.
 
 use std::ffi::{c_char, c_uint, c_void};

@@ -29,7 +29,7 @@
 //!    Stopping on a spread that came out low by chance makes the stated errors of an adaptive
 //!    truth somewhat optimistic: on the hall at the defaults two truths with different seeds
 //!    differ by an RMS 1.20× what their stated errors predict, while the measured error itself
-//!    (RMS 0.0030 a pixel) stays at the target (README, truth paragraph).
+//!    (RMS 0.0030 a pixel) stays at the target (docs/results.md, the truth).
 //!
 //! The same rays also give the **on-screen truth** (`ao_onscreen`, `occlusion_onscreen`): a hit
 //! within R counts for it only if the hit point projects (with the G-buffer's camera and
@@ -103,7 +103,7 @@ pub const DEFAULT_TARGET_ERROR: f32 = 0.003;
 
 /// Default cap on rays per pixel: pixels that reach it before their target are counted
 /// ([`Truth::pixels_at_cap`]). Measured on the built-in hall at 640×360 (AO defaults: R = 2,
-/// intensity 1.5) at the default target: see the README's truth paragraph.
+/// intensity 1.5) at the default target: see docs/results.md (the truth).
 pub const DEFAULT_MAX_RAYS: u32 = 4096;
 
 /// Independent replicates per pixel (for the standard error).

@@ -386,8 +386,9 @@ mod tests {
     #[test]
     fn every_wgsl_entry_validates_and_translates_to_glsl_430() {
         let mut n = 0;
-        for (file, label) in shaders::entries(ProfileKind::Webgpu) {
-            let source = shaders::load(ProfileKind::Webgpu, file, &[]).unwrap();
+        let webgpu = ProfileKind::Webgpu;
+        for (file, label) in shaders::entries(webgpu) {
+            let source = shaders::load(webgpu, file, &[]).unwrap();
             let (stage, entry) = stage_of(file);
             let glsl =
                 translate(&source, stage, entry, &[]).unwrap_or_else(|e| panic!("{label}: {e:#}"));

@@ -9,7 +9,7 @@
 //!    reads for the same pixels — normals reconstructed from the full-resolution depth. The
 //!    first step of each direction reads the full-resolution depth, at least one pixel out: a
 //!    first step of one slice texel lands 4 pixels out and steps over the crease beside the
-//!    pixel (issue 10: the share of hall's occlusion found at 16×8, README).
+//!    pixel (issue 10: the share of hall's occlusion found at 16×8, docs/results.md).
 //! 3. Reinterleave: full-resolution pixel p takes slice 4·(p.y mod 4) + (p.x mod 4) at p / 4.
 //!
 //! gl4: a 16-layer R32F texture array, deinterleaved by 2 draws into 8 layers each (MRT via

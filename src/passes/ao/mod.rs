@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 /// Parameters of the AO passes. Defaults follow nvpro-samples `gl_ssao` (radius 2, angle bias
 /// 0.1, intensity 1.5, blur sharpness 40) and the thesis (16 SSAO samples, 8 directions × 4
-/// steps); SSAO's depth bias is in pixels (1 px: measured on `hall`, README).
+/// steps); SSAO's depth bias is in pixels (1 px: measured on `hall`, docs/results.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AoParams {
     /// World-space radius R of the falloff.

@@ -5,7 +5,7 @@
 //! (`desktop` and `min`). Every occluder of these scenes is on screen and faces the camera, so
 //! the on-screen truth is what a screen-space method could reach; the figures are in units of
 //! occlusion = (1 − AO) / intensity, before the blur, over the pixels where the full and the
-//! on-screen truth agree within 0.005 (the README's `agree` set).
+//! on-screen truth agree within 0.005 (the `agree` set of docs/ao.md).
 
 use crate::support::ao::*;
 use crate::truth::scenes::wedge_occlusion_closed;
