@@ -29,7 +29,7 @@ use crate::measure::timing::{self, median};
 use crate::output::StagedDir;
 use crate::passes::ao::AoParams;
 use crate::passes::port::PortChange;
-use crate::profile::{ProfileChoice, ProfileKind};
+use crate::profile::ProfileChoice;
 use crate::rig::frames::{time_ao, AoTiming, FrameOptions};
 use crate::rig::run::{self, RunOptions};
 use crate::rig::run_folder;
