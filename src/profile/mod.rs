@@ -63,20 +63,8 @@ impl std::fmt::Display for NativeContext {
     }
 }
 
-/// How a profile tessellates PN triangles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Tessellation {
-    /// The tessellation stages (TCS/TES) at a hardware level.
-    HardwareStages,
-    /// A lattice computed on the CPU and uploaded (WebGL 1 has no tessellation stages).
-    CpuLattice,
-    /// The lattice evaluated in the vertex shader, instanced.
-    VertexShaderLattice,
-    /// The lattice evaluated by a compute pass.
-    ComputeLattice,
-}
-
-/// One profile: everything that says what it is, in one entry of [`PROFILES`].
+/// One profile: what says what it is, in one entry of [`PROFILES`] (how it tessellates is its
+/// backend's: `rig::Backend`, matched exhaustively).
 #[derive(Debug)]
 pub struct ProfileSpec {
     pub kind: ProfileKind,
@@ -85,7 +73,6 @@ pub struct ProfileSpec {
     pub shader_dir: &'static str,
     pub dialect: Dialect,
     pub context: NativeContext,
-    pub tessellation: Tessellation,
 }
 
 /// The profile every other is compared against: gl4, the desktop original the port starts from.
@@ -99,7 +86,6 @@ pub const PROFILES: [ProfileSpec; 4] = [
         shader_dir: "glsl_gl4",
         dialect: Dialect::Glsl450,
         context: NativeContext::DesktopCore { major: 4, minor: 5 },
-        tessellation: Tessellation::HardwareStages,
     },
     ProfileSpec {
         kind: ProfileKind::Webgl1,
@@ -107,7 +93,6 @@ pub const PROFILES: [ProfileSpec; 4] = [
         shader_dir: "glsl_es2",
         dialect: Dialect::Essl100,
         context: NativeContext::Es { major: 2, minor: 0 },
-        tessellation: Tessellation::CpuLattice,
     },
     // WebGL 2.0 is OpenGL ES 3.0 (Mesa gives 3.2, which runs 3.00 shaders as 3.0 does); its
     // shaders are gl4's entry files compiled as GLSL ES 3.00 (crate::render::shaders).
@@ -117,7 +102,6 @@ pub const PROFILES: [ProfileSpec; 4] = [
         shader_dir: "glsl_gl4",
         dialect: Dialect::Essl300,
         context: NativeContext::Es { major: 3, minor: 0 },
-        tessellation: Tessellation::VertexShaderLattice,
     },
     // webgpu runs naga's GLSL 4.30 translation of its WGSL on the desktop context.
     ProfileSpec {
@@ -126,7 +110,6 @@ pub const PROFILES: [ProfileSpec; 4] = [
         shader_dir: "wgsl",
         dialect: Dialect::Wgsl,
         context: NativeContext::DesktopCore { major: 4, minor: 5 },
-        tessellation: Tessellation::ComputeLattice,
     },
 ];
 
@@ -162,11 +145,6 @@ impl ProfileKind {
     /// The profile every other is compared against: gl4, the desktop original.
     pub fn is_reference(self) -> bool {
         self == REFERENCE
-    }
-
-    /// The web profiles: every one but the reference.
-    pub fn web() -> impl Iterator<Item = ProfileKind> {
-        ProfileKind::ALL.into_iter().filter(|p| !p.is_reference())
     }
 }
 
@@ -221,5 +199,19 @@ impl ProfileChoice {
             ProfileChoice::Both => vec![ProfileKind::Gl4, ProfileKind::Webgl1],
             ProfileChoice::All => ProfileKind::ALL.to_vec(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_profile_table_is_in_profile_order_and_names_each_once() {
+        for (i, kind) in ProfileKind::ALL.into_iter().enumerate() {
+            assert_eq!(PROFILES[i].kind, kind);
+            assert_eq!(kind.spec().name, kind.to_string());
+        }
+        assert_eq!(PROFILES.len(), ProfileKind::ALL.len());
     }
 }
