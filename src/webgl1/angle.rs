@@ -4,6 +4,7 @@
 
 use super::interface::{self, Qualifier};
 use super::rules::{self, Rule};
+use super::underscores::Renaming;
 use crate::profile::{Extension, Tier};
 use crate::shaders::include::LineMap;
 use mozangle::shaders::{BuiltInResources, CompileOptions, Output, ShaderSpec, ShaderValidator};
@@ -288,9 +289,6 @@ fn rule_for(
     if m.contains("reserved built-in name") {
         return Some(&rules::RESERVED_IDENTIFIERS);
     }
-    if m.contains("two consecutive underscores") {
-        return Some(&rules::NO_DOUBLE_UNDERSCORE);
-    }
     if token == "varying" && m.contains("cannot be bool or int") {
         return Some(&rules::VARYING_TYPES);
     }
@@ -420,7 +418,7 @@ const NUL_MESSAGE: &str = "NUL character in the shader source";
 /// Validate and translate one GLSL ES 3.00 (or 1.00) source as a WebGL 2 page would, with
 /// `res` the limits of its tier (`crate::webgl2::resources`). An error cites `rule` (the
 /// caller's: WebGL 2's rules are not WebGL 1's table) unless its message is one of WebGL 1's
-/// that WebGL 2 keeps (reserved names, double underscores, ANGLE's complexity limits).
+/// that WebGL 2 keeps (reserved names, ANGLE's complexity limits).
 pub fn translate_webgl2(
     stage: Stage,
     file_label: &str,
@@ -441,12 +439,7 @@ pub fn translate_webgl2(
     }
     compile(ShaderSpec::WebGL2, stage, source, res).map_err(|(message, log, line, token)| {
         let kept = rule_for(&token, &message, stage, source, line).filter(|r| {
-            [
-                rules::RESERVED_IDENTIFIERS.id,
-                rules::NO_DOUBLE_UNDERSCORE.id,
-                rules::SHADER_COMPLEXITY.id,
-            ]
-            .contains(&r.id)
+            [rules::RESERVED_IDENTIFIERS.id, rules::SHADER_COMPLEXITY.id].contains(&r.id)
         });
         ShaderError {
             file: file_label.to_string(),
@@ -467,6 +460,17 @@ fn compile(
     source: &str,
     res: &BuiltInResources,
 ) -> Result<Translated, (String, String, Option<u32>, String)> {
+    // WebGL allows `__` in names; this ANGLE does not (see `underscores`).
+    let Some((source, renaming)) = Renaming::hide(source) else {
+        return Err((
+            "cannot hide the `__` names from ANGLE: every letter and digit follows a `_` \
+             somewhere in the source (portloss's limit, not WebGL's)"
+                .to_string(),
+            String::new(),
+            None,
+            String::new(),
+        ));
+    };
     let validator =
         ShaderValidator::new(stage.gl_enum(), spec, Output::Essl, res).ok_or_else(|| {
             (
@@ -476,12 +480,16 @@ fn compile(
                 String::new(),
             )
         })?;
-    let result = validator.compile(&[source], compile_options());
-    let log = validator.info_log();
+    let result = validator.compile(&[&source], compile_options());
+    let log = renaming.restore(&validator.info_log());
     match result {
         Ok(()) => Ok(Translated {
-            code: validator.object_code(),
-            uniform_names: validator.uniform_name_map(),
+            code: renaming.restore(&validator.object_code()),
+            uniform_names: validator
+                .uniform_name_map()
+                .into_iter()
+                .map(|(page, driver)| (renaming.restore(&page), renaming.restore(&driver)))
+                .collect(),
             info_log: log,
         }),
         Err(e) => {
@@ -534,6 +542,25 @@ mod tests {
             "{:?}",
             t.uniform_names
         );
+    }
+
+    /// WebGL 1.0 §6.44 allows `__` in names; the translation and its maps name them as the page
+    /// did, and an error about one quotes the page's name.
+    #[test]
+    fn double_underscore_names_compile_and_keep_the_pages_name() {
+        let src = "precision mediump float;\nuniform vec4 my__color;\n#define K__2 2.0\nvoid main() { gl_FragColor = my__color * K__2; }\n";
+        let t = translate(Stage::Fragment, "u.frag", src, &Tier::min(), &[]).unwrap();
+        assert_eq!(
+            t.uniform_names.get("my__color").map(String::as_str),
+            Some("_umy__color"),
+            "{:?}",
+            t.uniform_names
+        );
+        assert!(t.code.contains("_umy__color"), "{}", t.code);
+        let bad = "precision mediump float;\nuniform vec4 my__color;\nvoid main() { gl_FragColor = my__color + no__such; }\n";
+        let e = translate(Stage::Fragment, "u.frag", bad, &Tier::min(), &[]).unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("no__such"), "{e}");
     }
 
     #[test]

@@ -15,4 +15,5 @@ pub mod packing;
 pub mod precision;
 pub mod rules;
 pub mod trace;
+mod underscores;
 pub mod uniforms;

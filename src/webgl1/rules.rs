@@ -405,12 +405,6 @@ pub const FRAG_DATA_DRAW_BUFFERS: Rule = Rule {
     text: "gl_FragData[i] with i > 0 needs WEBGL_draw_buffers (#extension GL_EXT_draw_buffers), \
           at most MAX_DRAW_BUFFERS",
 };
-pub const NO_DOUBLE_UNDERSCORE: Rule = Rule {
-    id: "no-double-underscore",
-    section: "GLSL ES 1.00 §3.8, as this ANGLE applies it",
-    text: "identifiers containing `__` are reserved (WebGL 1.0 §6.44 Double-Underscore in Shader \
-           Identifiers now allows them)",
-};
 pub const VARYING_TYPES: Rule = Rule {
     id: "varying-types",
     section: "GLSL ES 1.00 §4.3.5",
@@ -559,7 +553,6 @@ pub const ALL: &[&Rule] = &[
     &EXT_SHADER_TEXTURE_LOD,
     &EXT_FRAG_DEPTH,
     &FRAG_DATA_DRAW_BUFFERS,
-    &NO_DOUBLE_UNDERSCORE,
     &VARYING_TYPES,
     &SHADER_COMPLEXITY,
     &GLSL_VERSION,

@@ -16,38 +16,23 @@ const CASES: &str = concat!(
     "/tests/data/webgl1-cts/cases.jsonl"
 );
 
-/// Agreement the translator must reach with the suite.
-const MIN_AGREEMENT: f64 = 0.99;
-
-/// Every built-in tier agrees with the suite on every case but the known ones: identifiers with
-/// `__`, which WebGL 1.0 §6.44 now allows (the suite and Chromium 156 compile them) and the
-/// older ANGLE in mozangle still rejects as reserved (GLSL ES 1.00 §3.8).
+/// Every built-in tier agrees with the suite (and with Chromium 156, which passes these cases) on
+/// every case, `__` identifiers included: WebGL 1.0 §6.44 allows them, and portloss hides them
+/// from the older ANGLE in mozangle, which does not (`webgl1::underscores`).
 #[test]
 fn webgl1_conformance_cases_agree_with_the_suite_at_every_tier() {
     for name in Tier::BUILT_IN {
         let (agree, total, exceptions) = agreement(&Tier::resolve(name).unwrap());
-        let agreement = agree as f64 / total.max(1) as f64;
         println!(
-            "WebGL 1 CTS at tier {name}: {agree}/{total} agree ({:.2}%), {} exceptions",
-            agreement * 100.0,
+            "WebGL 1 CTS at tier {name}: {agree}/{total} agree, {} exceptions",
             exceptions.len()
         );
         for e in &exceptions {
             println!("  {e}");
         }
         assert!(total > 0, "no cases in {CASES}");
-        assert!(
-            agreement >= MIN_AGREEMENT,
-            "{name}: agreement {:.2}% below {:.0}%:\n{}",
-            agreement * 100.0,
-            MIN_AGREEMENT * 100.0,
-            exceptions.join("\n")
-        );
-        let unknown: Vec<_> = exceptions
-            .iter()
-            .filter(|e| !e.contains("[known"))
-            .collect();
-        assert!(unknown.is_empty(), "{name}: {unknown:#?}");
+        assert!(exceptions.is_empty(), "{name}: {exceptions:#?}");
+        assert_eq!(agree, total, "{name}");
     }
 }
 
@@ -104,18 +89,12 @@ fn agreement(base: &Tier) -> (usize, usize, Vec<String>) {
                 Ok(_) => "ANGLE accepts it".to_string(),
                 Err(e) => format!("ANGLE rejects it: {e}"),
             };
-            let double_underscore = field("path").contains("double-underscore");
             exceptions.push(format!(
-                "{id} ({}, {} {}, expect {}){}: {why}",
+                "{id} ({}, {} {}, expect {}): {why}",
                 field("path"),
                 field("kind"),
                 stage,
                 field("expect"),
-                if double_underscore {
-                    " [known: `__` identifiers, a later spec change]"
-                } else {
-                    ""
-                }
             ));
         }
     }
