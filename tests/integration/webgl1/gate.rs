@@ -631,3 +631,70 @@ fn shader_precision_formats_come_from_the_tier() {
         "precisiontype FLOAT",
     );
 }
+
+/// WebGL 1.0 §6.44 allows `__` in shader names (the ANGLE in mozangle does not, portloss hides
+/// them from it): a program whose attribute, uniform and varying have `__` links on the driver,
+/// its uniform is found by the page's name, and it draws what it says, as the same program with
+/// plain names does.
+#[test]
+fn double_underscore_names_link_and_draw_by_the_pages_names() {
+    assert_eq!(
+        draw_named("a__corner", "u__color", "v__k"),
+        vec![0, 255, 0, 255]
+    );
+    assert_eq!(draw_named("aCorner", "uColor", "vK"), vec![0, 255, 0, 255]);
+}
+
+/// One pixel drawn green by a program with these attribute, uniform and varying names.
+fn draw_named(attribute: &str, uniform: &str, varying: &str) -> Vec<u8> {
+    let ctx = webgl1();
+    let mut g = gate(&ctx, Tier::min());
+    let vs = format!("attribute vec2 {attribute};\nvarying float {varying};\nvoid main() {{ {varying} = 0.5; gl_Position = vec4({attribute}, 0.0, 1.0); }}\n");
+    let fs = format!("precision mediump float;\nuniform vec4 {uniform};\nvarying float {varying};\nvoid main() {{ gl_FragColor = {uniform} * ({varying} * 2.0); }}\n");
+    let fb = g.create_framebuffer().unwrap();
+    g.bind_framebuffer(Some(fb));
+    let t = g.create_texture().unwrap();
+    g.bind_texture(glow::TEXTURE_2D, Some(t)).unwrap();
+    g.tex_image_2d(
+        glow::TEXTURE_2D,
+        0,
+        glow::RGBA,
+        1,
+        1,
+        glow::RGBA,
+        glow::UNSIGNED_BYTE,
+        None,
+    )
+    .unwrap();
+    g.framebuffer_texture_2d(glow::COLOR_ATTACHMENT0, Some(t))
+        .unwrap();
+    let p = g
+        .create_program(
+            ShaderFile {
+                label: "u.vert",
+                source: &vs,
+            },
+            ShaderFile {
+                label: "u.frag",
+                source: &fs,
+            },
+            &[attribute],
+        )
+        .unwrap();
+    g.use_program(Some(p));
+    let loc = g.get_uniform_location(p, uniform);
+    assert!(loc.is_some(), "the page's uniform name {uniform} is found");
+    g.uniform_4_f(loc.as_ref(), [0.0, 1.0, 0.0, 1.0]);
+    let v = g.create_buffer().unwrap();
+    g.bind_buffer(glow::ARRAY_BUFFER, Some(v)).unwrap();
+    let big: [f32; 6] = [-1.0, -1.0, 3.0, -1.0, -1.0, 3.0];
+    let bytes: Vec<u8> = big.iter().flat_map(|f| f.to_le_bytes()).collect();
+    g.buffer_data(glow::ARRAY_BUFFER, &bytes, glow::STATIC_DRAW)
+        .unwrap();
+    g.enable_vertex_attrib_array(0).unwrap();
+    g.vertex_attrib_pointer(0, 2, glow::FLOAT, false, 8, 0)
+        .unwrap();
+    g.viewport(0, 0, 1, 1).unwrap();
+    g.draw_arrays(glow::TRIANGLES, 0, 3).unwrap();
+    g.read_pixels_rgba8(0, 0, 1, 1).unwrap()
+}
