@@ -219,6 +219,55 @@ fn index_rule(source: &str, line: Option<u32>, stage: Stage) -> &'static Rule {
     &rules::ARRAY_INDEX_CONSTANT
 }
 
+/// Whether `token`, called on `line` of `source`, is a built-in only the other stage has
+/// (GLSL ES 1.00 §8.7; the derivatives and `…LodEXT` lookups of the WebGL 1 extensions are
+/// fragment-only, their `…GradEXT` lookups exist in both stages): a `…Lod` lookup in a fragment shader, a derivative, an
+/// extension lookup or a lookup with a bias in a vertex shader.
+fn other_stages_builtin(token: &str, stage: Stage, source: &str, line: Option<u32>) -> bool {
+    const VERTEX_ONLY: [&str; 3] = ["texture2DLod", "texture2DProjLod", "textureCubeLod"];
+    const FRAGMENT_ONLY: [&str; 6] = [
+        "dFdx",
+        "dFdy",
+        "fwidth",
+        "texture2DLodEXT",
+        "texture2DProjLodEXT",
+        "textureCubeLodEXT",
+    ];
+    const WITH_BIAS: [&str; 3] = ["texture2D", "texture2DProj", "textureCube"];
+    match stage {
+        Stage::Fragment => VERTEX_ONLY.contains(&token),
+        Stage::Vertex => {
+            FRAGMENT_ONLY.contains(&token)
+                || WITH_BIAS.contains(&token)
+                    && line
+                        .and_then(|l| source.lines().nth(l as usize - 1))
+                        .is_some_and(|text| call_arguments(text, token) == Some(3))
+        }
+    }
+}
+
+/// How many arguments the first call of `name` on `text` has (commas outside brackets), when
+/// the call closes on that line.
+fn call_arguments(text: &str, name: &str) -> Option<usize> {
+    let at = text.match_indices(name).find_map(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let after = text[i + name.len()..].trim_start();
+        (!before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_') && after.starts_with('('))
+            .then(|| i + name.len() + (text[i + name.len()..].len() - after.len()) + 1)
+    })?;
+    let (mut depth, mut args) = (0usize, 1usize);
+    for c in text[at..].chars() {
+        match c {
+            '(' | '[' => depth += 1,
+            ')' | ']' if depth == 0 => return Some(args),
+            ')' | ']' => depth -= 1,
+            ',' if depth == 0 => args += 1,
+            _ => {}
+        }
+    }
+    None
+}
+
 /// The rule a first error breaks, from ANGLE's message (`token`: the quoted token of the error).
 fn rule_for(
     token: &str,
@@ -250,6 +299,9 @@ fn rule_for(
         return Some(index_rule(source, line, stage));
     }
     if m.contains("no matching overloaded function found") {
+        if other_stages_builtin(token, stage, source, line) {
+            return Some(&rules::BUILTIN_STAGE);
+        }
         return match token {
             "texelFetch" => Some(&rules::NO_TEXEL_FETCH),
             "dFdx" | "dFdy" | "fwidth" => Some(&rules::EXT_STANDARD_DERIVATIVES),

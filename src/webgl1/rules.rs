@@ -386,6 +386,12 @@ pub const EXT_STANDARD_DERIVATIVES: Rule = Rule {
           the page (getExtension) and `#extension GL_OES_standard_derivatives : enable` in the \
           shader",
 };
+pub const BUILTIN_STAGE: Rule = Rule {
+    id: "builtin-stage",
+    section: "GLSL ES 1.00 §8.7, OES_standard_derivatives, EXT_shader_texture_lod",
+    text: "some built-ins exist in one stage only: the `…Lod` lookups in the vertex shader; \
+           lookups with a bias, the derivatives and the `…LodEXT` lookups in the fragment shader",
+};
 pub const EXT_SHADER_TEXTURE_LOD: Rule = Rule {
     id: "ext-shader-texture-lod",
     section: "EXT_shader_texture_lod",
@@ -551,6 +557,7 @@ pub const ALL: &[&Rule] = &[
     &SHADER_EXTENSION,
     &EXT_STANDARD_DERIVATIVES,
     &EXT_SHADER_TEXTURE_LOD,
+    &BUILTIN_STAGE,
     &EXT_FRAG_DEPTH,
     &FRAG_DATA_DRAW_BUFFERS,
     &VARYING_TYPES,

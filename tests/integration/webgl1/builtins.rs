@@ -9,7 +9,8 @@
 //! What Chromium does (its ANGLE, WebGL 1): a built-in the stage has compiles, with its
 //! extension enabled where it needs one; a lookup of the other stage (`texture2DLod` in a
 //! fragment shader, a bias in a vertex shader, a derivative or a `LodEXT` lookup in a vertex
-//! shader) is refused as `'NAME' : no matching overloaded function found`; an extension's built-in without
+//! shader) is refused as `'NAME' : no matching overloaded function found`, which portloss cites as
+//! rule `builtin-stage`; an extension's built-in without
 //! the page enabling the extension is refused citing the extension's rule. A single shader is
 //! checked without a program, so a vertex texture lookup compiles even at a tier with no vertex
 //! texture units (the link refuses it: `link::check_link`, not this test).
@@ -420,13 +421,14 @@ fn every_builtin_function_compiles_where_the_spec_has_it_at_every_tier() {
                 let want = if case.stages.has(stage) {
                     "accepted, every line of ANGLE's translation read"
                 } else {
-                    "refused: no such function in this stage"
+                    "refused: no such function in this stage [rule: builtin-stage]"
                 };
                 let ok = match (&result, case.stages.has(stage)) {
                     (Ok(UniformCount::Used(_)), true) => true,
                     (Err(e), false) => case.function.is_some_and(|f| {
                         e.message
                             .contains(&format!("'{f}' : no matching overloaded function found"))
+                            && e.rule.is_some_and(|r| r.id == "builtin-stage")
                     }),
                     _ => false,
                 };
