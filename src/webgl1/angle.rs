@@ -2,6 +2,7 @@
 //! shader translator (crate `mozangle`) with `SH_WEBGL_SPEC`, ESSL output, the tier's limits as
 //! `ShBuiltInResources`, and the compile options browsers use.
 
+use super::essl::Origin;
 use super::interface::{self, Qualifier};
 use super::rules::{self, Rule};
 use super::underscores::Renaming;
@@ -175,11 +176,11 @@ const ES3_BUILTINS: &[&str] = &[
 
 /// What an index error on a source line indexes: the first identifier followed by `[` that is a
 /// sampler uniform, else a uniform or varying, else anything.
-fn index_rule(source: &str, line: Option<u32>, stage: Stage) -> &'static Rule {
+fn index_rule(source: &str, line: Option<u32>, stage: Stage, origin: &Origin) -> &'static Rule {
     let Some(text) = line.and_then(|l| source.lines().nth(l.saturating_sub(1) as usize)) else {
         return &rules::ARRAY_INDEX_CONSTANT;
     };
-    let iface = interface::parse(source).unwrap_or_default();
+    let iface = interface::parse(source, stage, origin).unwrap_or_default();
     let indexed: Vec<&str> = {
         let b = text.as_bytes();
         let mut names = Vec::new();
@@ -275,6 +276,7 @@ fn rule_for(
     stage: Stage,
     source: &str,
     line: Option<u32>,
+    origin: &Origin,
 ) -> Option<&'static Rule> {
     let m = message;
     if m.contains("This type of loop is not allowed") {
@@ -296,7 +298,7 @@ fn rule_for(
         return Some(&rules::LOOP_FORM);
     }
     if m.contains("Index expression must be constant") {
-        return Some(index_rule(source, line, stage));
+        return Some(index_rule(source, line, stage, origin));
     }
     if m.contains("no matching overloaded function found") {
         if other_stages_builtin(token, stage, source, line) {
@@ -385,6 +387,32 @@ fn active(tier: &Tier, enabled: &[Extension], ext: Extension) -> bool {
     tier.has(ext) && enabled.contains(&ext)
 }
 
+/// The macros ANGLE defines for a page's shader under `tier` with `enabled` (the same facts as
+/// [`resources`]): `GL_FRAGMENT_PRECISION_HIGH` when the tier has fragment highp, and the macro
+/// of each extension the page can use. For reading the page's source ([`super::interface`]).
+pub fn page_origin(tier: &Tier, enabled: &[Extension]) -> Origin {
+    let extension_macros = [
+        (
+            Extension::OES_standard_derivatives,
+            "GL_OES_standard_derivatives",
+        ),
+        (Extension::EXT_frag_depth, "GL_EXT_frag_depth"),
+        (
+            Extension::EXT_shader_texture_lod,
+            "GL_EXT_shader_texture_lod",
+        ),
+        (Extension::WEBGL_draw_buffers, "GL_EXT_draw_buffers"),
+    ]
+    .into_iter()
+    .filter(|(ext, _)| active(tier, enabled, *ext))
+    .map(|(_, name)| name)
+    .collect();
+    Origin::Page {
+        fragment_precision_high: tier.fragment_precision_high,
+        extension_macros,
+    }
+}
+
 /// `ShBuiltInResources` for a tier and the extensions a page enabled.
 pub fn resources(tier: &Tier, enabled: &[Extension]) -> BuiltInResources {
     let mut r = BuiltInResources::default();
@@ -452,7 +480,14 @@ pub fn translate(
     }
     let res = resources(tier, enabled);
     compile(ShaderSpec::WebGL, stage, source, &res).map_err(|(message, log, line, token)| {
-        let rule = rule_for(&token, &message, stage, source, line);
+        let rule = rule_for(
+            &token,
+            &message,
+            stage,
+            source,
+            line,
+            &page_origin(tier, enabled),
+        );
         fail(message, log, line, rule)
     })
 }
@@ -490,7 +525,13 @@ pub fn translate_webgl2(
         });
     }
     compile(ShaderSpec::WebGL2, stage, source, res).map_err(|(message, log, line, token)| {
-        let kept = rule_for(&token, &message, stage, source, line).filter(|r| {
+        // An ESSL 3.00 source is not read by `interface` (WebGL 1's), so an index error cites
+        // the caller's rule; only the message-decided rules below are kept.
+        let origin = Origin::Page {
+            fragment_precision_high: true,
+            extension_macros: Vec::new(),
+        };
+        let kept = rule_for(&token, &message, stage, source, line, &origin).filter(|r| {
             [rules::RESERVED_IDENTIFIERS.id, rules::SHADER_COMPLEXITY.id].contains(&r.id)
         });
         ShaderError {

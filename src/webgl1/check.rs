@@ -9,7 +9,7 @@
 
 use super::angle::{self, ShaderError, Stage};
 use super::link;
-use super::link::link_error_in_sources;
+use super::link::{link_error_in_sources, LinkInfo};
 use crate::profile::{Extension, Tier};
 use crate::shaders;
 use crate::shaders::include::ShaderSource;
@@ -210,7 +210,13 @@ pub fn check_program(
         }
     }
     let (vs, fs) = (&sources[0], &sources[1]);
-    match link::check_link(&vs.label, &vs.text, &fs.label, &fs.text, &tier) {
+    match link::check_link(&vs.label, &vs.text, &fs.label, &fs.text, &tier, exts) {
+        Ok(LinkInfo {
+            unread: Some(why), ..
+        }) => {
+            writeln!(out, "{both}: warning: {why}")?;
+            Ok(true)
+        }
         Ok(info) => {
             writeln!(
                 out,

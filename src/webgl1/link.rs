@@ -5,17 +5,18 @@
 //! ([`check_link`]), and the uniforms each shader uses packed against its stage's
 //! MAX_*_UNIFORM_VECTORS ([`check_uniforms`]).
 //!
-//! [`check_link`] reads the sources *as the page wrote them* ([`super::interface`]);
+//! [`check_link`] reads the sources *as the page wrote them* ([`super::interface`], with the
+//! macros ANGLE defined for them);
 //! [`check_uniforms`] reads ANGLE's translation, where every name is resolved
 //! ([`super::uniforms`]).
 
-use super::angle::{ShaderError, Stage};
+use super::angle::{self, ShaderError, Stage};
 use super::essl::EsslError;
 use super::interface::{self, Interface, Qualifier, Variable};
 use super::packing::{self, PackVar, Packing};
 use super::rules::{self, Rule};
 use super::uniforms;
-use crate::profile::Tier;
+use crate::profile::{Extension, Tier};
 use crate::shaders::include::{self, ShaderSource};
 use std::fmt;
 
@@ -33,6 +34,10 @@ pub struct LinkInfo {
     pub combined_samplers: u32,
     /// Attribute slots of the statically used attributes (a matN takes N).
     pub attribute_slots: u32,
+    /// When portloss could not read a source (which ANGLE accepted), what it could not read:
+    /// then no link check was made (a program is not refused for portloss's own failure) and
+    /// every count above is 0.
+    pub unread: Option<String>,
 }
 
 /// A program a WebGL 1 implementation with this tier would refuse to link.
@@ -87,6 +92,7 @@ pub fn check_link(
     fs_label: &str,
     fs_source: &str,
     tier: &Tier,
+    enabled: &[Extension],
 ) -> Result<LinkInfo, LinkError> {
     let err = |rule, files: &[&str], limit, variable: Option<&str>, message: String| LinkError {
         rule,
@@ -96,19 +102,35 @@ pub fn check_link(
         variable: variable.map(str::to_string),
         message,
     };
-    let parse = |label: &str, src: &str| {
-        interface::parse(src).map_err(|e| {
-            err(
-                &rules::LINK_PARSE,
-                &[label],
-                None,
-                None,
-                format!("line {}: {}", e.line, e.message),
-            )
-        })
+    let origin = angle::page_origin(tier, enabled);
+    let read = |label: &str, src: &str, stage| {
+        interface::parse(src, stage, &origin)
+            .map_err(|e| format!("line {} of {label}: {}", e.line, e.message))
     };
-    let vs = parse(vs_label, vs_source)?;
-    let fs = parse(fs_label, fs_source)?;
+    let (vs, fs) = match (
+        read(vs_label, vs_source, Stage::Vertex),
+        read(fs_label, fs_source, Stage::Fragment),
+    ) {
+        (Ok(vs), Ok(fs)) => (vs, fs),
+        (Err(why), _) | (_, Err(why)) => {
+            return Ok(LinkInfo {
+                varying_rows: 0,
+                varying_packing: Packing {
+                    rows_used: 0,
+                    components_used: 0,
+                    max_vectors: tier.max_varying_vectors,
+                    placements: Vec::new(),
+                },
+                vertex_samplers: 0,
+                fragment_samplers: 0,
+                combined_samplers: 0,
+                attribute_slots: 0,
+                unread: Some(format!(
+                    "portloss could not read {why}, so the link checks were not made"
+                )),
+            })
+        }
+    };
     let both = [vs_label, fs_label];
 
     // Varyings the fragment shader uses, declared by the vertex shader with the same type.
@@ -246,6 +268,7 @@ pub fn check_link(
         fragment_samplers,
         combined_samplers,
         attribute_slots: slots,
+        unread: None,
     })
 }
 
@@ -255,14 +278,9 @@ pub enum UniformCount {
     /// The uniforms the shader uses, packed: they fit.
     Used(Packing),
     /// ANGLE's translation could not be read (`unread`: the line and why), so the uniforms the
-    /// shader uses could not be told from those it only declares. A shader is not refused for
-    /// portloss's own failure to read it: `declared` is every uniform the translation declares,
-    /// packed, when they all fit (so the used ones fit too), or `None` when they do not or
-    /// cannot be listed (then the shader's uniforms were not counted).
-    Unread {
-        unread: EsslError,
-        declared: Option<Packing>,
-    },
+    /// shader uses were not counted. A shader is not refused for portloss's own failure to read
+    /// it.
+    Unread { unread: EsslError },
 }
 
 impl UniformCount {
@@ -277,16 +295,12 @@ impl UniformCount {
     /// What a report says when the translation was not read: what was not read and what was
     /// counted instead. `None` when it was read.
     pub fn warning(&self) -> Option<String> {
-        let UniformCount::Unread { unread, declared } = self else {
+        let UniformCount::Unread { unread } = self else {
             return None;
-        };
-        let counted = match declared {
-            Some(_) => "every uniform it declares was counted instead, and they fit",
-            None => "its uniforms were not counted against the stage's limit",
         };
         Some(format!(
             "portloss could not read {unread}, so it cannot tell which uniforms the shader uses: \
-             {counted}"
+             its uniforms were not counted against the stage's limit"
         ))
     }
 }
@@ -316,14 +330,7 @@ pub fn check_uniforms(
     };
     let used = match uniforms::used(code, stage) {
         Ok(used) => used,
-        Err(unread) => {
-            // The declarations alone, read the lenient way: if all of them fit, the used do.
-            let declared = interface::parse(code).ok().and_then(|i| {
-                let all: Vec<PackVar> = i.uniforms().map(PackVar::from).collect();
-                packing::pack(&all, max, &tier.name).ok()
-            });
-            return Ok(UniformCount::Unread { unread, declared });
-        }
+        Err(unread) => return Ok(UniformCount::Unread { unread }),
     };
     packing::pack(&used, max, &tier.name)
         .map(UniformCount::Used)
@@ -390,7 +397,7 @@ mod tests {
     fn a_simple_program_links_and_reports_counts() {
         let fs = "precision mediump float; varying vec2 uv; uniform sampler2D t[3]; uniform sampler2D unused;\n\
                   void main() { gl_FragColor = texture2D(t[0], uv) + texture2D(t[2], uv); }";
-        let info = check_link("a.vert", VS, "a.frag", fs, &Tier::min()).unwrap();
+        let info = check_link("a.vert", VS, "a.frag", fs, &Tier::min(), &[]).unwrap();
         assert_eq!(info.varying_rows, 1);
         assert_eq!(
             (
@@ -406,34 +413,34 @@ mod tests {
     #[test]
     fn varying_type_mismatch_and_unused_undeclared_varying() {
         let fs = "precision mediump float; varying vec3 uv; void main() { gl_FragColor = vec4(uv, 1.0); }";
-        let e = check_link("a.vert", VS, "a.frag", fs, &Tier::min()).unwrap_err();
+        let e = check_link("a.vert", VS, "a.frag", fs, &Tier::min(), &[]).unwrap_err();
         assert_eq!(e.rule.id, "varying-type-match");
         assert!(e.to_string().contains("vec2 in a.vert"), "{e}");
         // Declared but not used by the fragment shader: no requirement on the vertex shader.
         let fs = "precision mediump float; varying vec4 other; void main() { gl_FragColor = vec4(1.0); }";
-        assert!(check_link("a.vert", VS, "a.frag", fs, &Tier::min()).is_ok());
+        assert!(check_link("a.vert", VS, "a.frag", fs, &Tier::min(), &[]).is_ok());
     }
 
     #[test]
     fn vertex_texture_fetch_needs_vertex_units() {
         let vs = "attribute vec4 p; uniform sampler2D h; void main() { gl_Position = p + texture2D(h, p.xy); }";
         let fs = "precision mediump float; void main() { gl_FragColor = vec4(1.0); }";
-        let e = check_link("h.vert", vs, "h.frag", fs, &Tier::min()).unwrap_err();
+        let e = check_link("h.vert", vs, "h.frag", fs, &Tier::min(), &[]).unwrap_err();
         assert_eq!(e.rule.id, "max-vertex-samplers");
         assert_eq!(e.limit, Some(("MAX_VERTEX_TEXTURE_IMAGE_UNITS", 0)));
         assert_eq!(e.files, ["h.vert"]);
-        assert!(check_link("h.vert", vs, "h.frag", fs, &Tier::desktop()).is_ok());
+        assert!(check_link("h.vert", vs, "h.frag", fs, &Tier::desktop(), &[]).is_ok());
     }
 
     #[test]
     fn attributes_count_matrix_columns() {
         let vs = "attribute mat4 a; attribute mat4 b; attribute vec4 c; void main() { gl_Position = a * b * c; }";
         let fs = "precision mediump float; void main() { gl_FragColor = vec4(1.0); }";
-        let e = check_link("m.vert", vs, "m.frag", fs, &Tier::min()).unwrap_err();
+        let e = check_link("m.vert", vs, "m.frag", fs, &Tier::min(), &[]).unwrap_err();
         assert_eq!(e.rule.id, "max-attribute-slots");
         assert!(e.to_string().contains("9 slots"), "{e}");
         assert_eq!(
-            check_link("m.vert", vs, "m.frag", fs, &Tier::desktop())
+            check_link("m.vert", vs, "m.frag", fs, &Tier::desktop(), &[])
                 .unwrap()
                 .attribute_slots,
             9
@@ -491,24 +498,18 @@ mod tests {
     #[allow(clippy::result_large_err)]
     fn a_translation_portloss_cannot_read_is_not_refused() {
         let tier = Tier::min();
-        // Not ESSL any reader knows: the declared uniforms are counted instead.
-        let code = "uniform highp vec4 _ua[4];\nvoid main(){ @ }\n";
+        // Not ESSL: not counted, and not refused, even with more uniforms than the tier has.
+        let code = "uniform highp vec4 _ua[400];\nvoid main(){ @ }\n";
         let count = check_uniforms(Stage::Fragment, "x.frag", code, &tier).unwrap();
-        let UniformCount::Unread { unread, declared } = &count else {
+        let UniformCount::Unread { unread } = &count else {
             panic!("{count:?}")
         };
         assert_eq!(unread.line, 2);
-        assert_eq!(declared.as_ref().map(|p| p.rows_used), Some(4));
         let w = count.warning().unwrap();
         assert!(
-            w.contains("line 2 of ANGLE's translation") && w.contains("they fit"),
+            w.contains("line 2 of ANGLE's translation") && w.contains("not counted"),
             "{w}"
         );
-        // Declared uniforms that do not fit: not counted, still not refused.
-        let code = "uniform highp vec4 _ua[40];\nvoid main(){ @ }\n";
-        let count = check_uniforms(Stage::Fragment, "x.frag", code, &tier).unwrap();
-        assert!(matches!(count, UniformCount::Unread { declared: None, .. }));
-        assert!(count.warning().unwrap().contains("not counted"));
     }
 
     #[test]

@@ -434,12 +434,6 @@ pub const RESERVED_IDENTIFIERS: Rule = Rule {
 
 // ---- link-time checks (`link::check_link`) -------------------------------------------------
 
-pub const LINK_PARSE: Rule = Rule {
-    id: "link-parse",
-    section: "portloss",
-    text: "the link checker reads every global declaration; one it cannot read is refused, not \
-          guessed at",
-};
 pub const VARYING_DECLARED: Rule = Rule {
     id: "varying-declared",
     section: "GLSL ES 1.00 §4.3.5",
@@ -564,7 +558,6 @@ pub const ALL: &[&Rule] = &[
     &SHADER_COMPLEXITY,
     &GLSL_VERSION,
     &RESERVED_IDENTIFIERS,
-    &LINK_PARSE,
     &VARYING_DECLARED,
     &VARYING_TYPE_MATCH,
     &UNIFORM_TYPE_MATCH,

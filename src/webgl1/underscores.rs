@@ -87,11 +87,6 @@ impl Renaming {
         Some((hidden, renaming))
     }
 
-    /// Whether the source had any name to rename.
-    pub fn is_empty(&self) -> bool {
-        self.names.is_empty()
-    }
-
     /// `text` (ANGLE's translation, a name, its log) with the page's names back, also where
     /// ANGLE prefixed them (`_u` + name in its output).
     pub fn restore(&self, text: &str) -> String {
@@ -173,7 +168,7 @@ mod tests {
         let (hidden, _) = Renaming::hide("float a___b = 1e5; float __c; int d = 0x1F;").unwrap();
         assert_eq!(hidden, "float a_A_b = 1e5; float _Ac; int d = 0x1F;");
         let (same, r) = Renaming::hide("void main(){}").unwrap();
-        assert!(r.is_empty());
+        assert_eq!(r, Renaming::default());
         assert_eq!(same, "void main(){}");
     }
 }

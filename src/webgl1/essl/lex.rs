@@ -4,7 +4,7 @@
 //! code, as ANGLE writes them.
 
 use super::preprocess::{Directive, Preprocessor};
-use super::{error, EsslError};
+use super::{error, EsslError, Origin};
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Tok {
@@ -66,9 +66,9 @@ pub fn strip_comments(source: &str) -> String {
 }
 
 /// The tokens of `text`, preprocessed, and its lines for the printer to put back.
-pub fn lex(text: &str) -> Result<(Vec<Token>, Vec<String>), EsslError> {
+pub fn lex(text: &str, origin: &Origin) -> Result<(Vec<Token>, Vec<String>), EsslError> {
     let text = strip_comments(text);
-    let mut pp = Preprocessor::new();
+    let mut pp = Preprocessor::new(origin);
     let mut tokens = Vec::new();
     let mut directives = Vec::new();
     // Code lines not yet expanded: a macro call may span lines, never a directive.
@@ -107,6 +107,10 @@ pub fn lex(text: &str) -> Result<(Vec<Token>, Vec<String>), EsslError> {
             }
         }
         if let Directive::Keep = pp.directive(word, &rest, line)? {
+            // A page may put `#extension` or `#pragma` after code; nothing is printed from it.
+            if !tokens.is_empty() && matches!(origin, Origin::Page { .. }) {
+                continue;
+            }
             if !tokens.is_empty() {
                 return error(
                     line,
@@ -220,7 +224,7 @@ mod tests {
 
     #[test]
     fn tokens_numbers_and_directives() {
-        let (t, d) = lex("#extension GL_OES_standard_derivatives : enable\nx += 1.5e-3 * 0x1F - 017 + .5 + 2.;\n").unwrap();
+        let (t, d) = lex("#extension GL_OES_standard_derivatives : enable\nx += 1.5e-3 * 0x1F - 017 + .5 + 2.;\n", &Origin::Translation).unwrap();
         assert_eq!(d, ["#extension GL_OES_standard_derivatives : enable"]);
         let toks: Vec<Tok> = t.into_iter().map(|t| t.tok).collect();
         assert_eq!(
@@ -241,7 +245,7 @@ mod tests {
                 Tok::Eof
             ]
         );
-        let e = lex("x;\n#pragma late\n").unwrap_err();
+        let e = lex("x;\n#pragma late\n", &Origin::Translation).unwrap_err();
         assert_eq!(e.line, 2);
     }
 }

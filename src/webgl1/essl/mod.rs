@@ -14,7 +14,9 @@
 //! guessing.
 //!
 //! It serves the precision transform ([`super::precision`]) and the count of the uniforms a
-//! shader uses ([`super::uniforms`]).
+//! shader uses ([`super::uniforms`]), and, with the macros ANGLE defines for a page
+//! ([`Origin::Page`]), it reads the page's own source for the link checks
+//! ([`super::interface`]): one reader for both texts.
 
 pub mod ast;
 mod lex;
@@ -23,7 +25,44 @@ mod preprocess;
 pub mod types;
 
 pub use lex::strip_comments;
-pub use parse::parse;
+pub use parse::{parse, parse_page};
+
+/// Whose text is read, which decides the macros defined before its first line (GLSL ES 1.00
+/// §3.4) besides `GL_ES`, `__VERSION__`, `__LINE__` and `__FILE__`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// ANGLE's translation, as the host driver compiles it: `GL_FRAGMENT_PRECISION_HIGH` (the
+    /// driver has fragment highp); its leading `#extension`/`#pragma` lines are kept for the
+    /// printer, and a later one is an error (ANGLE writes none).
+    Translation,
+    /// A page's source, as ANGLE reads it for a tier and the extensions the page enabled (see
+    /// `webgl1::angle::page_origin`): `GL_FRAGMENT_PRECISION_HIGH` when the tier has fragment
+    /// highp, and one macro per extension (`GL_OES_standard_derivatives`, ...). `#extension`
+    /// and `#pragma` lines may stand anywhere.
+    Page {
+        fragment_precision_high: bool,
+        extension_macros: Vec<&'static str>,
+    },
+}
+
+impl Origin {
+    /// The macros defined to 1 before the first line, besides the language's own.
+    fn predefined(&self) -> Vec<&'static str> {
+        match self {
+            Origin::Translation => vec!["GL_FRAGMENT_PRECISION_HIGH"],
+            Origin::Page {
+                fragment_precision_high,
+                extension_macros,
+            } => {
+                let mut m = extension_macros.clone();
+                if *fragment_precision_high {
+                    m.push("GL_FRAGMENT_PRECISION_HIGH");
+                }
+                m
+            }
+        }
+    }
+}
 
 use std::fmt;
 

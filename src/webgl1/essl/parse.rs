@@ -2,12 +2,22 @@
 
 use super::ast::*;
 use super::lex::{lex, Tok, Token};
-use super::{error, EsslError};
+use super::{error, EsslError, Origin};
 use crate::profile::Precision;
 
 /// Parse the text of a shader (ANGLE's output).
 pub fn parse(text: &str) -> Result<Shader, EsslError> {
-    let (tokens, directives) = lex(text)?;
+    parse_text(text, &Origin::Translation)
+}
+
+/// Parse a page's own source, preprocessed with the macros ANGLE defines for it (`origin`, an
+/// [`Origin::Page`]).
+pub fn parse_page(text: &str, origin: &Origin) -> Result<Shader, EsslError> {
+    parse_text(text, origin)
+}
+
+fn parse_text(text: &str, origin: &Origin) -> Result<Shader, EsslError> {
+    let (tokens, directives) = lex(text, origin)?;
     let mut p = Parser { t: tokens, i: 0 };
     let mut items = Vec::new();
     while !p.at_eof() {
@@ -270,7 +280,10 @@ impl Parser {
 
     fn declarators(&mut self, ty: FullType) -> PResult<Declaration> {
         let mut vars = Vec::new();
-        if !self.eat_punct(";") {
+        // `struct S { ... }, a;`: an empty declaration followed by declarators (GLSL ES 1.00
+        // §9, init_declarator_list after a single_declaration of the type alone).
+        let empty_first = self.eat_punct(",");
+        if empty_first || !self.eat_punct(";") {
             loop {
                 let line = self.line();
                 let name = self.ident()?;

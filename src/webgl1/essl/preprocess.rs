@@ -12,7 +12,7 @@
 //! `precision::StageModel` models).
 
 use super::lex::{Tok, Token};
-use super::{error, EsslError};
+use super::{error, EsslError, Origin};
 use std::collections::HashMap;
 
 /// A macro: its parameters (`None` for an object-like macro) and replacement tokens.
@@ -48,14 +48,12 @@ pub enum Directive {
 type PResult<T> = Result<T, EsslError>;
 
 impl Preprocessor {
-    pub fn new() -> Preprocessor {
+    /// The preprocessor for a text of `origin`, with the macros its compiler predefines.
+    pub fn new(origin: &Origin) -> Preprocessor {
         let mut macros = HashMap::new();
-        for (name, value) in [
-            ("GL_ES", 1),
-            ("__VERSION__", 100),
-            ("__FILE__", 0),
-            ("GL_FRAGMENT_PRECISION_HIGH", 1),
-        ] {
+        let language = [("GL_ES", 1), ("__VERSION__", 100), ("__FILE__", 0)];
+        let implementation = origin.predefined().into_iter().map(|m| (m, 1));
+        for (name, value) in language.into_iter().chain(implementation) {
             macros.insert(
                 name.to_string(),
                 Macro {
@@ -436,9 +434,10 @@ impl Eval<'_> {
 #[cfg(test)]
 mod tests {
     use super::super::lex::{lex, Tok};
+    use super::Origin;
 
     fn words(text: &str) -> Vec<String> {
-        let (tokens, _) = lex(text).unwrap();
+        let (tokens, _) = lex(text, &Origin::Translation).unwrap();
         tokens
             .into_iter()
             .filter_map(|t| match t.tok {
@@ -462,7 +461,7 @@ mod tests {
             #define emu_precision mediump\n\
             #endif\n\
             emu_precision float atan_emu(emu_precision float y);\n";
-        let (tokens, directives) = lex(text).unwrap();
+        let (tokens, directives) = lex(text, &Origin::Translation).unwrap();
         assert_eq!(directives, ["#extension GL_EXT_frag_depth : enable"]);
         assert_eq!(tokens[0].tok, Tok::Ident("highp".into()));
         assert_eq!(tokens[0].line, 9);
@@ -486,10 +485,13 @@ mod tests {
                     #ifdef B\nno\n#elif A == 3\nyes2\n#endif\n#ifndef GL_ES\nno\n#endif\n\
                     #undef A\n#ifdef A\nno\n#endif\n#if __VERSION__ == 100\nyes3 __LINE__\n#endif\n";
         assert_eq!(words(text), ["yes1", "yes2", "yes3", "22"]);
-        let e = lex("#if UNKNOWN\n#endif\n").unwrap_err();
+        let e = lex("#if UNKNOWN\n#endif\n", &Origin::Translation).unwrap_err();
         assert!(e.message.contains("`UNKNOWN` in `#if`"), "{e}");
-        assert_eq!(lex("x;\n#if 1\n").unwrap_err().line, 2);
-        assert_eq!(lex("#endif\n").unwrap_err().line, 1);
+        assert_eq!(
+            lex("x;\n#if 1\n", &Origin::Translation).unwrap_err().line,
+            2
+        );
+        assert_eq!(lex("#endif\n", &Origin::Translation).unwrap_err().line, 1);
         // A skipped group's text need not be tokens.
         assert_eq!(words("#if 0\n#define X @\n$\n#endif\nok"), ["ok"]);
     }

@@ -192,6 +192,21 @@ pub struct Checked {
     pub functions: Vec<FunctionSig>,
     /// The signature of each function item of the shader (prototype or definition), in order.
     pub items: Vec<FunctionSig>,
+    /// The shader's interface: its attributes, uniforms and varyings, in order.
+    pub interface: Vec<InterfaceVariable>,
+}
+
+/// A global `attribute`, `uniform` or `varying` as declared.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterfaceVariable {
+    pub name: String,
+    /// `Uniform`, `Attribute` or `Varying`.
+    pub kind: SymbolKind,
+    /// The type, an array's size included.
+    pub ty: Type,
+    /// The precision written in the declaration, if any (not the default it gets).
+    pub written_precision: Option<Precision>,
+    pub line: u32,
 }
 
 impl Checked {
@@ -226,6 +241,7 @@ struct Checker {
     scopes: Vec<Scope>,
     functions: Vec<FunctionSig>,
     items: Vec<FunctionSig>,
+    interface: Vec<InterfaceVariable>,
     /// The function being checked: its return type and precision.
     current: Option<(Type, Option<Precision>)>,
 }
@@ -240,6 +256,7 @@ pub fn check(shader: &mut Shader, stage: Stage) -> Result<Checked, EsslError> {
         scopes: vec![Scope::default()],
         functions: Vec::new(),
         items: Vec::new(),
+        interface: Vec::new(),
         current: None,
     };
     c.builtins();
@@ -250,6 +267,7 @@ pub fn check(shader: &mut Shader, stage: Stage) -> Result<Checked, EsslError> {
     Ok(Checked {
         functions: c.functions,
         items: c.items,
+        interface: c.interface,
     })
 }
 
@@ -593,6 +611,7 @@ impl Checker {
         };
         let line = vars.first().map_or(0, |v| v.line);
         let base = self.specifier(&mut ty.spec, line)?;
+        let written_precision = ty.precision;
         ty.precision = self.resolve_precision(&base, ty.precision, line)?;
         let kind = match ty.storage {
             Some(Storage::Uniform) => SymbolKind::Uniform,
@@ -622,6 +641,20 @@ impl Checker {
                 if kind == SymbolKind::Const && vty == Type::Int {
                     value = self.const_int(init);
                 }
+            }
+            if global
+                && matches!(
+                    kind,
+                    SymbolKind::Uniform | SymbolKind::Attribute | SymbolKind::Varying
+                )
+            {
+                self.interface.push(InterfaceVariable {
+                    name: v.name.clone(),
+                    kind,
+                    ty: vty.clone(),
+                    written_precision,
+                    line: v.line,
+                });
             }
             self.declare(
                 &v.name,

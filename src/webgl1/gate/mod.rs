@@ -706,7 +706,7 @@ impl Gate {
         let enabled = self.enabled_extensions();
         let vt = angle::translate(Stage::Vertex, vs.label, vs.source, tier, &enabled)?;
         let ft = angle::translate(Stage::Fragment, fs.label, fs.source, tier, &enabled)?;
-        link::check_link(vs.label, vs.source, fs.label, fs.source, tier)?;
+        link::check_link(vs.label, vs.source, fs.label, fs.source, tier, &enabled)?;
         link::check_uniforms(Stage::Vertex, vs.label, &vt.code, tier)?;
         link::check_uniforms(Stage::Fragment, fs.label, &ft.code, tier)?;
         let vcode = self.driver_code(Stage::Vertex, vs.label, &vt.code)?;

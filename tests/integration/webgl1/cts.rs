@@ -7,8 +7,9 @@
 //! repository: a missing file is a failure, not a skip.
 
 use portloss::profile::{Extension, Tier};
-use portloss::webgl1::angle::{translate, Stage};
+use portloss::webgl1::angle::{page_origin, translate, Stage};
 use portloss::webgl1::check::{check_files, check_source};
+use portloss::webgl1::interface;
 use portloss::webgl1::link::{check_uniforms, UniformCount};
 
 const CASES: &str = concat!(
@@ -78,6 +79,15 @@ fn agreement(base: &Tier) -> (usize, usize, Vec<String>) {
         let tier = base.clone().with_extensions(&exts);
         let result = check_source(stage, id, field("source"), &tier, &exts);
         total += 1;
+        // Every accepted case's own source is read too, as the link checks read it.
+        if result.is_ok() {
+            if let Err(e) = interface::parse(field("source"), stage, &page_origin(&tier, &exts)) {
+                exceptions.push(format!(
+                    "{id} ({}): the page's source unread: {e}",
+                    field("path")
+                ));
+            }
+        }
         // Every accepted case's translation is read in full.
         if let Some(w) = result.as_ref().ok().and_then(UniformCount::warning) {
             exceptions.push(format!("{id} ({}): {w}", field("path")));

@@ -93,7 +93,7 @@ fn ten_samplers_exceed_min_but_fit_desktop() {
     fs.push_str("    gl_FragColor = c;\n}\n");
     // ANGLE does not count samplers: it accepts the shader under min.
     assert!(translate(Stage::Fragment, "many.frag", &fs, &Tier::min(), &[]).is_ok());
-    let e = check_link("quad.vert", VS_QUAD, "many.frag", &fs, &Tier::min()).unwrap_err();
+    let e = check_link("quad.vert", VS_QUAD, "many.frag", &fs, &Tier::min(), &[]).unwrap_err();
     assert_eq!(e.rule.id, "max-fragment-samplers");
     assert_eq!(e.limit, Some(("MAX_TEXTURE_IMAGE_UNITS", 8)));
     assert_eq!(e.files, ["many.frag"]);
@@ -104,14 +104,22 @@ fn ten_samplers_exceed_min_but_fit_desktop() {
             && msg.contains(&format!("[rule: {}]", e.rule)),
         "{msg}"
     );
-    let info = check_link("quad.vert", VS_QUAD, "many.frag", &fs, &Tier::desktop()).unwrap();
+    let info = check_link(
+        "quad.vert",
+        VS_QUAD,
+        "many.frag",
+        &fs,
+        &Tier::desktop(),
+        &[],
+    )
+    .unwrap();
     assert_eq!((info.fragment_samplers, info.combined_samplers), (10, 10));
 }
 
 #[test]
 fn sampler_arrays_count_their_size() {
     let fs = "precision mediump float;\nvarying vec2 uv;\nuniform sampler2D s[9];\nvoid main() {\n    gl_FragColor = texture2D(s[0], uv);\n}\n";
-    let e = check_link("quad.vert", VS_QUAD, "arr.frag", fs, &Tier::min()).unwrap_err();
+    let e = check_link("quad.vert", VS_QUAD, "arr.frag", fs, &Tier::min(), &[]).unwrap_err();
     assert_eq!(e.rule.id, "max-fragment-samplers");
 }
 
@@ -148,7 +156,7 @@ fn varying_packing_overflows_min_but_fits_desktop() {
     // Each shader alone is fine for ANGLE.
     assert!(translate(Stage::Vertex, "pack.vert", &vs, &Tier::min(), &[]).is_ok());
     assert!(translate(Stage::Fragment, "pack.frag", &fs, &Tier::min(), &[]).is_ok());
-    let e = check_link("pack.vert", &vs, "pack.frag", &fs, &Tier::min()).unwrap_err();
+    let e = check_link("pack.vert", &vs, "pack.frag", &fs, &Tier::min(), &[]).unwrap_err();
     assert_eq!(e.rule.id, "varying-packing");
     assert_eq!(e.variable.as_deref(), Some("t2"));
     assert_eq!(e.limit, Some(("MAX_VARYING_VECTORS", 8)));
@@ -158,14 +166,14 @@ fn varying_packing_overflows_min_but_fits_desktop() {
         msg.contains("tier min") && msg.contains(&format!("[rule: {}]", e.rule)),
         "{msg}"
     );
-    let info = check_link("pack.vert", &vs, "pack.frag", &fs, &Tier::desktop()).unwrap();
+    let info = check_link("pack.vert", &vs, "pack.frag", &fs, &Tier::desktop(), &[]).unwrap();
     assert_eq!(info.varying_rows, 13);
 }
 
 #[test]
 fn fragment_varying_missing_in_the_vertex_shader() {
     let fs = "precision mediump float;\nvarying vec2 uv;\nvarying vec3 normal;\nvoid main() {\n    gl_FragColor = vec4(normal * uv.x, 1.0);\n}\n";
-    let e = check_link("quad.vert", VS_QUAD, "lit.frag", fs, &Tier::desktop()).unwrap_err();
+    let e = check_link("quad.vert", VS_QUAD, "lit.frag", fs, &Tier::desktop(), &[]).unwrap_err();
     assert_eq!(e.rule.id, "varying-declared");
     assert_eq!(e.variable.as_deref(), Some("normal"));
     let msg = e.to_string();
