@@ -1,5 +1,6 @@
-// portloss replay page (replay.html): replays a portloss WebGL 1 trace in a real WebGL 1 context
-// (?trace=URL), or shows this browser's WebGL 1 capabilities as JSON (?caps).
+// portloss replay page (replay.html): replays a portloss trace in a real WebGL 1 or WebGL 2
+// context, as the trace says (?trace=URL), or shows this browser's WebGL 1 capabilities as JSON
+// (?caps).
 //
 // With &report, results go back to the page's own server (portloss browser-check): each pass
 // output's read-back as POST result/<mark>/<output> (raw bytes), then POST done (JSON), or
@@ -7,8 +8,10 @@
 'use strict';
 
 (function () {
-  const TRACE_FORMAT = 'portloss-webgl1-trace';
-  const TRACE_VERSION = 1;
+  const TRACE_FORMAT = 'portloss-webgl-trace';
+  const TRACE_VERSION = 2;
+  // A trace's `webgl` -> the context getContext is asked for.
+  const CONTEXTS = { webgl1: 'webgl', webgl2: 'webgl2' };
   const CAPS_FORMAT = 'portloss-webgl1-caps';
   const CAPS_VERSION = 2;
   const params = new URLSearchParams(location.search);
@@ -49,12 +52,15 @@
     return (v !== null && typeof v === 'object' && 'length' in v) ? Array.from(v) : v;
   }
 
-  function context(attributes) {
+  function context(attributes, kind) {
     const canvas = document.createElement('canvas');
     canvas.width = 1;
     canvas.height = 1;
-    const gl = canvas.getContext('webgl', attributes);
-    if (!gl) throw new Error("getContext('webgl') returned null: this browser gives no WebGL 1 context");
+    const gl = canvas.getContext(kind, attributes);
+    if (!gl) {
+      throw new Error("getContext('" + kind + "') returned null: this browser gives no " +
+        (kind === 'webgl2' ? 'WebGL 2' : 'WebGL 1') + ' context');
+    }
     return gl;
   }
 
@@ -72,7 +78,7 @@
   }
 
   function capabilities() {
-    const gl = context({});
+    const gl = context({}, 'webgl');
     const limits = {};
     for (const name of LIMITS) limits[name] = plain(gl.getParameter(gl[name]));
     const db = gl.getExtension('WEBGL_draw_buffers');
@@ -211,11 +217,13 @@
     constructor(trace, base) {
       this.trace = trace;
       this.base = base;
-      this.gl = context(trace.context_attributes || {});
+      this.webgl = trace.webgl;
+      this.gl = context(trace.context_attributes || {}, CONTEXTS[trace.webgl]);
       this.ext = new Map();
       this.objects = {
         buffer: new Map(), texture: new Map(), framebuffer: new Map(),
         renderbuffer: new Map(), shader: new Map(), program: new Map(), location: new Map(),
+        vertexArray: new Map(),
       };
       this.result = {
         context: describe(this.gl),
@@ -272,12 +280,14 @@
 
     async run() {
       const gl = this.gl;
+      const known = KNOWN[this.webgl];
       for (const c of this.trace.calls) {
         const fn = String(c.fn);
         // Own properties only: a trace's "fn" never reaches Object.prototype.
         const handler = Object.prototype.hasOwnProperty.call(CALLS, fn) ? CALLS[fn] : null;
         try {
           if (!handler) throw new Error('unknown call');
+          if (!known.has(fn)) throw new Error('not a call of a ' + this.webgl + ' trace');
           await handler.call(this, gl, c);
         } catch (e) {
           this.result.failures.push({ i: c.i, fn: fn, message: String(e && e.message || e) });
@@ -375,6 +385,35 @@
     },
     deleteRenderbuffer(gl, c) { gl.deleteRenderbuffer(this.get('renderbuffer', c.renderbuffer)); },
     drawBuffersWEBGL(gl, c) { this.extension('WEBGL_draw_buffers').drawBuffersWEBGL(c.buffers); },
+    // WebGL 2
+    createVertexArray(gl, c) { this.made('vertexArray', c.ret, gl.createVertexArray()); },
+    bindVertexArray(gl, c) { gl.bindVertexArray(this.get('vertexArray', c.array)); },
+    texStorage2D(gl, c) {
+      gl.texStorage2D(c.target, c.levels, c.internalformat, c.width, c.height);
+    },
+    texStorage3D(gl, c) {
+      gl.texStorage3D(c.target, c.levels, c.internalformat, c.width, c.height, c.depth);
+    },
+    framebufferTextureLayer(gl, c) {
+      gl.framebufferTextureLayer(c.target, c.attachment, this.get('texture', c.texture), c.level,
+        c.layer);
+    },
+    drawBuffers(gl, c) {
+      if (!Array.isArray(c.buffers)) throw new Error('buffers is not a list');
+      gl.drawBuffers(c.buffers);
+    },
+    readBuffer(gl, c) { gl.readBuffer(c.src); },
+    transformFeedbackVaryings(gl, c) {
+      if (!Array.isArray(c.varyings)) throw new Error('varyings is not a list');
+      gl.transformFeedbackVaryings(this.get('program', c.program), c.varyings.map(String),
+        c.bufferMode);
+    },
+    drawElementsInstanced(gl, c) {
+      gl.drawElementsInstanced(c.mode, c.count, c.type, c.offset, c.instanceCount);
+    },
+    // both
+    clearDepth(gl, c) { gl.clearDepth(c.depth); },
+    pixelStorei(gl, c) { gl.pixelStorei(c.pname, c.param); },
     createShader(gl, c) { this.made('shader', c.ret, gl.createShader(c.type)); },
     async shaderSource(gl, c) { gl.shaderSource(this.get('shader', c.shader), await this.text(c.source)); },
     compileShader(gl, c) {
@@ -436,11 +475,44 @@
     passEnd(gl, c) { return this.passEnd(gl, c); },
   };
 
+  // The calls of each context's traces: a call of the other context's is refused, as an
+  // unknown one is (WebGL 1's extension calls are not WebGL 2's; WebGL 2's calls are not WebGL
+  // 1's).
+  const COMMON_CALLS = [
+    'getExtension', 'viewport', 'clearColor', 'clearDepth', 'clear', 'enable', 'disable',
+    'depthFunc', 'depthMask', 'cullFace', 'blendFunc', 'finish', 'pixelStorei',
+    'createBuffer', 'bindBuffer', 'bufferData', 'deleteBuffer', 'vertexAttribPointer',
+    'enableVertexAttribArray', 'disableVertexAttribArray',
+    'createTexture', 'activeTexture', 'bindTexture', 'texImage2D', 'texParameteri', 'deleteTexture',
+    'createFramebuffer', 'bindFramebuffer', 'framebufferTexture2D', 'checkFramebufferStatus',
+    'deleteFramebuffer', 'createRenderbuffer', 'bindRenderbuffer', 'renderbufferStorage',
+    'framebufferRenderbuffer', 'deleteRenderbuffer',
+    'createShader', 'shaderSource', 'compileShader', 'createProgram', 'attachShader',
+    'bindAttribLocation', 'linkProgram', 'deleteShader', 'useProgram', 'deleteProgram',
+    'getUniformLocation', 'uniform1i', 'uniform1f', 'uniform2f', 'uniform3f', 'uniform4f',
+    'uniform3fv', 'uniformMatrix3fv', 'uniformMatrix4fv',
+    'drawArrays', 'drawElements', 'readPixels', 'passEnd',
+  ];
+  const KNOWN = {
+    webgl1: new Set(COMMON_CALLS.concat([
+      'vertexAttribDivisorANGLE', 'drawBuffersWEBGL', 'drawArraysInstancedANGLE',
+    ])),
+    webgl2: new Set(COMMON_CALLS.concat([
+      'createVertexArray', 'bindVertexArray', 'texStorage2D', 'texStorage3D',
+      'framebufferTextureLayer', 'drawBuffers', 'readBuffer', 'transformFeedbackVaryings',
+      'drawElementsInstanced',
+    ])),
+  };
+
   async function replay(url) {
     status('Replaying ' + url + ' …');
     const trace = await (await fetchOk(url)).json();
     if (trace === null || trace.format !== TRACE_FORMAT || trace.version !== TRACE_VERSION) {
       throw new Error(url + ' is not a ' + TRACE_FORMAT + ' trace of version ' + TRACE_VERSION);
+    }
+    if (!Object.prototype.hasOwnProperty.call(CONTEXTS, trace.webgl)) {
+      throw new Error(url + ': webgl is ' + JSON.stringify(trace.webgl) +
+        ', not "webgl1" or "webgl2"');
     }
     if (!Array.isArray(trace.calls)) throw new Error(url + ': no list of calls');
     const result = await new Replay(trace, url).run();
@@ -457,7 +529,7 @@
     const trace = params.get('trace');
     if (trace !== null) return replay(new URL(trace, location.href));
     status('Open this page as replay.html?caps (this browser\'s WebGL 1 capabilities) or ' +
-      'replay.html?trace=URL (replay a portloss trace).');
+      'replay.html?trace=URL (replay a portloss WebGL 1 or WebGL 2 trace).');
   }
 
   // The page cannot run (no WebGL, no trace, a broken trace): say so, and tell the server.

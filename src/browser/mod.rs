@@ -13,7 +13,7 @@ pub mod server;
 use crate::output::StagedDir;
 use crate::rig::run_folder::TRACE_DIR;
 use crate::scene::PassId;
-use crate::webgl1::trace::TraceFile;
+use crate::webgl1::trace::{TraceFile, WebglVersion};
 use anyhow::{Context, Result};
 use chromium::{Backend, Browser};
 use compare::ViewComparison;
@@ -114,6 +114,8 @@ pub enum Outcome {
 pub struct CheckReport {
     pub run: String,
     pub trace: String,
+    /// The context the trace replays in (webgl1 or webgl2).
+    pub webgl: WebglVersion,
     pub tier: String,
     pub backend: Backend,
     pub chromium: String,
@@ -135,7 +137,7 @@ pub struct CheckReport {
     pub notes: Vec<String>,
     pub passes: Vec<PassRow>,
     /// The browser's final image (the first composite, or the shade pass) against the run's
-    /// `webgl1/final.png`.
+    /// final image of the traced profile ([`CheckReport::final_png`]).
     pub final_image: Option<ViewComparison>,
     /// Where the browser's read-backs are (`browser/<backend>/`, named as the references).
     pub read_backs: Option<String>,
@@ -145,6 +147,11 @@ pub struct CheckReport {
 }
 
 impl CheckReport {
+    /// The run's final image of the traced profile, relative to the run folder.
+    pub fn final_png(&self) -> String {
+        final_png(self.webgl)
+    }
+
     /// Rows whose FLIP mean is over [`FLIP_MEAN_BAR`].
     pub fn over_bar(&self) -> Vec<&PassRow> {
         self.passes
@@ -178,6 +185,7 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
     let mut report = CheckReport {
         run: run_dir.display().to_string(),
         trace: trace_dir.join("trace.json").display().to_string(),
+        webgl: trace.webgl,
         tier: trace.tier.clone(),
         backend: opts.backend,
         chromium: chromium.display().to_string(),
@@ -347,14 +355,20 @@ fn write_read_backs(
     Ok(rel)
 }
 
-/// The browser's final image against the run's `webgl1/final.png`: the output of the first
-/// composite mark (AO scenes end in the composite of their first method) or of the shade mark.
+/// The run's final image of the profile a `webgl` trace is of (`webgl2/final.png`).
+fn final_png(webgl: WebglVersion) -> String {
+    format!("{}/final.png", webgl.profile().name())
+}
+
+/// The browser's final image against the run's final image of the traced profile: the output
+/// of the first composite mark (AO scenes end in the composite of their first method) or of the
+/// shade mark.
 fn compare_final(
     run_dir: &Path,
     trace: &TraceFile,
     results: &Results,
 ) -> Result<Option<ViewComparison>> {
-    let png = run_dir.join("webgl1/final.png");
+    let png = run_dir.join(final_png(trace.webgl));
     let Some((mark, out)) = trace
         .marks()
         .enumerate()

@@ -362,7 +362,7 @@ mod tests {
             out
         };
         assert!(get("/replay.html").starts_with("HTTP/1.1 200"));
-        assert!(get("/replay.js").contains("portloss-webgl1-trace"));
+        assert!(get("/replay.js").contains("portloss-webgl-trace"));
         assert!(get("/trace/blobs/1.bin").starts_with("HTTP/1.1 200"));
         assert!(get("/trace/../secret.txt").starts_with("HTTP/1.1 404"));
         assert!(get("/trace/%2e%2e/secret.txt").starts_with("HTTP/1.1 404"));

@@ -92,8 +92,9 @@ fn figures(f: &ViewComparison) -> String {
 
 fn print_report(report: &CheckReport) {
     println!(
-        "browser-check {} (tier {}) in Chromium, backend {}: {}",
+        "browser-check {} ({} trace, tier {}) in Chromium, backend {}: {}",
         report.run,
+        report.webgl.profile(),
         report.tier,
         report.backend.name(),
         renderer(report)
@@ -140,7 +141,7 @@ fn print_report(report: &CheckReport) {
     if let Some(f) = &report.final_image {
         println!(
             "{:<26} {:>3} {}",
-            "final (webgl1/final.png)",
+            format!("final ({})", report.final_png()),
             "",
             figures(f)
         );

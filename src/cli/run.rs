@@ -59,9 +59,9 @@ pub struct RunArgs {
     /// Print run.json to stdout instead of the summary.
     #[arg(long)]
     pub json: bool,
-    /// Record what the webgl1 profile sends through the WebGL 1 gate (set-up and the first
-    /// frame, with the emulator's read-back at each pass's end) as <out>/trace/, for
-    /// `portloss browser-check`.
+    /// Record the WebGL calls of the webgl1 profile (through the WebGL 1 gate) or of the webgl2
+    /// profile (set-up and the first frame, with the emulator's read-back at each pass's end) as
+    /// <out>/trace/, for `portloss browser-check`; the run has one of them.
     #[arg(long)]
     pub trace: bool,
     /// How the webgl1 profile computes floats: `tier` (the tier's precision formats, fp16 where

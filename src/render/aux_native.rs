@@ -3,6 +3,7 @@
 //! OpenGL ES 3.0 alike), small data textures. On webgl2 the limits are the tier's too.
 
 use super::native::NativeGpu;
+use super::recorded_gl::RecordedGl;
 use super::{ColorFormat, DataTexels, Gpu, LayerTarget, TextureArray};
 use anyhow::{anyhow, bail, Result};
 use glow::HasContext;
@@ -19,7 +20,7 @@ pub(super) fn internal_format(format: ColorFormat) -> u32 {
     }
 }
 
-pub(super) fn nearest_clamped(gl: &glow::Context, target: u32) {
+pub(super) fn nearest_clamped(gl: &RecordedGl, target: u32) {
     for (p, v) in [
         (glow::TEXTURE_MIN_FILTER, glow::NEAREST),
         (glow::TEXTURE_MAG_FILTER, glow::NEAREST),
@@ -52,7 +53,7 @@ pub(super) fn create_texture_array(
     if let Some(tier) = gpu.webgpu_tier() {
         super::webgpu_native::check_texture(tier, width, height, layers)?;
     }
-    let gl = gpu.gl();
+    let gl = gpu.recorded_gl();
     unsafe {
         let texture = gl
             .create_texture()
@@ -97,7 +98,7 @@ pub(super) fn create_layer_target(
             array.layers
         );
     }
-    let gl = gpu.gl();
+    let gl = gpu.recorded_gl();
     unsafe {
         let framebuffer = gl
             .create_framebuffer()
@@ -131,7 +132,7 @@ pub(super) fn create_layer_target(
 }
 
 pub(super) fn bind_layer_target(gpu: &mut NativeGpu, target: &LayerTarget) -> Result<()> {
-    let gl = gpu.gl();
+    let gl = gpu.recorded_gl();
     unsafe {
         gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.framebuffer));
         gl.viewport(0, 0, target.width as i32, target.height as i32);
@@ -144,7 +145,7 @@ pub(super) fn bind_texture_array(
     unit: u32,
     array: &TextureArray,
 ) -> Result<()> {
-    let gl = gpu.gl();
+    let gl = gpu.recorded_gl();
     unsafe {
         gl.active_texture(glow::TEXTURE0 + unit);
         gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(array.texture));
@@ -166,7 +167,7 @@ pub(super) fn create_data_texture(
     } else {
         (glow::RGBA8, glow::UNSIGNED_BYTE)
     };
-    let gl = gpu.gl();
+    let gl = gpu.recorded_gl();
     unsafe {
         let texture = gl
             .create_texture()
@@ -183,7 +184,7 @@ pub(super) fn create_data_texture(
             0,
             glow::RGBA,
             ty,
-            glow::PixelUnpackData::Slice(Some(&bytes)),
+            Some(&bytes),
         );
         nearest_clamped(gl, glow::TEXTURE_2D);
         Ok(texture)

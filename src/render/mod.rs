@@ -9,6 +9,7 @@
 pub mod aux_native;
 pub mod aux_webgl1;
 pub mod native;
+mod recorded_gl;
 pub mod webgl1;
 pub mod webgpu_native;
 
@@ -229,9 +230,9 @@ pub trait Gpu {
     /// sweeps and benchmarks that build many pipelines on one context do not pile them up.
     fn delete_program(&mut self, program: Program);
 
-    /// `pass` has ended (called by the pass timer after each pass). The webgl1 backend marks it
-    /// in the trace it is recording, if any, with its read-back of the pass's outputs; nothing
-    /// otherwise.
+    /// `pass` has ended (called by the pass timer after each pass). The webgl1 and webgl2
+    /// backends mark it in the trace they are recording, if any, with their read-back of the
+    /// pass's outputs; nothing otherwise.
     fn pass_end(&mut self, _pass: PassId) -> Result<()> {
         Ok(())
     }

@@ -6,14 +6,16 @@
 //! (an OpenGL 4.5 core context) the programs are WGSL, translated by naga, with uniform buffers,
 //! and every target and array is checked against the WebGPU tier ([`super::webgpu_native`]).
 
+use super::recorded_gl::RecordedGl;
 use super::{
     include, shaders, ColorFormat, Gpu, GpuMesh, IndexType, MeshDraw, Program, ShaderSource,
     Spacing, Target, Uniform,
 };
 use crate::faults::{ThesisFault, ThesisFaults};
 use crate::profile::ProfileKind;
-use crate::scene::Mesh;
+use crate::scene::{Mesh, PassId};
 use crate::webgl1::angle::Stage;
+use crate::webgl1::trace::{Trace, WebglVersion};
 use crate::webgl2::{self, Webgl2Extension, Webgl2Tier};
 use crate::webgpu::tier::WebgpuTier;
 use anyhow::{anyhow, bail, Result};
@@ -22,7 +24,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 pub struct NativeGpu {
-    gl: Arc<glow::Context>,
+    /// Every call WebGL 2 has goes through it: recorded as a trace on a recording webgl2 backend.
+    gl: RecordedGl,
     /// Core profile needs a bound VAO; one serves every draw (freed with the context).
     _vao: glow::NativeVertexArray,
     /// The uniforms each program's sources declare (see [`Gpu::link_program`]).
@@ -38,22 +41,37 @@ pub struct NativeGpu {
 impl NativeGpu {
     /// The gl4 backend, on an OpenGL 4.5 core context.
     pub fn new(gl: Arc<glow::Context>) -> Result<NativeGpu> {
-        NativeGpu::open(gl, None)
+        NativeGpu::open(RecordedGl::new(gl, false), None)
     }
 
     /// The webgl2 backend, on an OpenGL ES 3.x context, checked against `tier`.
     pub fn webgl2(gl: Arc<glow::Context>, tier: Webgl2Tier) -> Result<NativeGpu> {
-        NativeGpu::open(gl, Some(tier))
+        NativeGpu::open(RecordedGl::new(gl, false), Some(tier))
+    }
+
+    /// [`NativeGpu::webgl2`] recording a trace of its calls, as the WebGL 2 calls a page would
+    /// make, from its first call ([`crate::webgl1::trace`]); [`NativeGpu::take_trace`] ends it.
+    pub fn webgl2_recording(gl: Arc<glow::Context>, tier: Webgl2Tier) -> Result<NativeGpu> {
+        NativeGpu::open(RecordedGl::new(gl, true), Some(tier))
     }
 
     /// The webgpu backend, on an OpenGL 4.5 core context, its WGSL checked against `tier`.
     pub fn webgpu(gl: Arc<glow::Context>, tier: WebgpuTier) -> Result<NativeGpu> {
-        let mut gpu = NativeGpu::open(gl, None)?;
+        let mut gpu = NativeGpu::open(RecordedGl::new(gl, false), None)?;
         gpu.webgpu = Some(super::webgpu_native::WebgpuState::new(tier));
         Ok(gpu)
     }
 
-    fn open(gl: Arc<glow::Context>, webgl2: Option<Webgl2Tier>) -> Result<NativeGpu> {
+    fn open(gl: RecordedGl, webgl2: Option<Webgl2Tier>) -> Result<NativeGpu> {
+        if let Some(tier) = &webgl2 {
+            // What a page asks for at start-up; the tier decides what it gets.
+            for ext in [
+                Webgl2Extension::EXT_color_buffer_float,
+                Webgl2Extension::OES_texture_float_linear,
+            ] {
+                gl.get_extension(ext.name(), tier.has(ext));
+            }
+        }
         let vao =
             unsafe { gl.create_vertex_array() }.map_err(|e| anyhow!("glGenVertexArrays: {e}"))?;
         unsafe { gl.bind_vertex_array(Some(vao)) };
@@ -77,7 +95,25 @@ impl NativeGpu {
     }
 
     pub(super) fn gl_arc(&self) -> Arc<glow::Context> {
-        self.gl.clone()
+        self.gl.arc()
+    }
+
+    /// The calls WebGL 2 has, recorded while tracing (for the AO additions, aux_native.rs).
+    pub(super) fn recorded_gl(&self) -> &RecordedGl {
+        &self.gl
+    }
+
+    /// Name the part of the frame the next passes' trace marks belong to (None: none); nothing
+    /// unless recording.
+    pub fn set_trace_section(&mut self, section: Option<&str>) {
+        self.gl.set_section(section);
+    }
+
+    /// Stop recording and hand back the trace (None when not recording).
+    pub fn take_trace(&mut self) -> Option<Trace> {
+        let tier = self.webgl2.as_ref()?;
+        // GLSL ES 3.00 gives fragment shaders highp (§4.5.4).
+        self.gl.take_trace(WebglVersion::Webgl2, &tier.name, true)
     }
 
     /// The WebGL 2 tier (None on gl4).
@@ -154,9 +190,10 @@ impl NativeGpu {
         }
     }
 
-    /// The raw context, for gl4-only passes (tessellation, texture arrays, transform feedback).
+    /// The raw context, for gl4-only passes (tessellation, texture arrays, transform feedback),
+    /// webgpu's programs and webgl2's tessellation capture: its calls are never recorded.
     pub fn gl(&self) -> &glow::Context {
-        &self.gl
+        self.gl.raw()
     }
 
     fn compile(&self, kind: u32, source: &ShaderSource) -> Result<glow::NativeShader> {
@@ -179,7 +216,7 @@ impl NativeGpu {
                 .gl
                 .create_shader(kind)
                 .map_err(|e| anyhow!("{label}: {e}"))?;
-            self.gl.shader_source(shader, &source.text);
+            self.gl.shader_source(shader, label, &source.text);
             self.gl.compile_shader(shader);
             if !self.gl.get_shader_compile_status(shader) {
                 let log = self.gl.get_shader_info_log(shader);
@@ -599,7 +636,7 @@ impl Gpu for NativeGpu {
 
     fn draw_patches(&mut self, mesh: &GpuMesh) -> Result<()> {
         self.refuse_tessellation("drawElements(PATCHES)")?;
-        unsafe { self.gl.patch_parameter_i32(glow::PATCH_VERTICES, 3) };
+        unsafe { self.gl.raw().patch_parameter_i32(glow::PATCH_VERTICES, 3) };
         self.draw_indexed(mesh, glow::PATCHES, 1);
         Ok(())
     }
@@ -791,6 +828,11 @@ impl Gpu for NativeGpu {
             }
             (None, None) => "the target's format (R32F: fp32)",
         }
+    }
+
+    /// On a recording webgl2 backend, mark the pass's end with its outputs' read-back.
+    fn pass_end(&mut self, pass: PassId) -> Result<()> {
+        self.gl.mark_pass_end(pass)
     }
 
     fn delete_program(&mut self, program: Program) {

@@ -54,16 +54,20 @@ impl Rig {
         Rig::open_with(headless, under, OpenOptions::default())
     }
 
-    /// [`Rig::open`] with `options`: with [`Recording::Webgl1Trace`] a webgl1 rig's gate records
-    /// a trace from its first call ([`crate::webgl1::trace`]) until [`Rig::take_trace`]; its
-    /// floats follow `options.precision` (gl4 rigs ignore both).
+    /// [`Rig::open`] with `options`: with [`Recording::Trace`] a webgl1 or webgl2 rig records a
+    /// trace from its first call ([`crate::webgl1::trace`]) until [`Rig::take_trace`]; a webgl1
+    /// rig's floats follow `options.precision` (other rigs ignore it).
     pub fn open_with(headless: &Headless, under: Under, options: OpenOptions) -> Result<Rig> {
         let context = headless.create(under.profile())?;
         context.make_current()?;
         let backend = match &under {
             Under::Gl4 => Backend::Gl4(NativeGpu::new(context.gl.clone())?),
             Under::Webgl2(tier) => {
-                Backend::Webgl2(NativeGpu::webgl2(context.gl.clone(), tier.clone())?)
+                let (gl, tier) = (context.gl.clone(), tier.clone());
+                Backend::Webgl2(match options.recording {
+                    Recording::Off => NativeGpu::webgl2(gl, tier)?,
+                    Recording::Trace => NativeGpu::webgl2_recording(gl, tier)?,
+                })
             }
             Under::Webgpu(tier) => {
                 Backend::Webgpu(NativeGpu::webgpu(context.gl.clone(), tier.clone())?)
@@ -74,7 +78,7 @@ impl Rig {
                     Recording::Off => {
                         Webgl1Gpu::with_precision(gl, tier.clone(), options.precision)
                     }
-                    Recording::Webgl1Trace => {
+                    Recording::Trace => {
                         Webgl1Gpu::new_recording(gl, tier.clone(), options.precision)
                     }
                 };
@@ -200,14 +204,21 @@ impl Rig {
     /// Name the part of the frame (the AO method) the next passes' trace marks belong to; nothing
     /// unless this rig records a trace.
     pub fn set_trace_section(&mut self, section: Option<&str>) {
-        if let Some(g) = self.webgl1() {
-            g.set_trace_section(section);
+        match &mut self.backend {
+            Backend::Webgl1(g) => g.set_trace_section(section),
+            Backend::Webgl2(g) => g.set_trace_section(section),
+            Backend::Gl4(_) | Backend::Webgpu(_) => {}
         }
     }
 
-    /// End the trace this rig records and hand it back (None on gl4 or when not recording).
+    /// End the trace this rig records and hand it back (None on gl4 and webgpu, or when not
+    /// recording).
     pub fn take_trace(&mut self) -> Option<Trace> {
-        self.webgl1().and_then(|g| g.take_trace())
+        match &mut self.backend {
+            Backend::Webgl1(g) => g.take_trace(),
+            Backend::Webgl2(g) => g.take_trace(),
+            Backend::Gl4(_) | Backend::Webgpu(_) => None,
+        }
     }
 
     /// The extensions the webgl1 gate enabled (none on gl4).
@@ -230,13 +241,14 @@ pub struct OpenOptions {
     pub faults: ThesisFaults,
 }
 
-/// Whether a rig's webgl1 gate records a trace of what it is sent.
+/// Whether a rig records a trace of the WebGL calls its backend makes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Recording {
     #[default]
     Off,
-    /// Record from the gate's first call (gl4 rigs record nothing).
-    Webgl1Trace,
+    /// Record from the backend's first call: webgl1's gate, webgl2's native backend (gl4 and
+    /// webgpu rigs record nothing).
+    Trace,
 }
 
 /// Progress lines on stderr (`portloss: …`), or none (`--quiet`).

@@ -1,8 +1,8 @@
 //! A run, the work of `portloss run` (and of `portloss thesis`, which runs it per scene and
 //! tier): [`plan`] (scene, size, tier, tessellation level, AO methods, pass list), render (each
 //! rig's frames, [`super::render`]), [`compare`] (the profiles' difference, each AO image
-//! against gl4 and the truths), write ([`crate::rig::run_folder`]). With `--trace` the webgl1
-//! rig records what it sends through the gate, written as `<out>/trace/`.
+//! against gl4 and the truths), write ([`crate::rig::run_folder`]). With `--trace` the run's
+//! webgl1 or webgl2 rig records the WebGL calls it makes, written as `<out>/trace/`.
 
 use super::frames::FrameOptions;
 use super::profile_diff::{FrameImages, ProfileDiff};
@@ -54,7 +54,7 @@ pub struct RunOptions {
     /// AO methods; None: the scene's [needs] ao.
     pub ao: Option<Vec<AoMethod>>,
     pub truth: TruthOptions,
-    /// Record what the webgl1 profile sends through the WebGL 1 gate as <out>/trace/.
+    /// Record the WebGL calls of the run's webgl1 or webgl2 profile as <out>/trace/.
     pub trace: bool,
     /// How the webgl1 profile computes floats.
     pub precision: PrecisionSwitch,
@@ -147,7 +147,7 @@ pub fn run(args: &RunOptions) -> Result<RunSummary> {
     ));
     let options = OpenOptions {
         recording: if args.trace {
-            Recording::Webgl1Trace
+            Recording::Trace
         } else {
             Recording::Off
         },
@@ -195,17 +195,49 @@ pub fn run(args: &RunOptions) -> Result<RunSummary> {
     })
 }
 
+/// Whether `run --trace` can record `profile`'s calls as the WebGL calls a page would make.
+fn traceable(profile: ProfileKind) -> bool {
+    match profile {
+        ProfileKind::Webgl1 | ProfileKind::Webgl2 => true,
+        ProfileKind::Gl4 | ProfileKind::Webgpu => false,
+    }
+}
+
+/// `--trace` records one WebGL profile of the run (its folder has one `trace/`): refuse a choice
+/// with none or two.
+fn check_traced(choice: ProfileChoice) -> Result<()> {
+    let traced: Vec<ProfileKind> = choice
+        .profiles()
+        .into_iter()
+        .filter(|&p| traceable(p))
+        .collect();
+    match traced.as_slice() {
+        [_] => Ok(()),
+        [] => anyhow::bail!(
+            "--trace records the WebGL calls of the webgl1 or the webgl2 profile (gl4 and webgpu \
+             make none): it needs --profile webgl1, both or webgl2, not {}",
+            choice.name()
+        ),
+        _ => anyhow::bail!(
+            "--trace records one WebGL profile (a run folder has one trace/), and --profile {} \
+             runs {}: choose --profile webgl1, both or webgl2",
+            choice.name(),
+            traced
+                .iter()
+                .map(|p| p.name())
+                .collect::<Vec<_>>()
+                .join(" and ")
+        ),
+    }
+}
+
 /// The scene (`--scene`, else [`DEFAULT_RUN_SCENE`]) with `--size` and `--tess` applied and
 /// set up, the rigs to open, the AO methods (`--ao` or the scene's, duplicates dropped) and the
 /// pass list.
 pub fn plan(args: &RunOptions) -> Result<RunPlan> {
     args.frames.validate()?;
-    if args.trace && !args.profile.profiles().contains(&ProfileKind::Webgl1) {
-        anyhow::bail!(
-            "--trace records what the webgl1 profile sends through the WebGL 1 gate: it needs \
-             --profile webgl1, both or all, not {}",
-            args.profile.name()
-        );
+    if args.trace {
+        check_traced(args.profile)?;
     }
     let mut scene = match &args.scene {
         Some(scene) => scene.clone(),

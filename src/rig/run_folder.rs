@@ -2,7 +2,7 @@
 //! its AO image, final image and FLIP heat maps against gl4 and the truths, the truth's images,
 //! the side-by-side, the difference heat maps, `run.json`, which records all of it,
 //! `report.html` (the page [`crate::report`] makes of it), and with
-//! `--trace` the webgl1 trace (`trace/`, [`crate::webgl1::trace`]). Written
+//! `--trace` the webgl1 or webgl2 trace (`trace/`, [`crate::webgl1::trace`]). Written
 //! into a [`StagedDir`] and swapped in only when everything is written.
 
 use crate::faults::ThesisFaults;
@@ -86,7 +86,7 @@ struct ProfileRecord<'a> {
     final_from: String,
     /// One entry per AO method.
     ao: Vec<AoRecord<'a>>,
-    /// The trace of what the webgl1 gate was sent (`run --trace`): its trace.json.
+    /// The trace of the WebGL calls this profile made (`run --trace`): its trace.json.
     #[serde(skip_serializing_if = "Option::is_none")]
     trace: Option<&'static str>,
 }

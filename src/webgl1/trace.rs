@@ -1,8 +1,10 @@
-//! A trace of what the webgl1 profile sends through the WebGL 1 gate, for replay in a real
-//! browser (`portloss browser-check`, the page in `browser/`).
+//! A trace of what a WebGL profile sends to its driver, for replay in a real browser (`portloss
+//! browser-check`, the page in `browser/`): webgl1's calls through the WebGL 1 gate, or webgl2's
+//! calls from the native backend behind the WebGL 2 checks (`crate::render::recorded_gl`). One
+//! format for both; `webgl` says which context the replay makes.
 //!
-//! The gate hands every call it forwards to a [`Recorder`] (when one is on) as the WebGL call a
-//! page would make: `create_program` becomes createShader / shaderSource (the source *before*
+//! The webgl1 gate hands every call it forwards to a [`Recorder`] (when one is on) as the WebGL
+//! call a page would make: `create_program` becomes createShader / shaderSource (the source *before*
 //! ANGLE, the exact string a page gives `shaderSource`) / compileShader / createProgram /
 //! attachShader / bindAttribLocation / linkProgram; uploads keep their bytes; uniform locations
 //! are asked for by the page's names. At the end of each pass the backend adds a mark
@@ -12,7 +14,7 @@
 //! # The trace folder (format [`FORMAT`], version [`VERSION`])
 //!
 //! ```text
-//! trace.json                 {"format", "version", "portloss_version", "tier",
+//! trace.json                 {"format", "version", "webgl", "portloss_version", "tier",
 //!                             "fragment_precision_high", "frame", "context_attributes",
 //!                             "calls": [{"i": 0, "fn": "getExtension", ...}, ...]}
 //! blobs/CCCCCC.bin           bytes of the bufferData / texImage2D upload of call CCCCCC
@@ -21,6 +23,9 @@
 //! reference/MMM-K.bin        the emulator's read-back of output K of mark MMM
 //! ```
 //!
+//! `webgl` is `"webgl1"` (a `webgl` context: WebGL 1 calls and its extensions' calls) or
+//! `"webgl2"` (a `webgl2` context: the WebGL 2 calls, `texStorage3D`, `framebufferTextureLayer`,
+//! `drawBuffers`, `drawElementsInstanced`, ...; WebGL 1's extension calls are not WebGL 2 calls).
 //! Every call is a JSON object with its index `i`, its WebGL name `fn` and its arguments under
 //! their WebGL IDL names; enums are numbers (GL values), objects are ids (the driver's object
 //! names: an id is reused after a delete, as names are), `null` is a null object. Objects are
@@ -44,16 +49,37 @@
 //! the trace stops there so that it is complete and small.
 
 use super::gate::{Gate, GateResult};
-use crate::profile::Tier;
+use crate::profile::ProfileKind;
 use crate::scene::PassId;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
 
 /// The `format` field of every trace.json.
-pub const FORMAT: &str = "portloss-webgl1-trace";
+pub const FORMAT: &str = "portloss-webgl-trace";
 /// The version of the trace format; a reader refuses any other.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
+/// The format of the traces portloss wrote before webgl2's (version 1, webgl1 only): refused with
+/// what to do.
+const FORMAT_WEBGL1_ONLY: &str = "portloss-webgl1-trace";
+
+/// The context a trace replays in: what its calls are (the `webgl` field).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WebglVersion {
+    Webgl1,
+    Webgl2,
+}
+
+impl WebglVersion {
+    /// The profile whose calls the trace holds (its run folder's images are under its name).
+    pub fn profile(self) -> ProfileKind {
+        match self {
+            WebglVersion::Webgl1 => ProfileKind::Webgl1,
+            WebglVersion::Webgl2 => ProfileKind::Webgl2,
+        }
+    }
+}
 
 /// What the trace holds, for the `frame` field.
 pub const FRAME_NOTE: &str = "every call from context creation to the end of the first frame \
@@ -240,6 +266,66 @@ pub enum Call {
     DrawBuffersWebgl {
         buffers: Vec<u32>,
     },
+    // ---- WebGL 2 (webgl2 traces) ----
+    CreateVertexArray {
+        ret: u32,
+    },
+    BindVertexArray {
+        array: Option<u32>,
+    },
+    #[serde(rename = "texStorage2D")]
+    TexStorage2d {
+        target: u32,
+        levels: i32,
+        internalformat: u32,
+        width: u32,
+        height: u32,
+    },
+    #[serde(rename = "texStorage3D")]
+    TexStorage3d {
+        target: u32,
+        levels: i32,
+        internalformat: u32,
+        width: u32,
+        height: u32,
+        depth: u32,
+    },
+    FramebufferTextureLayer {
+        target: u32,
+        attachment: u32,
+        texture: Option<u32>,
+        level: i32,
+        layer: i32,
+    },
+    DrawBuffers {
+        buffers: Vec<u32>,
+    },
+    ReadBuffer {
+        src: u32,
+    },
+    TransformFeedbackVaryings {
+        program: u32,
+        varyings: Vec<String>,
+        #[serde(rename = "bufferMode")]
+        buffer_mode: u32,
+    },
+    DrawElementsInstanced {
+        mode: u32,
+        count: i32,
+        #[serde(rename = "type")]
+        ty: u32,
+        offset: i32,
+        #[serde(rename = "instanceCount")]
+        instance_count: i32,
+    },
+    // ---- both ----
+    ClearDepth {
+        depth: f64,
+    },
+    PixelStorei {
+        pname: u32,
+        param: i32,
+    },
     CreateShader {
         #[serde(rename = "type")]
         ty: u32,
@@ -390,6 +476,7 @@ pub struct ContextAttributes {
 pub struct TraceFile {
     pub format: String,
     pub version: u32,
+    pub webgl: WebglVersion,
     pub portloss_version: String,
     pub tier: String,
     /// Whether the tier gives fragment shaders highp (a browser that does runs shaders choosing
@@ -410,6 +497,15 @@ impl TraceFile {
         let head: serde_json::Value =
             serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
         let (format, version) = (head.get("format"), head.get("version"));
+        if format.and_then(|f| f.as_str()) == Some(FORMAT_WEBGL1_ONLY) {
+            anyhow::bail!(
+                "{}: a trace of an older portloss (format \"{FORMAT_WEBGL1_ONLY}\" version {}); \
+                 this portloss reads format \"{FORMAT}\" version {VERSION}: record it again with \
+                 `portloss run --trace`",
+                path.display(),
+                version.map(|v| v.to_string()).unwrap_or("(none)".into())
+            );
+        }
         if format.and_then(|f| f.as_str()) != Some(FORMAT)
             || version.and_then(|v| v.as_u64()) != Some(VERSION as u64)
         {
@@ -457,6 +553,7 @@ impl TraceFile {
 /// A finished recording: the calls and the files they refer to.
 #[derive(Debug, Clone)]
 pub struct Trace {
+    pub webgl: WebglVersion,
     pub tier: String,
     pub fragment_precision_high: bool,
     pub calls: Vec<Call>,
@@ -469,6 +566,7 @@ impl Trace {
         TraceFile {
             format: FORMAT.into(),
             version: VERSION,
+            webgl: self.webgl,
             portloss_version: env!("CARGO_PKG_VERSION").into(),
             tier: self.tier.clone(),
             fragment_precision_high: self.fragment_precision_high,
@@ -524,7 +622,8 @@ trace_id!(
     glow::NativeTexture,
     glow::NativeFramebuffer,
     glow::NativeRenderbuffer,
-    glow::NativeProgram
+    glow::NativeProgram,
+    glow::NativeVertexArray
 );
 
 /// The id of an optional object (None: null).
@@ -537,7 +636,8 @@ pub fn exact(values: &[f32]) -> Vec<f64> {
     values.iter().map(|&v| v as f64).collect()
 }
 
-/// Records the gate's calls while on; the gate owns it ([`super::gate::Gate::start_recording`]).
+/// Records the calls made while on; its owner (the gate, [`super::gate::Gate::start_recording`],
+/// or the webgl2 backend's recorded GL) forwards them.
 #[derive(Debug, Default)]
 pub struct Recorder {
     calls: Vec<Call>,
@@ -657,10 +757,13 @@ impl Recorder {
         });
     }
 
-    pub fn finish(self, tier: &Tier) -> Trace {
+    /// The trace of a `webgl` context under `tier` (its name), whose fragment shaders have highp
+    /// or not.
+    pub fn finish(self, webgl: WebglVersion, tier: &str, fragment_precision_high: bool) -> Trace {
         Trace {
-            tier: tier.name.clone(),
-            fragment_precision_high: tier.fragment_precision_high,
+            webgl,
+            tier: tier.to_string(),
+            fragment_precision_high,
             calls: self.calls,
             files: self.files,
         }
@@ -766,6 +869,7 @@ mod tests {
             ]
         );
         let trace = Trace {
+            webgl: WebglVersion::Webgl1,
             tier: "desktop".into(),
             fragment_precision_high: true,
             calls: calls.clone(),
@@ -813,6 +917,7 @@ mod tests {
     fn a_broken_call_is_refused_with_its_index() {
         let dir = tempfile::tempdir().unwrap();
         let mut file = Trace {
+            webgl: WebglVersion::Webgl1,
             tier: "min".into(),
             fragment_precision_high: false,
             calls: vec![Call::Finish],
@@ -839,6 +944,80 @@ mod tests {
         )
         .unwrap();
         let e = TraceFile::read(dir.path()).unwrap_err().to_string();
-        assert!(e.contains("version 99") && e.contains("version 1"), "{e}");
+        assert!(e.contains("version 99") && e.contains("version 2"), "{e}");
+        // A trace of the webgl1-only format: the file, what it is and what to do.
+        std::fs::write(
+            dir.path().join("trace.json"),
+            r#"{"format": "portloss-webgl1-trace", "version": 1, "calls": []}"#,
+        )
+        .unwrap();
+        let e = TraceFile::read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("trace.json")
+                && e.contains("older portloss")
+                && e.contains("version 1")
+                && e.contains("run --trace"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn webgl2_calls_serialize_under_their_webgl2_names_and_the_trace_says_webgl2() {
+        let calls = vec![
+            Call::TexStorage3d {
+                target: glow::TEXTURE_2D_ARRAY,
+                levels: 1,
+                internalformat: glow::R32F,
+                width: 8,
+                height: 4,
+                depth: 16,
+            },
+            Call::FramebufferTextureLayer {
+                target: glow::FRAMEBUFFER,
+                attachment: glow::COLOR_ATTACHMENT0,
+                texture: Some(2),
+                level: 0,
+                layer: 3,
+            },
+            Call::DrawBuffers {
+                buffers: vec![glow::COLOR_ATTACHMENT0],
+            },
+            Call::DrawElementsInstanced {
+                mode: glow::TRIANGLES,
+                count: 6,
+                ty: glow::UNSIGNED_SHORT,
+                offset: 0,
+                instance_count: 4,
+            },
+        ];
+        let names: Vec<String> = calls.iter().map(Call::name).collect();
+        assert_eq!(
+            names,
+            [
+                "texStorage3D",
+                "framebufferTextureLayer",
+                "drawBuffers",
+                "drawElementsInstanced"
+            ]
+        );
+        let file = Trace {
+            webgl: WebglVersion::Webgl2,
+            tier: "desktop".into(),
+            fragment_precision_high: true,
+            calls: calls.clone(),
+            files: vec![],
+        }
+        .trace_file();
+        let json = serde_json::to_value(&file).unwrap();
+        assert_eq!(json["webgl"], "webgl2");
+        assert_eq!(json["calls"][3]["instanceCount"], 4);
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("trace.json"), json.to_string()).unwrap();
+        let back = TraceFile::read(dir.path()).unwrap();
+        assert_eq!(back.webgl, WebglVersion::Webgl2);
+        assert_eq!(
+            back.calls.into_iter().map(|e| e.call).collect::<Vec<_>>(),
+            calls
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! `run --trace` and `browser-check`: the trace of a run is complete (every pass marked with its
 //! outputs and the emulator's read-back, every blob and source there, sources as a page submits
 //! them), and replayed in headless Chromium it agrees with the emulator, with every WebGL error
-//! named by call index and name, and hostile trace contents reported, not obeyed.
+//! named by call index and name, and hostile trace contents reported, not obeyed; so for the
+//! webgl1 profile's traces (a WebGL 1 context) and the webgl2 profile's (a WebGL 2 context).
 //!
 //! The tests that start Chromium are compiled as ignored, with the reason, where build.rs found
 //! no Chromium (`cfg(portloss_no_chromium)`; `bash scripts/setup.sh` installs it).
@@ -13,12 +14,14 @@ use portloss::cli::run::{run, RunOptions};
 use portloss::context::Headless;
 use portloss::passes::PassId;
 use portloss::profile::{ProfileChoice, ProfileKind, Tier};
+use portloss::render::native::NativeGpu;
 use portloss::rig::frames::FrameOptions;
 use portloss::scene::{Scene, Size};
 use portloss::webgl1::angle::{self, Stage};
 use portloss::webgl1::gate::{Gate, ShaderFile};
 use portloss::webgl1::precision::round_fp16;
-use portloss::webgl1::trace::{Call, TraceFile};
+use portloss::webgl1::trace::{Call, TraceFile, WebglVersion};
+use portloss::webgl2::Webgl2Tier;
 use std::collections::HashSet;
 use std::path::Path;
 use std::process::Command;
@@ -26,10 +29,29 @@ use std::time::Duration;
 
 /// A webgl1-only traced run of `scene` at `width`×`height`, one warm-up and one measured frame.
 fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
+    traced_run_of(ProfileChoice::Webgl1, out, scene, tier, width, height);
+}
+
+/// [`traced_run`] of `profile` (webgl1 or webgl2, `tier` that profile's).
+fn traced_run_of(
+    profile: ProfileChoice,
+    out: &Path,
+    scene: &str,
+    tier: &str,
+    width: u32,
+    height: u32,
+) {
     let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
-        profile: ProfileChoice::Webgl1,
-        tier: Tier::resolve(tier).unwrap(),
+        profile,
+        tier: match profile {
+            ProfileChoice::Webgl1 => Tier::resolve(tier).unwrap(),
+            _ => Tier::desktop(),
+        },
+        webgl2_tier: match profile {
+            ProfileChoice::Webgl2 => Webgl2Tier::resolve(tier).unwrap(),
+            _ => Webgl2Tier::desktop(),
+        },
         size: Some(Size::new(width, height).unwrap()),
         out: out.to_path_buf(),
         frames: FrameOptions {
@@ -73,19 +95,12 @@ fn expected_marks(methods: &[&str]) -> Vec<(PassId, Option<String>)> {
     v
 }
 
-#[test]
-fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    traced_run(&out, "hall", "desktop", 64, 36);
+/// Every pass of `trace`'s AO frame (SSAO, HBAO, HBAO+ on a desktop tier) is marked, each with
+/// the one target it left (float but the composite's RGBA8), `width`×`height`, and the
+/// emulator's read-back; and the traced frame is the run's: the first composite's read-back is
+/// the run's `<profile>/final.png` (run folder `out`).
+fn assert_desktop_marks_and_the_runs_frame(out: &Path, trace: &TraceFile, width: u32, height: u32) {
     let trace_dir = out.join("trace");
-    let trace = TraceFile::read(&trace_dir).unwrap();
-    assert_eq!(trace.tier, "desktop");
-    for (k, e) in trace.calls.iter().enumerate() {
-        assert_eq!(e.i, k, "calls are numbered in order");
-    }
-
-    // Every pass of the frame is marked, with the target it drew and the emulator's read-back.
     let marks: Vec<_> = trace
         .marks()
         .map(|(_, pass, section, _)| (*pass, section.map(str::to_string)))
@@ -94,8 +109,7 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
     for (i, pass, _, outputs) in trace.marks() {
         assert_eq!(outputs.len(), 1, "{pass} at call {i}: {outputs:?}");
         let o = &outputs[0];
-        assert_eq!((o.width, o.height), (64, 36));
-        // The desktop tier has float targets; the composite is RGBA8.
+        assert_eq!((o.width, o.height), (width, height));
         let float = *pass != PassId::Composite;
         assert_eq!(
             o.ty,
@@ -108,15 +122,54 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
         let bytes = std::fs::metadata(trace_dir.join(&o.reference))
             .unwrap()
             .len();
-        assert_eq!(bytes, 64 * 36 * 4 * if float { 4 } else { 1 });
+        assert_eq!(
+            bytes,
+            (width * height * 4 * if float { 4 } else { 1 }) as u64
+        );
     }
+    let (_, _, _, outputs) = trace
+        .marks()
+        .find(|(_, pass, _, _)| **pass == PassId::Composite)
+        .unwrap();
+    let reference = std::fs::read(trace_dir.join(&outputs[0].reference)).unwrap();
+    let png = out.join(trace.webgl.profile().name()).join("final.png");
+    let png = image::open(&png).unwrap().to_rgba8();
+    let rows: Vec<u8> = png
+        .as_raw()
+        .chunks_exact(width as usize * 4)
+        .rev()
+        .flatten()
+        .copied()
+        .collect();
+    assert_eq!(
+        rows, reference,
+        "the first composite is the run's final image"
+    );
+}
 
-    // Every blob and source is there with the size the call says; every object a call uses was
-    // made by an earlier call; the extensions the tier grants were asked for.
+/// What [`checked_calls`] found in a trace.
+struct CheckedCalls {
+    /// The extensions asked for and granted.
+    granted: Vec<String>,
+    /// The text of each shader source, in order.
+    sources: Vec<String>,
+    /// Every call's name.
+    names: HashSet<String>,
+    programs: usize,
+}
+
+/// Check that every blob and source of `trace` is in `trace_dir` with the size its call says
+/// and that every object a call uses was made by an earlier call; what it found.
+fn checked_calls(trace_dir: &Path, trace: &TraceFile) -> CheckedCalls {
     let mut made: HashSet<(&str, u32)> = HashSet::new();
-    let mut granted = Vec::new();
-    let mut sources = 0;
+    let mut found = CheckedCalls {
+        granted: vec![],
+        sources: vec![],
+        names: HashSet::new(),
+        programs: 0,
+    };
     for e in &trace.calls {
+        found.names.insert(e.call.name());
         let need = |kind: &'static str, id: Option<u32>, made: &HashSet<(&str, u32)>| {
             if let Some(id) = id {
                 assert!(
@@ -134,12 +187,16 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
             Call::GetExtension {
                 name,
                 granted: true,
-            } => granted.push(name.clone()),
+            } => found.granted.push(name.clone()),
             Call::CreateBuffer { ret } => drop(made.insert(("buffer", *ret))),
             Call::CreateTexture { ret } => drop(made.insert(("texture", *ret))),
             Call::CreateFramebuffer { ret } => drop(made.insert(("framebuffer", *ret))),
             Call::CreateRenderbuffer { ret } => drop(made.insert(("renderbuffer", *ret))),
-            Call::CreateProgram { ret } => drop(made.insert(("program", *ret))),
+            Call::CreateVertexArray { ret } => drop(made.insert(("vertex array", *ret))),
+            Call::CreateProgram { ret } => {
+                found.programs += 1;
+                made.insert(("program", *ret));
+            }
             Call::CreateShader { ret, .. } => drop(made.insert(("shader", *ret))),
             Call::GetUniformLocation { program, ret, .. } => {
                 need("program", Some(*program), &made);
@@ -150,16 +207,18 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
             Call::BindTexture { texture, .. } => need("texture", *texture, &made),
             Call::TexImage2d { pixels, .. } => pixels.iter().for_each(file),
             Call::BindFramebuffer { framebuffer, .. } => need("framebuffer", *framebuffer, &made),
-            Call::FramebufferTexture2d { texture, .. } => need("texture", *texture, &made),
+            Call::FramebufferTexture2d { texture, .. }
+            | Call::FramebufferTextureLayer { texture, .. } => need("texture", *texture, &made),
             Call::FramebufferRenderbuffer { renderbuffer, .. } => {
                 need("renderbuffer", *renderbuffer, &made)
             }
+            Call::BindVertexArray { array } => need("vertex array", *array, &made),
             Call::ShaderSource { shader, source, .. } => {
                 need("shader", Some(*shader), &made);
                 file(source);
-                let text = std::fs::read_to_string(trace_dir.join(&source.file)).unwrap();
-                assert!(text.starts_with("#version 100"), "{}", source.file);
-                sources += 1;
+                found
+                    .sources
+                    .push(std::fs::read_to_string(trace_dir.join(&source.file)).unwrap());
             }
             Call::UseProgram { program } => need("program", *program, &made),
             Call::Uniform1i { location, .. } | Call::Uniform1f { location, .. } => {
@@ -168,7 +227,36 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
             _ => {}
         }
     }
-    assert_eq!(sources, 2 * 15, "two shaders a program, 15 programs");
+    found
+}
+
+#[test]
+fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    traced_run(&out, "hall", "desktop", 64, 36);
+    let trace_dir = out.join("trace");
+    let trace = TraceFile::read(&trace_dir).unwrap();
+    assert_eq!(trace.tier, "desktop");
+    assert_eq!(trace.webgl, WebglVersion::Webgl1);
+    for (k, e) in trace.calls.iter().enumerate() {
+        assert_eq!(e.i, k, "calls are numbered in order");
+    }
+
+    assert_desktop_marks_and_the_runs_frame(&out, &trace, 64, 36);
+
+    // Every blob and source is there with the size the call says; every object a call uses was
+    // made by an earlier call; the extensions the tier grants were asked for.
+    let calls = checked_calls(&trace_dir, &trace);
+    let granted = &calls.granted;
+    for text in &calls.sources {
+        assert!(text.starts_with("#version 100"), "{text}");
+    }
+    assert_eq!(
+        calls.sources.len(),
+        2 * 15,
+        "two shaders a program, 15 programs"
+    );
     let tier = Tier::resolve("desktop").unwrap();
     for name in [
         "OES_texture_float",
@@ -179,23 +267,6 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
         assert!(granted.iter().any(|g| g == name), "{name} not asked for");
     }
 
-    // The traced frame is the run's: the first composite's read-back is webgl1/final.png.
-    let (_, _, _, outputs) = trace
-        .marks()
-        .find(|(_, pass, _, _)| **pass == PassId::Composite)
-        .unwrap();
-    let reference = std::fs::read(trace_dir.join(&outputs[0].reference)).unwrap();
-    let png = image::open(out.join("webgl1/final.png"))
-        .unwrap()
-        .to_rgba8();
-    let rows: Vec<u8> = png
-        .as_raw()
-        .chunks_exact(64 * 4)
-        .rev()
-        .flatten()
-        .copied()
-        .collect();
-    assert_eq!(rows, reference);
     // The RGBA8 G-buffer of `min`: the geometry pass leaves both targets; HBAO+'s 16
     // single-target slices and two reinterleave draws leave one.
     let min_out = dir.path().join("min");
@@ -212,6 +283,95 @@ fn a_traced_runs_trace_is_complete_and_its_frame_is_the_runs() {
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(record["profiles"][0]["trace"], "trace/trace.json");
+}
+
+#[test]
+fn a_traced_webgl2_runs_trace_is_complete_and_its_frame_is_the_runs() {
+    // blob-ao: the instanced lattice (drawElementsInstanced, the corners' float data texture),
+    // the float G-buffer, HBAO+'s texture arrays drawn a layer per colour attachment.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    traced_run_of(ProfileChoice::Webgl2, &out, "blob-ao", "desktop", 64, 36);
+    let trace_dir = out.join("trace");
+    let trace = TraceFile::read(&trace_dir).unwrap();
+    assert_eq!(
+        (trace.webgl, trace.tier.as_str()),
+        (WebglVersion::Webgl2, "desktop")
+    );
+    assert!(
+        trace.fragment_precision_high,
+        "GLSL ES 3.00 has fragment highp"
+    );
+    for (k, e) in trace.calls.iter().enumerate() {
+        assert_eq!(e.i, k, "calls are numbered in order");
+    }
+    assert_desktop_marks_and_the_runs_frame(&out, &trace, 64, 36);
+
+    let calls = checked_calls(&trace_dir, &trace);
+    assert_eq!(
+        calls.granted,
+        ["EXT_color_buffer_float", "OES_texture_float_linear"]
+    );
+    assert_eq!(
+        calls.sources.len(),
+        2 * calls.programs,
+        "two shaders a program"
+    );
+    for text in &calls.sources {
+        assert!(text.starts_with("#version 300 es"), "{text}");
+    }
+    // The WebGL 2 calls a page makes for it, and none of WebGL 1's extension calls.
+    for name in [
+        "createVertexArray",
+        "bindVertexArray",
+        "texStorage2D",
+        "texStorage3D",
+        "framebufferTextureLayer",
+        "drawBuffers",
+        "drawElementsInstanced",
+        "texImage2D",
+        "clearDepth",
+    ] {
+        assert!(calls.names.contains(name), "no {name}: {:?}", calls.names);
+    }
+    for name in [
+        "drawBuffersWEBGL",
+        "vertexAttribDivisorANGLE",
+        "drawArraysInstancedANGLE",
+    ] {
+        assert!(!calls.names.contains(name), "{name} in a webgl2 trace");
+    }
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["profiles"][0]["profile"], "webgl2");
+    assert_eq!(record["profiles"][0]["trace"], "trace/trace.json");
+
+    // The min tier grants neither extension: asked for and refused, so the replay does not
+    // enable them (the pipeline then refuses its float targets: no run).
+    let headless = Headless::open().unwrap();
+    let ctx = headless.create(ProfileKind::Webgl2).unwrap();
+    ctx.make_current().unwrap();
+    let mut gpu = NativeGpu::webgl2_recording(ctx.gl.clone(), Webgl2Tier::min()).unwrap();
+    let min = gpu.take_trace().unwrap();
+    let asked: Vec<(String, bool)> = min
+        .calls
+        .iter()
+        .filter_map(|c| match c {
+            Call::GetExtension { name, granted } => Some((name.clone(), *granted)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        asked,
+        [
+            ("EXT_color_buffer_float".to_string(), false),
+            ("OES_texture_float_linear".to_string(), false)
+        ]
+    );
+    assert_eq!(
+        (min.webgl, min.tier.as_str()),
+        (WebglVersion::Webgl2, "min")
+    );
 }
 
 #[test]
@@ -280,28 +440,58 @@ fn browser_check_without_a_trace_or_of_another_version_names_the_file() {
     std::fs::create_dir_all(dir.path().join("trace")).unwrap();
     std::fs::write(
         dir.path().join("trace/trace.json"),
-        r#"{"format": "portloss-webgl1-trace", "version": 2, "calls": []}"#,
+        r#"{"format": "portloss-webgl-trace", "version": 3, "webgl": "webgl2", "calls": []}"#,
     )
     .unwrap();
     let e = format!(
         "{:#}",
         check(dir.path(), &options(Backend::Swiftshader)).unwrap_err()
     );
-    assert!(e.contains("trace.json") && e.contains("version 2"), "{e}");
+    assert!(e.contains("trace.json") && e.contains("version 3"), "{e}");
+    // A trace of the webgl1-only format portloss wrote before webgl2's: what to do.
+    std::fs::write(
+        dir.path().join("trace/trace.json"),
+        r#"{"format": "portloss-webgl1-trace", "version": 1, "calls": []}"#,
+    )
+    .unwrap();
+    let e = format!(
+        "{:#}",
+        check(dir.path(), &options(Backend::Swiftshader)).unwrap_err()
+    );
+    assert!(
+        e.contains("trace.json") && e.contains("older portloss") && e.contains("run --trace"),
+        "{e}"
+    );
 }
 
 #[test]
-fn trace_needs_the_webgl1_profile() {
-    let args = RunOptions {
-        profile: ProfileChoice::Gl4,
-        trace: true,
-        ..RunOptions::default()
+fn trace_needs_one_webgl_profile() {
+    let refusal = |profile| {
+        let args = RunOptions {
+            profile,
+            trace: true,
+            ..RunOptions::default()
+        };
+        run(&args)
+            .err()
+            .unwrap_or_else(|| panic!("{profile:?} --trace ran"))
+            .to_string()
     };
-    let e = run(&args)
-        .err()
-        .expect("gl4 has no gate to trace")
-        .to_string();
-    assert!(e.contains("--trace") && e.contains("webgl1"), "{e}");
+    // gl4 and webgpu make no WebGL calls.
+    for profile in [ProfileChoice::Gl4, ProfileChoice::Webgpu] {
+        let e = refusal(profile);
+        assert!(
+            e.contains("--trace") && e.contains("webgl1") && e.contains("webgl2"),
+            "{e}"
+        );
+        assert!(e.contains(&format!("not {}", profile.name())), "{e}");
+    }
+    // `all` runs both WebGL profiles, and a run folder has one trace.
+    let e = refusal(ProfileChoice::All);
+    assert!(
+        e.contains("one WebGL profile") && e.contains("webgl1 and webgl2"),
+        "{e}"
+    );
 }
 
 /// The report's pass rows that are over the bar, as `label view FLIP` strings.
@@ -326,6 +516,31 @@ fn a_small_ao_run_replays_on_swiftshader_within_the_bar_without_webgl_errors() {
     let out = dir.path().join("run");
     traced_run(&out, "blob-ao", "desktop", 160, 90);
     let report = check(&out, &options(Backend::Swiftshader)).unwrap();
+    assert_eq!(report.webgl, WebglVersion::Webgl1);
+    assert_replayed_within_the_bar(&out, &report);
+}
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn a_small_webgl2_ao_run_replays_on_swiftshader_within_the_bar_without_webgl_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    traced_run_of(ProfileChoice::Webgl2, &out, "blob-ao", "desktop", 160, 90);
+    let report = check(&out, &options(Backend::Swiftshader)).unwrap();
+    assert_eq!(report.webgl, WebglVersion::Webgl2);
+    let version = report.context["VERSION"].as_str().unwrap_or_default();
+    assert!(version.starts_with("WebGL 2.0"), "{}", report.context);
+    assert_eq!(report.final_png(), "webgl2/final.png");
+    assert_replayed_within_the_bar(&out, &report);
+}
+
+/// A desktop-tier AO run's replay (run folder `out`): no WebGL error, every call replayed,
+/// every view of every pass output within the bar and finite, the final image too, the
+/// browser's read-backs kept.
+fn assert_replayed_within_the_bar(out: &Path, report: &CheckReport) {
     assert_eq!(report.outcome, Outcome::NoWebglErrors, "{report:#?}");
     assert_eq!(report.calls_replayed, report.calls_in_trace);
     assert!(
@@ -551,25 +766,13 @@ fn hostile_trace_contents_are_reported_as_failed_calls_not_obeyed() {
     assert!(report.passes.iter().all(|r| r.figures.is_some()));
 }
 
-#[test]
-#[cfg_attr(
-    portloss_no_chromium,
-    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
-)]
-fn the_page_refuses_calls_it_does_not_know_even_prototype_names() {
-    // What portloss itself refuses to read (TraceFile::read), fed to the page directly, as a
-    // trace hosted anywhere could be: names of Object.prototype are not calls.
-    let dir = tempfile::tempdir().unwrap();
-    let trace = dir.path().join("trace");
+/// What the page reports (its `done` JSON) of a trace of `webgl` with `calls`, fed to it
+/// directly from `dir/trace/`, as a trace hosted anywhere could be.
+fn replayed_by_the_page(dir: &Path, webgl: &str, calls: serde_json::Value) -> serde_json::Value {
+    let trace = dir.join("trace");
     std::fs::create_dir_all(&trace).unwrap();
-    let calls = serde_json::json!([
-        {"i": 0, "fn": "__proto__"},
-        {"i": 1, "fn": "constructor"},
-        {"i": 2, "fn": "toString"},
-        {"i": 3, "fn": "passEnd", "pass": "geometry", "outputs": "not a list"},
-        {"i": 4, "fn": "clear", "mask": 0x4000},
-    ]);
-    let json = serde_json::json!({"format": "portloss-webgl1-trace", "version": 1, "calls": calls});
+    let json = serde_json::json!({"format": "portloss-webgl-trace", "version": 2, "webgl": webgl,
+                                  "calls": calls});
     std::fs::write(trace.join("trace.json"), json.to_string()).unwrap();
     let server = Server::start(Some(&trace)).unwrap();
     let chromium = portloss::browser::chromium::locate(None).unwrap();
@@ -587,13 +790,43 @@ fn the_page_refuses_calls_it_does_not_know_even_prototype_names() {
         }
     };
     drop(browser);
-    let done: serde_json::Value = serde_json::from_str(&done).unwrap();
-    let failed: Vec<(u64, &str)> = done["failures"]
+    serde_json::from_str(&done).unwrap()
+}
+
+/// The (index, name) of each call the page reports as failed.
+fn failed_calls(done: &serde_json::Value) -> Vec<(u64, String)> {
+    done["failures"]
         .as_array()
-        .unwrap()
+        .unwrap_or_else(|| panic!("{done}"))
         .iter()
-        .map(|f| (f["i"].as_u64().unwrap(), f["fn"].as_str().unwrap()))
-        .collect();
+        .map(|f| {
+            (
+                f["i"].as_u64().unwrap(),
+                f["fn"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn the_page_refuses_calls_it_does_not_know_even_prototype_names() {
+    // What portloss itself refuses to read (TraceFile::read), fed to the page directly, as a
+    // trace hosted anywhere could be: names of Object.prototype are not calls.
+    let dir = tempfile::tempdir().unwrap();
+    let calls = serde_json::json!([
+        {"i": 0, "fn": "__proto__"},
+        {"i": 1, "fn": "constructor"},
+        {"i": 2, "fn": "toString"},
+        {"i": 3, "fn": "passEnd", "pass": "geometry", "outputs": "not a list"},
+        {"i": 4, "fn": "clear", "mask": 0x4000},
+    ]);
+    let done = replayed_by_the_page(dir.path(), "webgl1", calls);
+    let failed = failed_calls(&done);
+    let failed: Vec<(u64, &str)> = failed.iter().map(|(i, f)| (*i, f.as_str())).collect();
     assert_eq!(
         failed,
         [
@@ -606,6 +839,69 @@ fn the_page_refuses_calls_it_does_not_know_even_prototype_names() {
     );
     assert_eq!(done["calls"], 5, "the replay goes on after a failed call");
     assert_eq!(done["webgl_errors"], serde_json::json!([]));
+}
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn the_page_refuses_a_call_of_the_other_webgl_version() {
+    // WebGL 2 calls in a webgl1 trace: refused by name, in the WebGL 1 context the trace asks
+    // for, though a webgl2 trace has them.
+    let dir = tempfile::tempdir().unwrap();
+    let texture_array = serde_json::json!([
+        {"i": 0, "fn": "createTexture", "ret": 1},
+        {"i": 1, "fn": "bindTexture", "target": glow::TEXTURE_2D_ARRAY, "texture": 1},
+        {"i": 2, "fn": "texStorage3D", "target": glow::TEXTURE_2D_ARRAY, "levels": 1,
+         "internalformat": glow::R32F, "width": 4, "height": 4, "depth": 2},
+    ]);
+    let mut calls = texture_array.as_array().unwrap().clone();
+    calls.push(
+        serde_json::json!({"i": 3, "fn": "drawBuffers", "buffers": [glow::COLOR_ATTACHMENT0]}),
+    );
+    let done = replayed_by_the_page(dir.path(), "webgl1", calls.into());
+    let version = done["context"]["VERSION"].as_str().unwrap_or_default();
+    assert!(version.starts_with("WebGL 1.0"), "{done}");
+    let failed = failed_calls(&done);
+    // bindTexture(TEXTURE_2D_ARRAY) is a WebGL 1 call with an enum WebGL 1 lacks: the browser's
+    // error, not the page's refusal.
+    assert_eq!(
+        failed,
+        [
+            (2, "texStorage3D".to_string()),
+            (3, "drawBuffers".to_string())
+        ],
+        "{done}"
+    );
+    assert!(
+        done["failures"][0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("not a call of a webgl1 trace"),
+        "{done}"
+    );
+    assert_eq!(done["calls"], 4, "{done}");
+
+    // In a webgl2 trace they run, in a WebGL 2 context; WebGL 1's extension call is refused.
+    let mut calls = texture_array.as_array().unwrap().clone();
+    calls.push(
+        serde_json::json!({"i": 3, "fn": "drawBuffersWEBGL", "buffers": [glow::COLOR_ATTACHMENT0]}),
+    );
+    let done = replayed_by_the_page(dir.path(), "webgl2", calls.into());
+    let version = done["context"]["VERSION"].as_str().unwrap_or_default();
+    assert!(version.starts_with("WebGL 2.0"), "{done}");
+    assert_eq!(
+        failed_calls(&done),
+        [(3, "drawBuffersWEBGL".to_string())],
+        "{done}"
+    );
+    assert_eq!(done["webgl_errors"], serde_json::json!([]), "{done}");
+
+    // A trace of no WebGL version the page knows does not run.
+    let done = replayed_by_the_page(dir.path(), "webgl3", serde_json::json!([]));
+    let fatal = done["fatal"].as_str().unwrap_or_default();
+    assert!(fatal.contains("webgl3"), "{done}");
 }
 
 #[test]

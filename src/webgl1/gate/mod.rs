@@ -109,7 +109,13 @@ impl Gate {
     /// Stop recording and hand back what was recorded (None if nothing was).
     pub fn take_recording(&mut self) -> Option<Trace> {
         let tier = &self.state.tier;
-        self.recorder.take().map(|r| r.finish(tier))
+        self.recorder.take().map(|r| {
+            r.finish(
+                trace::WebglVersion::Webgl1,
+                &tier.name,
+                tier.fragment_precision_high,
+            )
+        })
     }
 
     /// Record the call `call` builds, when recording (it gets the recorder for its blobs).
