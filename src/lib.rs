@@ -14,7 +14,8 @@
 //!   shader sources, embedded, and `#include` expansion with its line map), [`faults`] (the
 //!   thesis' faults as switches the backends and passes read).
 //! - the web APIs' rules: [`webgl1`] (ANGLE validation and translation, link-time checks, the
-//!   WebGL 1 gate, the trace format of webgl1's and webgl2's calls), then [`webgl2`] and [`webgpu`] (WGSL through naga).
+//!   WebGL 1 gate, the trace format of webgl1's and webgl2's calls), then [`webgl2`] and
+//!   [`webgpu`] (WGSL through naga).
 //! - [`render`]: the GPU interface every profile implements, and its backends.
 //! - [`measure`]: timing, image differences, metrics.
 //! - [`passes`]: the pass list a scene needs, and the passes.
