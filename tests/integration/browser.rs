@@ -558,9 +558,9 @@ fn assert_replayed_within_the_bar(out: &Path, report: &CheckReport) {
         "{report:#?}"
     );
     assert!(
-        over_bar(&report).is_empty(),
+        over_bar(report).is_empty(),
         "over FLIP mean {FLIP_MEAN_BAR}: {:?}",
-        over_bar(&report)
+        over_bar(report)
     );
     for r in &report.passes {
         let f = r.figures.as_ref().unwrap();
