@@ -23,7 +23,9 @@
 //! - [`rig`]: a profile's context and backend, scene set-up, frame loops, a whole run and its
 //!   folder, `tess`'s table.
 //! - [`stiff`] (the stiff-case catalogue), [`browser`] (replay in a real browser).
-//! - [`thesis`]: the 2017 thesis reproduced (its runs, the browser's FLIP bar).
+//! - [`thesis`]: the 2017 thesis reproduced (its runs, the browser's FLIP bar); [`exec`]: a
+//!   native GLES 2 program run with its calls through the WebGL 1 gate (the `portloss-gles`
+//!   interposer in `interpose/`).
 //! - [`cli`]: the commands; the only module that uses clap. Commands turn their flags into the
 //!   plain option structs the layers below take.
 
@@ -40,13 +42,14 @@ pub const LAYERS: &[&[&str]] = &[
     &["report"],
     &["rig"],
     &["stiff", "browser"],
-    &["thesis"],
+    &["thesis", "exec"],
     &["cli"],
 ];
 
 pub mod browser;
 pub mod cli;
 pub mod context;
+pub mod exec;
 pub mod faults;
 pub mod measure;
 pub mod output;

@@ -8,6 +8,7 @@ pub mod args;
 pub mod bench;
 pub mod browser_check;
 pub mod check;
+pub mod exec;
 pub mod report;
 pub mod run;
 pub mod stiff;
@@ -67,6 +68,10 @@ pub enum Command {
     /// Tier files: `tier import CAPS.json --out TIER.toml` makes one from a browser's WebGL 1
     /// capabilities (browser/replay.html?caps).
     Tier(tier::TierArgs),
+    /// Run a native GLES 2 + EGL program with every GL ES call through the WebGL 1 gate of a
+    /// tier: exec.json and report.html with its calls, the WebGL rules it breaks and the limits
+    /// it queried (`portloss exec --tier min --frames 20 -- es2gears_x11`).
+    Exec(exec::ExecArgs),
 }
 
 impl Command {
@@ -83,6 +88,7 @@ impl Command {
             Command::Stiff(args) => stiff::execute(&args),
             Command::Thesis(args) => thesis::execute(&args),
             Command::Tier(args) => tier::execute(&args),
+            Command::Exec(args) => exec::execute(&args),
         }
     }
 }

@@ -157,6 +157,13 @@ pub const NO_CURRENT_PROGRAM: Rule = Rule {
              2.0.25 §2.10.4",
     text: "drawing and setting uniforms need a program in use",
 };
+pub const NO_WEBGL_EQUIVALENT: Rule = Rule {
+    id: "no-webgl-equivalent",
+    section: "WebGL 1.0 §5.14 The WebGL context (its IDL); §6 Differences Between WebGL and \
+             OpenGL ES 2.0",
+    text: "the WebGL 1 API has no equivalent of this OpenGL ES entry point (glShaderBinary, \
+          glReleaseShaderCompiler, or one outside OpenGL ES 2.0 and the tier's extensions)",
+};
 pub const NO_TESSELLATION: Rule = Rule {
     id: "no-tessellation",
     section: "WebGL 1.0 §4.3 Supported GLSL Constructs; OpenGL ES 2.0.25 §2.10",
@@ -319,6 +326,12 @@ pub const SOURCE_CHARACTER_SET: Rule = Rule {
     id: "source-character-set",
     section: "WebGL 1.0 §6.21 Characters Outside the GLSL Source Character Set",
     text: "after preprocessing, shader sources contain only the GLSL ES character set",
+};
+pub const SHADER_REJECTED: Rule = Rule {
+    id: "shader-rejected",
+    section: "GLSL ES 1.00; WebGL 1.0 §4.3 Supported GLSL Constructs",
+    text: "ANGLE, validating as a WebGL 1 implementation does, rejects the shader (an error of \
+          GLSL ES 1.00 none of the more specific rules names)",
 };
 pub const LOOPS_FOR_ONLY: Rule = Rule {
     id: "loops-for-only",
@@ -517,6 +530,7 @@ pub const ALL: &[&Rule] = &[
     &INDEX_TYPES,
     &INDEX_BUFFER_BOUNDS,
     &NO_CURRENT_PROGRAM,
+    &NO_WEBGL_EQUIVALENT,
     &NO_TESSELLATION,
     &TEXTURE_UNIT_RANGE,
     &NO_TEXTURE_ARRAYS,
@@ -545,6 +559,7 @@ pub const ALL: &[&Rule] = &[
     &FRAMEBUFFER_COMPLETE,
     &COLOR_RENDERABLE,
     &SOURCE_CHARACTER_SET,
+    &SHADER_REJECTED,
     &LOOPS_FOR_ONLY,
     &LOOP_FORM,
     &NO_TEXEL_FETCH,
@@ -576,6 +591,65 @@ pub const ALL: &[&Rule] = &[
     &MAX_ATTRIBUTE_SLOTS,
 ];
 
+/// GL error codes a WebGL 1 context raises (WebGL 1.0 §5.14.3 getError).
+pub const INVALID_ENUM: u32 = 0x0500;
+pub const INVALID_VALUE: u32 = 0x0501;
+pub const INVALID_OPERATION: u32 = 0x0502;
+pub const INVALID_FRAMEBUFFER_OPERATION: u32 = 0x0506;
+
+/// The error a browser raises when it refuses a call for `rule`: what `glGetError` answers under
+/// `portloss exec --on-violation refuse`. None for a rule that raises no error: a shader or link
+/// rule (the compile or link status says it), a texture a browser samples as black, portloss's
+/// own refusals of what a browser would render differently, the driver's failures.
+pub fn webgl_error(rule: &Rule) -> Option<u32> {
+    let code = match rule.id {
+        "extension-not-granted"
+        | "extension-not-enabled"
+        | "enable-cap"
+        | "buffer-targets"
+        | "buffer-usage"
+        | "precision-format-enums"
+        | "attrib-type"
+        | "primitive-modes"
+        | "index-types"
+        | "texture-unit-range"
+        | "no-texture-arrays"
+        | "gate-texture-2d-only"
+        | "half-float-oes-enum"
+        | "tex-format-type"
+        | "tex-parameter"
+        | "attachment-points"
+        | "max-color-attachments"
+        | "renderbuffer-formats" => INVALID_ENUM,
+        "viewport-negative"
+        | "clear-mask"
+        | "max-vertex-attribs"
+        | "attrib-size"
+        | "max-stride"
+        | "max-texture-size"
+        | "npot-no-mipmaps"
+        | "max-renderbuffer-size"
+        | "max-draw-buffers" => INVALID_VALUE,
+        "buffer-target-fixed"
+        | "no-buffer-bound"
+        | "no-client-arrays"
+        | "offset-alignment"
+        | "index-buffer-bounds"
+        | "no-current-program"
+        | "no-webgl-equivalent"
+        | "no-texture-bound"
+        | "unsized-formats"
+        | "depth-texture-upload"
+        | "upload-size"
+        | "default-framebuffer-attachments"
+        | "no-renderbuffer-bound"
+        | "draw-buffers-order" => INVALID_OPERATION,
+        "framebuffer-complete" | "color-renderable" => INVALID_FRAMEBUFFER_OPERATION,
+        _ => return None,
+    };
+    Some(code)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -603,6 +677,41 @@ mod tests {
         }
     }
 
+    /// Every rule a call can break raises the error a browser raises, and the rules that raise
+    /// none are exactly the shader, link and sampling ones and portloss's own.
+    #[test]
+    fn api_rules_raise_webgl_errors() {
+        let silent: Vec<&str> = ALL
+            .iter()
+            .filter(|r| webgl_error(r).is_none())
+            .map(|r| r.id)
+            .collect();
+        let shaders = ALL
+            .iter()
+            .position(|r| r.id == SOURCE_CHARACTER_SET.id)
+            .expect("the shader rules follow the API ones");
+        for r in &ALL[..shaders] {
+            let renders_differently = [
+                "viewport-too-large",
+                "driver-error",
+                "no-tessellation",
+                "texture-complete",
+                "npot-needs-clamp",
+                "float-linear-filter",
+                "sampler-unit-empty",
+            ];
+            assert_eq!(
+                webgl_error(r).is_none(),
+                renders_differently.contains(&r.id),
+                "{}",
+                r.id
+            );
+        }
+        assert!(ALL[shaders..].iter().all(|r| silent.contains(&r.id)));
+        assert_eq!(webgl_error(&NO_CLIENT_ARRAYS), Some(INVALID_OPERATION));
+        assert_eq!(webgl_error(&ATTRIB_TYPE), Some(INVALID_ENUM));
+    }
+
     /// Every `pub const` rule of this file is in `ALL`, and every one is cited by the code that
     /// refuses with it: no rule is forgotten in the list, none is dead.
     #[test]
@@ -624,6 +733,7 @@ mod tests {
             include_str!("gate/programs.rs"),
             include_str!("angle.rs"),
             include_str!("link.rs"),
+            include_str!("gate/raw.rs"),
             include_str!("../render/webgl1.rs"),
             include_str!("../render/aux_webgl1.rs"),
         ]

@@ -9,6 +9,7 @@
 mod ao;
 mod browser;
 mod cli;
+mod exec;
 mod faults;
 mod fuzz;
 mod layers;

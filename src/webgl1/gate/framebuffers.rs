@@ -177,7 +177,13 @@ pub fn complete(s: &GateState, call: &str, driver_status: impl FnOnce() -> u32) 
     let Some(fb) = s.bound_framebuffer else {
         return Ok(());
     };
-    let info = &s.framebuffers[&fb];
+    let Some(info) = s.framebuffers.get(&fb) else {
+        return s.err(
+            call,
+            &rules::FRAMEBUFFER_COMPLETE,
+            "the bound framebuffer has no attachments (FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT)",
+        );
+    };
     let mut size: Option<(u32, u32)> = None;
     let mut same_size = |w: u32, h: u32| -> bool {
         match size {

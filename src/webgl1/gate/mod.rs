@@ -17,15 +17,17 @@
 //! area ([`textures`], [`framebuffers`], [`programs`], [`buffers`], [`state_calls`]), each
 //! unit-tested without a GL context. Each call of [`Gate`] is the same four steps: check the
 //! rules, record the call (when tracing, [`super::trace`]), forward it to the driver, update the
-//! state.
+//! state. [`raw`] applies the same rules to raw OpenGL ES 2.0 calls, for `portloss exec`; the
+//! rule modules and the state are public for it.
 
-mod buffers;
+pub mod buffers;
 mod enums;
-mod framebuffers;
-mod programs;
-mod state;
-mod state_calls;
-mod textures;
+pub mod framebuffers;
+pub mod programs;
+pub mod raw;
+pub mod state;
+pub mod state_calls;
+pub mod textures;
 
 pub use enums::{HALF_FLOAT_OES, UNSIGNED_INT_24_8_WEBGL};
 
@@ -501,7 +503,7 @@ impl Gate {
             format,
             ty,
         };
-        let texture = textures::tex_image_2d(&self.state, &image, data)?;
+        let texture = textures::tex_image_2d(&self.state, &image, data.map(<[u8]>::len))?;
         self.record(|r| Call::TexImage2d {
             target,
             level,

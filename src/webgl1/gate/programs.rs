@@ -60,7 +60,9 @@ pub fn uniform_1_i(s: &GateState, loc: Option<&NativeUniformLocation>, v: i32) -
         return Ok(());
     };
     let max = s.tier.max_combined_texture_image_units as i32;
-    let info = s.programs.get(&program).expect("programs are tracked");
+    let Some(info) = s.programs.get(&program) else {
+        return Ok(());
+    };
     if let Some(sampler) = info.samplers.iter().find(|x| &x.location == loc) {
         if !(0..max).contains(&v) {
             return s.err(
@@ -75,7 +77,13 @@ pub fn uniform_1_i(s: &GateState, loc: Option<&NativeUniformLocation>, v: i32) -
 
 /// At a draw (`call`) with `program`: every sampler reads a unit with a texture that is complete.
 pub fn samplers_ready(s: &GateState, program: NativeProgram, call: &str) -> GateResult<()> {
-    let info = &s.programs[&program];
+    let Some(info) = s.programs.get(&program) else {
+        return s.err(
+            call,
+            &rules::NO_CURRENT_PROGRAM,
+            "the program in use is not a linked program",
+        );
+    };
     let call = format!("{call} with program {}", info.labels);
     for sampler in &info.samplers {
         let (name, unit) = (&sampler.name, sampler.unit);

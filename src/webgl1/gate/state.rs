@@ -28,6 +28,8 @@ pub struct TextureInfo {
     pub format: u32,
     pub ty: u32,
     pub has_level0: bool,
+    /// Whether `generateMipmap` made its levels since level 0 was last specified.
+    pub has_mipmaps: bool,
     pub min_filter: u32,
     pub mag_filter: u32,
     pub wrap_s: u32,
@@ -44,6 +46,7 @@ impl TextureInfo {
             format,
             ty,
             has_level0: false,
+            has_mipmaps: false,
             min_filter: glow::NEAREST_MIPMAP_LINEAR,
             mag_filter: glow::LINEAR,
             wrap_s: glow::REPEAT,
@@ -278,6 +281,7 @@ impl GateState {
             info.format = format;
             info.ty = ty;
             info.has_level0 = true;
+            info.has_mipmaps = false;
         }
     }
 
@@ -300,6 +304,13 @@ impl GateState {
         }
     }
 
+    /// `generateMipmap(TEXTURE_2D)` on `texture`, which has a power-of-two level 0.
+    pub fn generate_mipmap(&mut self, texture: NativeTexture) {
+        if let Some(info) = self.textures.get_mut(&texture) {
+            info.has_mipmaps = true;
+        }
+    }
+
     pub fn delete_texture(&mut self, texture: NativeTexture) {
         self.textures.remove(&texture);
         self.bound_textures.retain(|_, t| *t != texture);
@@ -310,14 +321,16 @@ impl GateState {
     }
 
     pub fn bind_framebuffer(&mut self, fb: Option<NativeFramebuffer>) {
+        if let Some(fb) = fb {
+            self.framebuffers.entry(fb).or_default();
+        }
         self.bound_framebuffer = fb;
     }
 
-    /// The framebuffer object bound now, which an attachment call changes.
+    /// The framebuffer object bound now, which an attachment call changes (a name the gate has
+    /// not seen, as a program's own glGenFramebuffers gives, starts without attachments).
     fn bound_framebuffer_mut(&mut self, fb: NativeFramebuffer) -> &mut FramebufferInfo {
-        self.framebuffers
-            .get_mut(&fb)
-            .expect("bound framebuffers are tracked")
+        self.framebuffers.entry(fb).or_default()
     }
 
     /// `framebufferTexture2D(attachment, texture)` on `fb`, the bound framebuffer (None detaches).
@@ -392,13 +405,9 @@ impl GateState {
 
     /// `uniform1i(loc, unit)` in the current program: a sampler at `loc` now reads `unit`.
     pub fn uniform_1_i(&mut self, loc: &NativeUniformLocation, unit: i32) {
-        let Some(program) = self.current_program else {
+        let Some(info) = self.current_program.and_then(|p| self.programs.get_mut(&p)) else {
             return;
         };
-        let info = self
-            .programs
-            .get_mut(&program)
-            .expect("programs are tracked");
         if let Some(s) = info.samplers.iter_mut().find(|s| &s.location == loc) {
             s.unit = unit as u32;
         }

@@ -65,12 +65,12 @@ pub fn bind_texture(s: &GateState, target: u32) -> GateResult<()> {
     s.err(call, &rules::GATE_TEXTURE_2D_ONLY, texture_target(target))
 }
 
-/// `texImage2D` with an optional byte upload (`internalformat` must equal `format`): the texture
-/// it writes, the one bound to the active unit.
+/// `texImage2D` with an optional upload of `data` bytes (`internalformat` must equal `format`):
+/// the texture it writes, the one bound to the active unit.
 pub fn tex_image_2d(
     s: &GateState,
     t: &TexImage2d,
-    data: Option<&[u8]>,
+    data: Option<usize>,
 ) -> GateResult<NativeTexture> {
     let call = t.call();
     let &TexImage2d {
@@ -140,11 +140,11 @@ pub fn tex_image_2d(
         } else {
             row * (height as usize - 1) + width as usize * texel
         };
-        if bytes.len() < need {
+        if bytes < need {
             return s.err(
                 call,
                 &rules::UPLOAD_SIZE,
-                format!("data has {} bytes, {need} needed", bytes.len()),
+                format!("data has {bytes} bytes, {need} needed"),
             );
         }
     }
@@ -293,6 +293,29 @@ pub fn tex_parameter_i(
     s.bound_texture(&call)
 }
 
+/// `generateMipmap(target)`: the texture it fills, the one bound to the active unit, which has a
+/// power-of-two level 0 (WebGL 1.0 §5.14.8, OpenGL ES 2.0.25 §3.7.11).
+pub fn generate_mipmap(s: &GateState, target: u32) -> GateResult<NativeTexture> {
+    let call = format!("generateMipmap({})", enum_name(target));
+    if target != glow::TEXTURE_2D {
+        return s.err(call, &rules::GATE_TEXTURE_2D_ONLY, texture_target(target));
+    }
+    let texture = s.bound_texture(&call)?;
+    match s.textures.get(&texture) {
+        Some(t) if t.has_level0 && !t.is_pot() => s.err(
+            call,
+            &rules::NPOT_NO_MIPMAPS,
+            format!("level 0 is {}x{}, not a power of two", t.width, t.height),
+        ),
+        Some(t) if t.has_level0 => Ok(texture),
+        _ => s.err(
+            call,
+            &rules::TEXTURE_COMPLETE,
+            "the texture has no level 0 image to make mipmaps from",
+        ),
+    }
+}
+
 /// Why a texture would sample as black (incomplete) in WebGL 1, if it would: the rule and
 /// what about this texture breaks it.
 pub fn incomplete_reason(s: &GateState, info: &TextureInfo) -> Option<(&'static Rule, String)> {
@@ -300,10 +323,11 @@ pub fn incomplete_reason(s: &GateState, info: &TextureInfo) -> Option<(&'static 
         return Some((&rules::TEXTURE_COMPLETE, "it has no level 0 image".into()));
     }
     let mip = !matches!(info.min_filter, glow::NEAREST | glow::LINEAR);
-    if mip {
+    if mip && !info.has_mipmaps {
         return Some((
             &rules::TEXTURE_COMPLETE,
-            "its MIN_FILTER uses mipmaps but portloss never generates them; set NEAREST or LINEAR"
+            "its MIN_FILTER uses mipmaps but generateMipmap did not make them; set NEAREST or \
+             LINEAR"
                 .into(),
         ));
     }
@@ -400,10 +424,7 @@ mod tests {
     fn an_rgba8_image_goes_to_the_bound_texture() {
         let s = bound(min());
         assert_eq!(tex_image_2d(&s, &rgba8(4, 4), None), Ok(texture(1)));
-        assert_eq!(
-            tex_image_2d(&s, &rgba8(2, 2), Some(&[0; 16])),
-            Ok(texture(1))
-        );
+        assert_eq!(tex_image_2d(&s, &rgba8(2, 2), Some(16)), Ok(texture(1)));
     }
 
     #[test]
@@ -521,7 +542,7 @@ mod tests {
         assert_eq!(tex_image_2d(&s, &depth, None), Ok(texture(1)));
         let stencil = image(0, (4, 4), glow::DEPTH_STENCIL, UNSIGNED_INT_24_8_WEBGL);
         assert_eq!(tex_image_2d(&s, &stencil, None), Ok(texture(1)));
-        let e = refused(tex_image_2d(&s, &depth, Some(&[0; 32])));
+        let e = refused(tex_image_2d(&s, &depth, Some(32)));
         assert_eq!(e.rule.id, "depth-texture-upload");
         assert_eq!(e.detail, "data given for a depth texture");
         let level1 = TexImage2d { level: 1, ..depth };
@@ -547,8 +568,8 @@ mod tests {
         let s = bound(min());
         // RGB 3x2: rows of 9 bytes padded to 12, the last row unpadded: 12 + 9.
         let rgb = image(0, (3, 2), glow::RGB, glow::UNSIGNED_BYTE);
-        assert_eq!(tex_image_2d(&s, &rgb, Some(&[0; 21])), Ok(texture(1)));
-        let e = refused(tex_image_2d(&s, &rgb, Some(&[0; 20])));
+        assert_eq!(tex_image_2d(&s, &rgb, Some(21)), Ok(texture(1)));
+        let e = refused(tex_image_2d(&s, &rgb, Some(20)));
         assert_eq!(e.rule.id, "upload-size");
         assert_eq!(e.detail, "data has 20 bytes, 21 needed");
     }

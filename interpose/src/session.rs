@@ -1,0 +1,393 @@
+//! The process's session under the gate: the configuration `portloss exec` passed, the gate's
+//! state per EGL context, the counts, the violations and the queries, and the end of the
+//! process (records written once, atomically).
+
+use crate::real::{self, Api};
+use crate::{_exit, atexit, egl, getpid, gl};
+use portloss::exec::record::{
+    self, CapabilityQuery, Ending, OnViolation, ProcessRecord, ViolationRecord,
+};
+use portloss::profile::Tier;
+use portloss::webgl1::gate::raw::{Es2Call, Es2State, Violation};
+use std::cell::Cell;
+use std::collections::{BTreeMap, HashMap};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard, OnceLock};
+
+/// The exit status of a process the interposer itself had to end (bad configuration, a missing
+/// driver, an internal error).
+const FATAL_STATUS: i32 = 70;
+
+static GL_COUNTS: [AtomicU64; gl::NAMES.len()] = [const { AtomicU64::new(0) }; gl::NAMES.len()];
+static EGL_COUNTS: [AtomicU64; egl::NAMES.len()] = [const { AtomicU64::new(0) }; egl::NAMES.len()];
+/// GL calls so far: the next call's index.
+static GL_CALLS: AtomicU64 = AtomicU64::new(0);
+static NAMES_BOUND: AtomicBool = AtomicBool::new(false);
+
+thread_local! {
+    /// The EGL context current on this thread (0: none).
+    static CURRENT: Cell<usize> = const { Cell::new(0) };
+    /// The GL call running on this thread: its index and entry point.
+    static CALL: Cell<(u64, &'static str)> = const { Cell::new((0, "")) };
+}
+
+struct Config {
+    tier: Tier,
+    on_violation: OnViolation,
+    frames: Option<u64>,
+    records: Option<PathBuf>,
+}
+
+/// One EGL context's WebGL state, and the error a refused call left for glGetError.
+struct Context {
+    state: Es2State,
+    pending_error: u32,
+}
+
+struct Session {
+    config: Config,
+    contexts: HashMap<usize, Context>,
+    violations: Vec<ViolationRecord>,
+    /// (rule, entry point) -> index in `violations`.
+    distinct: HashMap<(&'static str, &'static str), usize>,
+    capabilities: Vec<CapabilityQuery>,
+    resolved: BTreeMap<String, bool>,
+    frames: u64,
+    finished: bool,
+}
+
+fn config() -> Result<Config, String> {
+    let var = |name: &str| std::env::var(name).ok();
+    let tier_name = var(record::ENV_TIER).unwrap_or_else(|| "min".into());
+    let tier = Tier::resolve(&tier_name).map_err(|e| format!("{}: {e:#}", record::ENV_TIER))?;
+    let on_violation = match var(record::ENV_ON_VIOLATION) {
+        None => OnViolation::Report,
+        Some(v) => OnViolation::from_name(&v).ok_or_else(|| {
+            format!(
+                "{}: '{v}' is not report, refuse or abort",
+                record::ENV_ON_VIOLATION
+            )
+        })?,
+    };
+    let frames = match var(record::ENV_FRAMES) {
+        None => None,
+        Some(v) => Some(
+            v.parse::<u64>()
+                .map_err(|e| format!("{}: '{v}': {e}", record::ENV_FRAMES))?,
+        ),
+    };
+    Ok(Config {
+        tier,
+        on_violation,
+        frames,
+        records: var(record::ENV_RECORDS).map(PathBuf::from),
+    })
+}
+
+extern "C" fn at_exit() {
+    finish(Ending::Exit);
+}
+
+static SESSION: OnceLock<Mutex<Session>> = OnceLock::new();
+
+fn session() -> MutexGuard<'static, Session> {
+    let m = SESSION.get_or_init(|| {
+        let config = config().unwrap_or_else(|e| fatal_unrecorded(&e));
+        unsafe { atexit(at_exit) };
+        Mutex::new(Session {
+            config,
+            contexts: HashMap::new(),
+            violations: Vec::new(),
+            distinct: HashMap::new(),
+            capabilities: Vec::new(),
+            resolved: BTreeMap::new(),
+            frames: 0,
+            finished: false,
+        })
+    });
+    // A panic while it was held is caught and ends the process; what it holds stays readable.
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+pub fn set_names_bound(bound: bool) {
+    NAMES_BOUND.store(bound, Ordering::Relaxed);
+}
+
+/// End the process before anything was recorded.
+fn fatal_unrecorded(message: &str) -> ! {
+    eprintln!("portloss exec: {message}");
+    unsafe { _exit(FATAL_STATUS) }
+}
+
+/// End the process with `message`, writing what was recorded (unless this thread holds the
+/// session, which it may when the driver fails under a rule's check).
+pub fn fatal(message: &str) -> ! {
+    eprintln!("portloss exec: {message}");
+    if let Some(s) = SESSION.get().and_then(|m| match m.try_lock() {
+        Ok(g) => Some(g),
+        Err(std::sync::TryLockError::Poisoned(e)) => Some(e.into_inner()),
+        Err(std::sync::TryLockError::WouldBlock) => None,
+    }) {
+        write_record(s, Ending::Exit);
+    }
+    unsafe { _exit(FATAL_STATUS) }
+}
+
+/// Run exported function `name` (entry `entry` of `api`'s table): counted, its body (`body`)
+/// run with a panic caught.
+pub fn entered<R>(api: Api, entry: usize, name: &'static str, body: impl FnOnce() -> R) -> R {
+    match api {
+        Api::Gl => {
+            GL_COUNTS[entry].fetch_add(1, Ordering::Relaxed);
+            let index = GL_CALLS.fetch_add(1, Ordering::Relaxed);
+            CALL.with(|c| c.set((index, name)));
+        }
+        Api::Egl => {
+            EGL_COUNTS[entry].fetch_add(1, Ordering::Relaxed);
+        }
+    }
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(r) => r,
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("a panic");
+            fatal(&format!("internal error in {name}: {what}"))
+        }
+    }
+}
+
+/// What a refused call returns in place of the driver's answer.
+pub trait Refused {
+    fn refused() -> Self;
+}
+
+impl Refused for () {
+    fn refused() {}
+}
+
+/// A call WebGL 1 has rules for: checked against the current context's state, then forwarded
+/// (or not, by `--on-violation`) and the state updated. Without a current context it is only
+/// forwarded.
+pub fn gated<R: Refused>(call: Es2Call, forward: impl FnOnce() -> R) -> R {
+    let current = CURRENT.with(Cell::get);
+    let verdict = {
+        let s = session();
+        let Some(cx) = s.contexts.get(&current) else {
+            drop(s);
+            return forward();
+        };
+        cx.state.check(&call, driver_framebuffer_status)
+    };
+    let forwarded = match verdict {
+        Ok(()) => true,
+        Err(v) => violated(current, &call, v),
+    };
+    if !forwarded {
+        return R::refused();
+    }
+    let r = forward();
+    if let Some(cx) = session().contexts.get_mut(&current) {
+        cx.state.apply(&call);
+    }
+    r
+}
+
+/// The driver's completeness of the bound framebuffer, for the rules of draws and clears.
+fn driver_framebuffer_status() -> u32 {
+    let f = real::symbol(
+        Api::Gl,
+        gl::Entry::glCheckFramebufferStatus as usize,
+        "glCheckFramebufferStatus",
+    );
+    let f: unsafe extern "C" fn(u32) -> u32 = unsafe { std::mem::transmute(f) };
+    const FRAMEBUFFER: u32 = 0x8D40;
+    unsafe { f(FRAMEBUFFER) }
+}
+
+/// Record violation `v` of `call` in context `current`; whether the call goes to the driver.
+fn violated(current: usize, call: &Es2Call, v: Violation) -> bool {
+    let (index, entry) = CALL.with(Cell::get);
+    let mut s = session();
+    let frame = s.frames;
+    let key = (v.error.rule.id, entry);
+    match s.distinct.get(&key) {
+        Some(&i) => s.violations[i].count += 1,
+        None => {
+            let i = s.violations.len();
+            s.distinct.insert(key, i);
+            s.violations.push(ViolationRecord {
+                rule: v.error.rule.id.into(),
+                section: v.error.rule.section.into(),
+                entry_point: entry.into(),
+                call: v.error.call.clone(),
+                detail: v.error.detail.clone(),
+                webgl_error: v.code.map(error_name),
+                first_call: index,
+                first_frame: frame,
+                count: 1,
+                shader_line: v.source_line.as_ref().map(|l| l.0),
+                shader_source: v.source_line.as_ref().map(|l| l.1.clone()),
+            });
+        }
+    }
+    match s.config.on_violation {
+        OnViolation::Report => true,
+        OnViolation::Refuse => {
+            let Some(code) = v.code else {
+                // No error in a browser: a shader fails to compile, anything else runs (and
+                // renders as the browser would not, e.g. a black texture).
+                return !matches!(call, Es2Call::CompileShader { .. });
+            };
+            if let Some(cx) = s.contexts.get_mut(&current) {
+                // WebGL keeps the first error until getError reads it.
+                if cx.pending_error == 0 {
+                    cx.pending_error = code;
+                }
+            }
+            false
+        }
+        OnViolation::Abort => {
+            drop(s);
+            eprintln!("portloss exec: --on-violation abort: {}", v.error);
+            finish(Ending::Abort);
+            unsafe { _exit(record::ABORT_STATUS) }
+        }
+    }
+}
+
+fn error_name(code: u32) -> String {
+    match code {
+        0x0500 => "INVALID_ENUM".into(),
+        0x0501 => "INVALID_VALUE".into(),
+        0x0502 => "INVALID_OPERATION".into(),
+        0x0506 => "INVALID_FRAMEBUFFER_OPERATION".into(),
+        other => format!("0x{other:04X}"),
+    }
+}
+
+/// glGetError: the error a refused call left, first; then the driver's.
+pub fn take_pending_error() -> Option<u32> {
+    let current = CURRENT.with(Cell::get);
+    let mut s = session();
+    let cx = s.contexts.get_mut(&current)?;
+    let code = std::mem::take(&mut cx.pending_error);
+    (code != 0).then_some(code)
+}
+
+/// With the current context's state, if there is one.
+pub fn with_state<T>(f: impl FnOnce(&Es2State) -> T) -> Option<T> {
+    let current = CURRENT.with(Cell::get);
+    let s = session();
+    s.contexts.get(&current).map(|cx| f(&cx.state))
+}
+
+/// A limit queried: the driver's value and the tier's, which the program got.
+pub fn capability(name: &str, driver: i64, tier: i64) {
+    let mut s = session();
+    match s.capabilities.iter_mut().find(|c| c.name == name) {
+        Some(c) => c.count += 1,
+        None => s.capabilities.push(CapabilityQuery {
+            name: name.into(),
+            driver,
+            tier,
+            count: 1,
+        }),
+    }
+}
+
+/// eglGetProcAddress(name): whether the program got the gate's wrapper.
+pub fn resolved(name: &str, wrapped: bool) {
+    session().resolved.insert(name.into(), wrapped);
+}
+
+/// eglMakeCurrent with `context` (0: none) succeeded on this thread.
+pub fn make_current(context: usize) {
+    CURRENT.with(|c| c.set(context));
+    if context != 0 {
+        let mut s = session();
+        let tier = s.config.tier.clone();
+        s.contexts.entry(context).or_insert_with(|| Context {
+            state: Es2State::new(tier),
+            pending_error: 0,
+        });
+    }
+}
+
+pub fn destroy_context(context: usize) {
+    session().contexts.remove(&context);
+}
+
+/// eglSwapBuffers returned: a frame ended. After `--frames N`'s Nth, the process ends.
+pub fn frame_done() {
+    let done = {
+        let mut s = session();
+        s.frames += 1;
+        s.config.frames.is_some_and(|n| s.frames >= n)
+    };
+    if done {
+        finish(Ending::Frames);
+        unsafe { _exit(0) }
+    }
+}
+
+/// Write this process's record (once), if it made any call and `portloss exec` asked for it.
+pub fn finish(ended: Ending) {
+    write_record(session(), ended);
+}
+
+fn write_record(mut s: MutexGuard<'static, Session>, ended: Ending) {
+    if s.finished {
+        return;
+    }
+    s.finished = true;
+    let Some(dir) = s.config.records.clone() else {
+        return;
+    };
+    let mut calls = BTreeMap::new();
+    let mut totals = [0u64; 2];
+    for (i, (names, counts)) in [(gl::NAMES, &GL_COUNTS[..]), (egl::NAMES, &EGL_COUNTS[..])]
+        .into_iter()
+        .enumerate()
+    {
+        for (name, count) in names.iter().zip(counts) {
+            let n = count.load(Ordering::Relaxed);
+            if n > 0 {
+                calls.insert(name.to_string(), n);
+                totals[i] += n;
+            }
+        }
+    }
+    if totals == [0, 0] {
+        return;
+    }
+    let pid = unsafe { getpid() } as u32;
+    let rec = ProcessRecord {
+        pid,
+        tier: s.config.tier.name.clone(),
+        on_violation: s.config.on_violation,
+        ended,
+        frames: s.frames,
+        gl_calls: totals[0],
+        egl_calls: totals[1],
+        calls,
+        resolved: s.resolved.clone(),
+        violations: s.violations.clone(),
+        capabilities: s.capabilities.clone(),
+        names_bound: NAMES_BOUND.load(Ordering::Relaxed),
+    };
+    drop(s);
+    let path = dir.join(format!("records-{pid}.json"));
+    let written = serde_json::to_vec_pretty(&rec)
+        .map_err(|e| e.to_string())
+        .and_then(|bytes| {
+            portloss::output::write_file_atomically(&path, &bytes).map_err(|e| format!("{e:#}"))
+        });
+    if let Err(e) = written {
+        eprintln!("portloss exec: cannot write {}: {e}", path.display());
+    }
+}

@@ -1,0 +1,110 @@
+//! What the interposer (`interpose/`, loaded into the program) writes at the end of each process
+//! that made GL calls, and `portloss exec` reads back: one file per process, `records-PID.json`
+//! in the folder `PORTLOSS_EXEC_RECORDS` names.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The environment the interposer reads, set by `portloss exec`.
+pub const ENV_RECORDS: &str = "PORTLOSS_EXEC_RECORDS";
+pub const ENV_TIER: &str = "PORTLOSS_EXEC_TIER";
+pub const ENV_ON_VIOLATION: &str = "PORTLOSS_EXEC_ON_VIOLATION";
+pub const ENV_FRAMES: &str = "PORTLOSS_EXEC_FRAMES";
+pub const ENV_REAL_GLES: &str = "PORTLOSS_EXEC_REAL_GLES";
+pub const ENV_REAL_EGL: &str = "PORTLOSS_EXEC_REAL_EGL";
+
+/// The exit status of a process `--on-violation abort` stopped.
+pub const ABORT_STATUS: i32 = 86;
+
+/// What a violation does to the call that breaks it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnViolation {
+    /// Forward it to the driver and record it.
+    Report,
+    /// Do what a browser does: not forwarded, the WebGL error pending for glGetError.
+    Refuse,
+    /// Stop the program at the first.
+    Abort,
+}
+
+impl OnViolation {
+    pub fn name(self) -> &'static str {
+        match self {
+            OnViolation::Report => "report",
+            OnViolation::Refuse => "refuse",
+            OnViolation::Abort => "abort",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<OnViolation> {
+        [OnViolation::Report, OnViolation::Refuse, OnViolation::Abort]
+            .into_iter()
+            .find(|o| o.name() == name)
+    }
+}
+
+/// How a process under the interposer ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Ending {
+    /// It exited by itself.
+    Exit,
+    /// `--frames N`: ended after its Nth eglSwapBuffers.
+    Frames,
+    /// `--on-violation abort`: ended at its first violation.
+    Abort,
+}
+
+/// One distinct violation: a rule broken at one entry point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ViolationRecord {
+    pub rule: String,
+    pub section: String,
+    pub entry_point: String,
+    /// The first breaking call as WebGL names it, and what in it broke the rule.
+    pub call: String,
+    pub detail: String,
+    /// The error a browser raises (`INVALID_ENUM`, ...); None where it raises none.
+    pub webgl_error: Option<String>,
+    /// Index of the first breaking call among all GL calls of the process (from 0), and the
+    /// frame it was in (eglSwapBuffers calls before it).
+    pub first_call: u64,
+    pub first_frame: u64,
+    pub count: u64,
+    /// For a shader: the line of the program's source ANGLE's first error names, and its text.
+    pub shader_line: Option<u32>,
+    pub shader_source: Option<String>,
+}
+
+/// A limit the program queried (glGetIntegerv): what the driver says and what the tier
+/// answered in its place.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CapabilityQuery {
+    pub name: String,
+    pub driver: i64,
+    pub tier: i64,
+    pub count: u64,
+}
+
+/// One process's record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProcessRecord {
+    pub pid: u32,
+    pub tier: String,
+    pub on_violation: OnViolation,
+    pub ended: Ending,
+    pub frames: u64,
+    /// GL ES calls (every entry point of the ES 2.0 table) and EGL calls, in all.
+    pub gl_calls: u64,
+    pub egl_calls: u64,
+    /// Calls per entry point (GL and EGL), those called at least once.
+    pub calls: BTreeMap<String, u64>,
+    /// Names the program resolved with eglGetProcAddress: true where it got the gate's wrapper.
+    pub resolved: BTreeMap<String, bool>,
+    pub violations: Vec<ViolationRecord>,
+    pub capabilities: Vec<CapabilityQuery>,
+    /// Whether `libGLESv2.so.2` and `libEGL.so.1`, opened by name, are the interposer in this
+    /// process (false: something loaded the real ones first, and calls through them pass by).
+    pub names_bound: bool,
+}

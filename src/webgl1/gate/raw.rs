@@ -1,0 +1,789 @@
+//! The gate's rules over raw OpenGL ES 2.0 calls — GLuint names, raw enums, client pointers as
+//! addresses — as a native program makes them: what `portloss exec`'s interposer (the
+//! `portloss-gles` cdylib, `interpose/`) checks each call against. The rules are the gate's own
+//! ([`super::buffers`], [`super::textures`], ...), applied to an [`Es2State`]: the gate's
+//! [`GateState`] plus what the ES 2.0 API has and WebGL's object model hides (shader sources by
+//! name). [`Es2State::check`] is the verdict on a call before it is forwarded,
+//! [`Es2State::apply`] the state change after.
+//!
+//! What the WebGL 1 IDL keeps of a GL ES call is checked; the rest of ES 2.0's validation is the
+//! driver's. A cube-map target is WebGL 1 but outside what the gate tracks, so its calls pass
+//! unchecked.
+
+use super::state::{GateState, ProgramInfo, RenderbufferInfo, Sampler};
+use super::textures::TexImage2d;
+use super::{buffers, framebuffers, programs, state_calls, textures, GateError, GateResult};
+use crate::profile::{Extension, Tier};
+use crate::webgl1::angle::{self, Stage};
+use crate::webgl1::rules;
+use std::collections::HashMap;
+use std::num::NonZeroU32;
+
+/// One ES 2.0 call the gate has rules for, with its raw arguments.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Es2Call<'a> {
+    ActiveTexture {
+        texture: u32,
+    },
+    BindBuffer {
+        target: u32,
+        buffer: u32,
+    },
+    BufferData {
+        target: u32,
+        size: isize,
+        usage: u32,
+    },
+    DeleteBuffers(&'a [u32]),
+    /// `pointer` is an offset into the bound ARRAY_BUFFER, or a client address when none is.
+    VertexAttribPointer {
+        index: u32,
+        size: i32,
+        ty: u32,
+        stride: i32,
+        pointer: usize,
+    },
+    EnableVertexAttribArray {
+        index: u32,
+    },
+    DrawArrays {
+        mode: u32,
+        first: i32,
+        count: i32,
+    },
+    /// `indices` is an offset into the bound ELEMENT_ARRAY_BUFFER, or a client address.
+    DrawElements {
+        mode: u32,
+        count: i32,
+        ty: u32,
+        indices: usize,
+    },
+    BindTexture {
+        target: u32,
+        texture: u32,
+    },
+    TexImage2D {
+        image: TexImage2d,
+        /// Whether the call passes pixels (a non-null pointer).
+        pixels: bool,
+    },
+    TexParameteri {
+        target: u32,
+        pname: u32,
+        param: i32,
+    },
+    GenerateMipmap {
+        target: u32,
+    },
+    DeleteTextures(&'a [u32]),
+    Enable {
+        cap: u32,
+    },
+    Disable {
+        cap: u32,
+    },
+    Viewport {
+        x: i32,
+        y: i32,
+        w: i32,
+        h: i32,
+    },
+    Clear {
+        mask: u32,
+    },
+    BindFramebuffer {
+        framebuffer: u32,
+    },
+    FramebufferTexture2D {
+        attachment: u32,
+        textarget: u32,
+        texture: u32,
+    },
+    DeleteFramebuffers(&'a [u32]),
+    BindRenderbuffer {
+        renderbuffer: u32,
+    },
+    RenderbufferStorage {
+        internalformat: u32,
+        width: i32,
+        height: i32,
+    },
+    FramebufferRenderbuffer {
+        attachment: u32,
+        renderbuffer: u32,
+    },
+    DeleteRenderbuffers(&'a [u32]),
+    ShaderSource {
+        shader: u32,
+        source: String,
+    },
+    /// `stage` is what the driver says the shader is (None: not a shader it knows).
+    CompileShader {
+        shader: u32,
+        stage: Option<Stage>,
+    },
+    /// After the driver linked `program`: whether it did, and its sampler uniforms.
+    LinkProgram {
+        program: u32,
+        linked: bool,
+        samplers: Vec<(String, u32)>,
+    },
+    UseProgram {
+        program: u32,
+    },
+    DeleteProgram {
+        program: u32,
+    },
+    Uniform1i {
+        location: i32,
+        value: i32,
+    },
+    /// An entry point the WebGL 1 API lacks.
+    NoEquivalent {
+        entry: &'static str,
+    },
+}
+
+/// A call WebGL 1 refuses: the gate's refusal, the error a browser raises for it, and for a
+/// shader the program's own source line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    pub error: GateError,
+    /// The WebGL error (`rules::webgl_error`); None where a browser raises none.
+    pub code: Option<u32>,
+    /// A rejected shader's first error line: its number and text in the program's source.
+    pub source_line: Option<(u32, String)>,
+}
+
+impl From<GateError> for Violation {
+    fn from(error: GateError) -> Violation {
+        Violation {
+            code: rules::webgl_error(error.rule),
+            error,
+            source_line: None,
+        }
+    }
+}
+
+/// What a native program's context holds that WebGL 1's rules read.
+#[derive(Debug, Clone)]
+pub struct Es2State {
+    pub gate: GateState,
+    /// Shader name -> the source `glShaderSource` last gave it.
+    shaders: HashMap<u32, String>,
+}
+
+fn name<T>(n: u32, wrap: fn(NonZeroU32) -> T) -> Option<T> {
+    NonZeroU32::new(n).map(wrap)
+}
+
+impl Es2State {
+    /// A fresh context under `tier`. A native program never calls getExtension, so every
+    /// extension the tier grants counts as enabled: a browser port would enable what it uses.
+    pub fn new(tier: Tier) -> Es2State {
+        let mut gate = GateState::new(tier);
+        for ext in gate.tier.extensions.clone() {
+            gate.get_extension(ext);
+        }
+        Es2State {
+            gate,
+            shaders: HashMap::new(),
+        }
+    }
+
+    pub fn tier(&self) -> &Tier {
+        &self.gate.tier
+    }
+
+    /// WebGL 1's verdict on `call` before it reaches the driver; `driver_status` is the driver's
+    /// completeness of the bound framebuffer, asked only by the calls that draw or clear.
+    pub fn check(
+        &self,
+        call: &Es2Call,
+        driver_status: impl FnOnce() -> u32,
+    ) -> Result<(), Violation> {
+        let s = &self.gate;
+        let result: GateResult<()> = match call {
+            Es2Call::ActiveTexture { texture } => {
+                textures::active_texture(s, texture.wrapping_sub(glow::TEXTURE0))
+            }
+            Es2Call::BindBuffer { target, buffer } => {
+                buffers::bind_buffer(s, *target, name(*buffer, glow::NativeBuffer))
+            }
+            Es2Call::BufferData {
+                target,
+                size,
+                usage,
+            } => buffers::buffer_data(s, *target, (*size).max(0) as usize, *usage).map(drop),
+            Es2Call::VertexAttribPointer {
+                index,
+                size,
+                ty,
+                stride,
+                pointer,
+            } => {
+                // A client address is refused before its value matters (no-client-arrays).
+                let offset = i32::try_from(*pointer).unwrap_or(i32::MAX);
+                buffers::vertex_attrib_pointer(s, *index, *size, *ty, *stride, offset)
+            }
+            Es2Call::EnableVertexAttribArray { index } => {
+                buffers::enable_vertex_attrib_array(s, *index)
+            }
+            Es2Call::DrawArrays { mode, first, count } => {
+                buffers::draw_arrays(s, (*mode, *first, *count), driver_status)
+            }
+            Es2Call::DrawElements {
+                mode,
+                count,
+                ty,
+                indices,
+            } => {
+                let offset = i32::try_from(*indices).unwrap_or(i32::MAX);
+                buffers::draw_elements(s, (*mode, *count, *ty, offset), driver_status)
+            }
+            Es2Call::BindTexture { target, .. } if *target == glow::TEXTURE_CUBE_MAP => Ok(()),
+            Es2Call::BindTexture { target, .. } => textures::bind_texture(s, *target),
+            Es2Call::TexImage2D { image, .. } if is_cube_face(image.target) => Ok(()),
+            Es2Call::TexImage2D { image, pixels } => {
+                // The driver reads as many bytes as the image needs from the program's pointer.
+                textures::tex_image_2d(s, image, pixels.then_some(usize::MAX)).map(drop)
+            }
+            Es2Call::TexParameteri { target, .. } if *target == glow::TEXTURE_CUBE_MAP => Ok(()),
+            Es2Call::TexParameteri {
+                target,
+                pname,
+                param,
+            } => textures::tex_parameter_i(s, *target, *pname, *param as u32).map(drop),
+            Es2Call::GenerateMipmap { target } if *target == glow::TEXTURE_CUBE_MAP => Ok(()),
+            Es2Call::GenerateMipmap { target } => textures::generate_mipmap(s, *target).map(drop),
+            Es2Call::Enable { cap } => state_calls::capability(s, "enable", *cap),
+            Es2Call::Disable { cap } => state_calls::capability(s, "disable", *cap),
+            Es2Call::Viewport { x, y, w, h } => state_calls::viewport(s, *x, *y, *w, *h),
+            Es2Call::Clear { mask } => state_calls::clear(s, *mask, driver_status),
+            Es2Call::FramebufferTexture2D {
+                attachment,
+                texture,
+                ..
+            } => framebuffers::framebuffer_texture_2d(s, *attachment, *texture != 0).map(drop),
+            Es2Call::RenderbufferStorage {
+                internalformat,
+                width,
+                height,
+            } => {
+                let storage = RenderbufferInfo {
+                    internalformat: *internalformat,
+                    width: (*width).max(0) as u32,
+                    height: (*height).max(0) as u32,
+                };
+                framebuffers::renderbuffer_storage(s, &storage).map(drop)
+            }
+            Es2Call::FramebufferRenderbuffer { attachment, .. } => {
+                framebuffers::framebuffer_renderbuffer(s, *attachment).map(drop)
+            }
+            Es2Call::Uniform1i { location, value } => {
+                let loc = u32::try_from(*location)
+                    .ok()
+                    .map(glow::NativeUniformLocation);
+                programs::uniform_1_i(s, loc.as_ref(), *value)
+            }
+            Es2Call::CompileShader { shader, stage } => return self.compile(*shader, *stage),
+            Es2Call::NoEquivalent { entry } => s.err(
+                *entry,
+                &rules::NO_WEBGL_EQUIVALENT,
+                format!("{entry} has no WebGL 1 equivalent"),
+            ),
+            Es2Call::DeleteBuffers(_)
+            | Es2Call::DeleteTextures(_)
+            | Es2Call::BindFramebuffer { .. }
+            | Es2Call::DeleteFramebuffers(_)
+            | Es2Call::BindRenderbuffer { .. }
+            | Es2Call::DeleteRenderbuffers(_)
+            | Es2Call::ShaderSource { .. }
+            | Es2Call::LinkProgram { .. }
+            | Es2Call::UseProgram { .. }
+            | Es2Call::DeleteProgram { .. } => Ok(()),
+        };
+        result.map_err(Violation::from)
+    }
+
+    /// `compileShader(shader)`: its source through ANGLE as a WebGL 1 page's would go, with the
+    /// tier's limits and extensions.
+    fn compile(&self, shader: u32, stage: Option<Stage>) -> Result<(), Violation> {
+        let (Some(stage), Some(source)) = (stage, self.shaders.get(&shader)) else {
+            return Ok(());
+        };
+        let label = format!("shader {shader}");
+        let enabled: Vec<Extension> = self.gate.enabled.iter().copied().collect();
+        let Err(e) = angle::translate(stage, &label, source, &self.gate.tier, &enabled) else {
+            return Ok(());
+        };
+        let rule = e.rule.unwrap_or(&rules::SHADER_REJECTED);
+        let source_line = e.line.map(|n| {
+            let text = source.lines().nth(n.saturating_sub(1) as usize);
+            (n, text.unwrap_or_default().trim().to_string())
+        });
+        Err(Violation {
+            error: self.gate.refusal(
+                format!("compileShader({label}, {} shader)", stage.name()),
+                rule,
+                e.message,
+            ),
+            code: rules::webgl_error(rule),
+            source_line,
+        })
+    }
+
+    /// The state after the driver ran `call` (which `check` accepted, or which was forwarded
+    /// anyway).
+    pub fn apply(&mut self, call: &Es2Call) {
+        let s = &mut self.gate;
+        match call {
+            Es2Call::ActiveTexture { texture } => {
+                s.active_texture(texture.wrapping_sub(glow::TEXTURE0))
+            }
+            Es2Call::BindBuffer { target, buffer } => {
+                if matches!(*target, glow::ARRAY_BUFFER | glow::ELEMENT_ARRAY_BUFFER) {
+                    s.bind_buffer(*target, name(*buffer, glow::NativeBuffer));
+                }
+            }
+            Es2Call::BufferData { target, size, .. } => {
+                let bound = match *target {
+                    glow::ARRAY_BUFFER => s.array_buffer,
+                    glow::ELEMENT_ARRAY_BUFFER => s.element_buffer,
+                    _ => None,
+                };
+                if let Some(b) = bound {
+                    s.buffer_data(b, (*size).max(0) as usize);
+                }
+            }
+            Es2Call::DeleteBuffers(names) => {
+                for b in names.iter().filter_map(|&n| name(n, glow::NativeBuffer)) {
+                    s.delete_buffer(b);
+                }
+            }
+            Es2Call::BindTexture { target, texture } if *target == glow::TEXTURE_2D => {
+                s.bind_texture(name(*texture, glow::NativeTexture))
+            }
+            Es2Call::TexImage2D { image, .. } if image.target == glow::TEXTURE_2D => {
+                if let Some(&t) = s.bound_textures.get(&s.active_unit) {
+                    s.tex_image_2d(
+                        t,
+                        image.level,
+                        (image.width, image.height),
+                        (image.format, image.ty),
+                    );
+                }
+            }
+            Es2Call::TexParameteri {
+                target,
+                pname,
+                param,
+            } if *target == glow::TEXTURE_2D
+                && matches!(
+                    *pname,
+                    glow::TEXTURE_MIN_FILTER
+                        | glow::TEXTURE_MAG_FILTER
+                        | glow::TEXTURE_WRAP_S
+                        | glow::TEXTURE_WRAP_T
+                ) =>
+            {
+                if let Some(&t) = s.bound_textures.get(&s.active_unit) {
+                    s.tex_parameter_i(t, *pname, *param as u32);
+                }
+            }
+            Es2Call::GenerateMipmap { target } if *target == glow::TEXTURE_2D => {
+                if let Some(&t) = s.bound_textures.get(&s.active_unit) {
+                    s.generate_mipmap(t);
+                }
+            }
+            Es2Call::DeleteTextures(names) => {
+                for t in names.iter().filter_map(|&n| name(n, glow::NativeTexture)) {
+                    s.delete_texture(t);
+                }
+            }
+            Es2Call::BindFramebuffer { framebuffer } => {
+                s.bind_framebuffer(name(*framebuffer, glow::NativeFramebuffer))
+            }
+            Es2Call::FramebufferTexture2D {
+                attachment,
+                textarget,
+                texture,
+            } => {
+                if let Some(fb) = s.bound_framebuffer {
+                    // A cube face attached is an image the gate does not track: detached here.
+                    let t = (*textarget == glow::TEXTURE_2D)
+                        .then(|| name(*texture, glow::NativeTexture))
+                        .flatten();
+                    s.framebuffer_texture_2d(fb, *attachment, t);
+                }
+            }
+            Es2Call::DeleteFramebuffers(names) => {
+                for f in names
+                    .iter()
+                    .filter_map(|&n| name(n, glow::NativeFramebuffer))
+                {
+                    s.delete_framebuffer(f);
+                }
+            }
+            Es2Call::BindRenderbuffer { renderbuffer } => {
+                s.bind_renderbuffer(name(*renderbuffer, glow::NativeRenderbuffer))
+            }
+            Es2Call::RenderbufferStorage {
+                internalformat,
+                width,
+                height,
+            } => {
+                if let Some(rb) = s.bound_renderbuffer {
+                    let storage = RenderbufferInfo {
+                        internalformat: *internalformat,
+                        width: (*width).max(0) as u32,
+                        height: (*height).max(0) as u32,
+                    };
+                    s.renderbuffer_storage(rb, storage);
+                }
+            }
+            Es2Call::FramebufferRenderbuffer {
+                attachment,
+                renderbuffer,
+            } => {
+                if let Some(fb) = s.bound_framebuffer {
+                    let rb = name(*renderbuffer, glow::NativeRenderbuffer);
+                    s.framebuffer_renderbuffer(fb, *attachment, rb);
+                }
+            }
+            Es2Call::DeleteRenderbuffers(names) => {
+                for r in names
+                    .iter()
+                    .filter_map(|&n| name(n, glow::NativeRenderbuffer))
+                {
+                    s.delete_renderbuffer(r);
+                }
+            }
+            Es2Call::ShaderSource { shader, source } => {
+                self.shaders.insert(*shader, source.clone());
+            }
+            Es2Call::LinkProgram {
+                program,
+                linked,
+                samplers,
+            } => {
+                let Some(p) = name(*program, glow::NativeProgram) else {
+                    return;
+                };
+                if !linked {
+                    s.delete_program(p);
+                    return;
+                }
+                let info = ProgramInfo {
+                    labels: format!("program {program}"),
+                    samplers: samplers
+                        .iter()
+                        .map(|(name, location)| Sampler {
+                            location: glow::NativeUniformLocation(*location),
+                            name: name.clone(),
+                            unit: 0,
+                        })
+                        .collect(),
+                    ..Default::default()
+                };
+                s.create_program(p, info);
+            }
+            Es2Call::UseProgram { program } => s.use_program(name(*program, glow::NativeProgram)),
+            Es2Call::DeleteProgram { program } => {
+                if let Some(p) = name(*program, glow::NativeProgram) {
+                    s.delete_program(p);
+                }
+            }
+            Es2Call::Uniform1i { location, value } => {
+                if let Ok(loc) = u32::try_from(*location) {
+                    s.uniform_1_i(&glow::NativeUniformLocation(loc), *value);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The limit `pname` names (a `glGetIntegerv` query) when the tier sets it: its GL name and the
+/// tier's value, which a browser with the tier's device answers.
+pub fn tier_limit(tier: &Tier, pname: u32) -> Option<(&'static str, u32)> {
+    let limit = match pname {
+        glow::MAX_TEXTURE_SIZE => ("MAX_TEXTURE_SIZE", tier.max_texture_size),
+        glow::MAX_RENDERBUFFER_SIZE => ("MAX_RENDERBUFFER_SIZE", tier.max_renderbuffer_size),
+        glow::MAX_VERTEX_ATTRIBS => ("MAX_VERTEX_ATTRIBS", tier.max_vertex_attribs),
+        glow::MAX_TEXTURE_IMAGE_UNITS => ("MAX_TEXTURE_IMAGE_UNITS", tier.max_texture_image_units),
+        glow::MAX_COMBINED_TEXTURE_IMAGE_UNITS => (
+            "MAX_COMBINED_TEXTURE_IMAGE_UNITS",
+            tier.max_combined_texture_image_units,
+        ),
+        glow::MAX_VERTEX_TEXTURE_IMAGE_UNITS => (
+            "MAX_VERTEX_TEXTURE_IMAGE_UNITS",
+            tier.max_vertex_texture_image_units,
+        ),
+        glow::MAX_FRAGMENT_UNIFORM_VECTORS => (
+            "MAX_FRAGMENT_UNIFORM_VECTORS",
+            tier.max_fragment_uniform_vectors,
+        ),
+        glow::MAX_VERTEX_UNIFORM_VECTORS => (
+            "MAX_VERTEX_UNIFORM_VECTORS",
+            tier.max_vertex_uniform_vectors,
+        ),
+        glow::MAX_VARYING_VECTORS => ("MAX_VARYING_VECTORS", tier.max_varying_vectors),
+        _ => return None,
+    };
+    Some(limit)
+}
+
+/// A cube map face: a TEXTURE_CUBE_MAP image target.
+fn is_cube_face(target: u32) -> bool {
+    (glow::TEXTURE_CUBE_MAP_POSITIVE_X..=glow::TEXTURE_CUBE_MAP_NEGATIVE_Z).contains(&target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::Tier;
+
+    fn min() -> Es2State {
+        Es2State::new(Tier::resolve("min").unwrap())
+    }
+
+    fn complete() -> u32 {
+        glow::FRAMEBUFFER_COMPLETE
+    }
+
+    fn rule(state: &Es2State, call: &Es2Call) -> Option<&'static str> {
+        state.check(call, complete).err().map(|v| v.error.rule.id)
+    }
+
+    fn run(state: &mut Es2State, calls: &[Es2Call]) {
+        for c in calls {
+            state.apply(c);
+        }
+    }
+
+    #[test]
+    fn a_client_side_vertex_array_breaks_no_client_arrays_with_invalid_operation() {
+        let mut s = min();
+        let client = Es2Call::VertexAttribPointer {
+            index: 0,
+            size: 3,
+            ty: glow::FLOAT,
+            stride: 0,
+            pointer: 0x7fff_1234_5670,
+        };
+        let v = s.check(&client, complete).unwrap_err();
+        assert_eq!(v.error.rule.id, "no-client-arrays");
+        assert_eq!(v.code, Some(rules::INVALID_OPERATION));
+        run(
+            &mut s,
+            &[Es2Call::BindBuffer {
+                target: glow::ARRAY_BUFFER,
+                buffer: 1,
+            }],
+        );
+        let from_buffer = Es2Call::VertexAttribPointer {
+            index: 0,
+            size: 3,
+            ty: glow::FLOAT,
+            stride: 12,
+            pointer: 0,
+        };
+        assert_eq!(rule(&s, &from_buffer), None);
+        let fixed = Es2Call::VertexAttribPointer {
+            index: 0,
+            size: 3,
+            ty: glow::FIXED,
+            stride: 12,
+            pointer: 0,
+        };
+        assert_eq!(rule(&s, &fixed), Some("attrib-type"));
+    }
+
+    /// A state under `tier` with a linked program in use and a 12-byte index buffer bound.
+    fn indexed(tier: &str) -> Es2State {
+        let mut s = Es2State::new(Tier::resolve(tier).unwrap());
+        run(
+            &mut s,
+            &[
+                Es2Call::LinkProgram {
+                    program: 3,
+                    linked: true,
+                    samplers: vec![],
+                },
+                Es2Call::UseProgram { program: 3 },
+                Es2Call::BindBuffer {
+                    target: glow::ELEMENT_ARRAY_BUFFER,
+                    buffer: 2,
+                },
+                Es2Call::BufferData {
+                    target: glow::ELEMENT_ARRAY_BUFFER,
+                    size: 12,
+                    usage: glow::STATIC_DRAW,
+                },
+            ],
+        );
+        s
+    }
+
+    #[test]
+    fn indices_need_a_buffer_and_32_bit_ones_the_extension() {
+        let draw = |ty, count, indices| Es2Call::DrawElements {
+            mode: glow::TRIANGLES,
+            count,
+            ty,
+            indices,
+        };
+        let mut s = indexed("min");
+        assert_eq!(rule(&s, &draw(glow::UNSIGNED_SHORT, 6, 0)), None);
+        assert_eq!(
+            rule(&s, &draw(glow::UNSIGNED_SHORT, 7, 0)),
+            Some("index-buffer-bounds")
+        );
+        // The min tier grants no OES_element_index_uint; desktop does.
+        assert_eq!(
+            rule(&s, &draw(glow::UNSIGNED_INT, 3, 0)),
+            Some("extension-not-granted")
+        );
+        assert_eq!(
+            rule(&indexed("desktop"), &draw(glow::UNSIGNED_INT, 3, 0)),
+            None
+        );
+        run(
+            &mut s,
+            &[Es2Call::BindBuffer {
+                target: glow::ELEMENT_ARRAY_BUFFER,
+                buffer: 0,
+            }],
+        );
+        let client = draw(glow::UNSIGNED_SHORT, 3, 0x5555_0000);
+        assert_eq!(rule(&s, &client), Some("no-client-arrays"));
+    }
+
+    #[test]
+    fn npot_textures_get_no_mipmaps() {
+        let mut s = min();
+        let image = |w, h| Es2Call::TexImage2D {
+            image: TexImage2d {
+                target: glow::TEXTURE_2D,
+                level: 0,
+                internalformat: glow::RGBA,
+                width: w,
+                height: h,
+                format: glow::RGBA,
+                ty: glow::UNSIGNED_BYTE,
+            },
+            pixels: true,
+        };
+        let mipmap = Es2Call::GenerateMipmap {
+            target: glow::TEXTURE_2D,
+        };
+        assert_eq!(rule(&s, &mipmap), Some("no-texture-bound"));
+        run(
+            &mut s,
+            &[
+                Es2Call::BindTexture {
+                    target: glow::TEXTURE_2D,
+                    texture: 5,
+                },
+                image(100, 64),
+            ],
+        );
+        let v = s.check(&mipmap, complete).unwrap_err();
+        assert_eq!(v.error.rule.id, "npot-no-mipmaps");
+        assert_eq!(v.error.detail, "level 0 is 100x64, not a power of two");
+        run(&mut s, &[image(128, 64)]);
+        assert_eq!(rule(&s, &mipmap), None);
+        // A cube map is WebGL 1 but outside what the gate tracks.
+        let cube = Es2Call::BindTexture {
+            target: glow::TEXTURE_CUBE_MAP,
+            texture: 6,
+        };
+        assert_eq!(rule(&s, &cube), None);
+    }
+
+    #[test]
+    fn a_while_loop_is_refused_at_compile_with_its_source_line() {
+        let mut s = min();
+        let source = "precision mediump float;\nvoid main() {\n  int i = 0;\n  while (i < 4) { i++; }\n  gl_FragColor = vec4(1.0);\n}\n";
+        run(
+            &mut s,
+            &[Es2Call::ShaderSource {
+                shader: 7,
+                source: source.into(),
+            }],
+        );
+        let v = s
+            .check(
+                &Es2Call::CompileShader {
+                    shader: 7,
+                    stage: Some(Stage::Fragment),
+                },
+                complete,
+            )
+            .unwrap_err();
+        assert_eq!(v.error.rule.id, "loops-for-only");
+        assert_eq!(v.code, None);
+        assert_eq!(v.source_line, Some((4, "while (i < 4) { i++; }".into())));
+        let fine = "precision mediump float;\nvoid main() { gl_FragColor = vec4(1.0); }\n";
+        run(
+            &mut s,
+            &[Es2Call::ShaderSource {
+                shader: 7,
+                source: fine.into(),
+            }],
+        );
+        let compile = Es2Call::CompileShader {
+            shader: 7,
+            stage: Some(Stage::Fragment),
+        };
+        assert_eq!(rule(&s, &compile), None);
+    }
+
+    #[test]
+    fn the_tier_answers_its_limits() {
+        let tier = Tier::resolve("min").unwrap();
+        assert_eq!(
+            tier_limit(&tier, glow::MAX_TEXTURE_SIZE),
+            Some(("MAX_TEXTURE_SIZE", tier.max_texture_size))
+        );
+        assert_eq!(
+            tier_limit(&tier, glow::MAX_VARYING_VECTORS),
+            Some(("MAX_VARYING_VECTORS", tier.max_varying_vectors))
+        );
+        assert_eq!(tier_limit(&tier, glow::VIEWPORT), None);
+    }
+
+    #[test]
+    fn objects_the_gate_never_saw_are_errors_not_panics() {
+        let mut s = min();
+        // A program made and used without a successful link, a framebuffer never created.
+        run(
+            &mut s,
+            &[
+                Es2Call::UseProgram { program: 9 },
+                Es2Call::BindFramebuffer { framebuffer: 4 },
+                Es2Call::FramebufferRenderbuffer {
+                    attachment: glow::DEPTH_ATTACHMENT,
+                    renderbuffer: 2,
+                },
+                Es2Call::Uniform1i {
+                    location: 0,
+                    value: 1,
+                },
+            ],
+        );
+        let draw = Es2Call::DrawArrays {
+            mode: glow::TRIANGLES,
+            first: 0,
+            count: 3,
+        };
+        assert_eq!(rule(&s, &draw), Some("no-current-program"));
+        let shader_binary = Es2Call::NoEquivalent {
+            entry: "glShaderBinary",
+        };
+        let v = s.check(&shader_binary, complete).unwrap_err();
+        assert_eq!(v.error.rule.id, "no-webgl-equivalent");
+        assert_eq!(v.code, Some(rules::INVALID_OPERATION));
+    }
+}

@@ -1,0 +1,117 @@
+/* GLES 2 programs that each break one WebGL 1 rule the driver (ES 2.0) accepts, chosen by the
+ * first argument:
+ *   client-arrays  glVertexAttribPointer from client memory (WebGL 1.0 §6.2)
+ *   fixed          a GL_FIXED vertex attribute (§6.16)
+ *   while-loop     a `while` loop in a fragment shader (GLSL ES 1.00 Appendix A)
+ *   uint-indices   glDrawElements with GL_UNSIGNED_INT indices (OES_element_index_uint)
+ *   npot-mipmap    glGenerateMipmap of a 100x64 texture (ES 2.0 §3.7.11)
+ *   shader-binary  glShaderBinary, which WebGL 1 lacks
+ * It links libEGL and libGLESv2 directly, draws one frame into a pbuffer (Mesa's surfaceless platform), prints the GL error
+ * after the breaking call ("error 0x...") and exits 0. */
+#include <stdio.h>
+#include <string.h>
+#include <EGL/egl.h>
+#include <GLES2/gl2.h>
+
+/* Mesa's surfaceless platform: pbuffers without a window system (EGL_MESA_platform_surfaceless). */
+#define PLATFORM_SURFACELESS_MESA 0x31DD
+
+static GLuint compile(GLenum type, const char *src) {
+    GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, NULL);
+    glCompileShader(s);
+    return s;
+}
+
+int main(int argc, char **argv) {
+    const char *mode = argc > 1 ? argv[1] : "";
+    EGLDisplay dpy = eglGetPlatformDisplay(PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
+    if (dpy == EGL_NO_DISPLAY || !eglInitialize(dpy, NULL, NULL)) {
+        fprintf(stderr, "rule_breakers: no EGL display\n");
+        return 4;
+    }
+    eglBindAPI(EGL_OPENGL_ES_API);
+    const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
+                                     EGL_OPENGL_ES2_BIT, EGL_NONE};
+    EGLConfig config;
+    EGLint n = 0;
+    eglChooseConfig(dpy, config_attribs, &config, 1, &n);
+    const EGLint pbuffer_attribs[] = {EGL_WIDTH, 32, EGL_HEIGHT, 32, EGL_NONE};
+    EGLSurface surface = eglCreatePbufferSurface(dpy, config, pbuffer_attribs);
+    const EGLint context_attribs[] = {EGL_CONTEXT_CLIENT_VERSION, 2, EGL_NONE};
+    EGLContext ctx = eglCreateContext(dpy, config, EGL_NO_CONTEXT, context_attribs);
+    if (n < 1 || !eglMakeCurrent(dpy, surface, surface, ctx)) {
+        fprintf(stderr, "rule_breakers: no context\n");
+        return 4;
+    }
+    const char *fragment = strcmp(mode, "while-loop") == 0
+        ? "precision mediump float;\n"
+          "uniform int steps;\n"
+          "void main() {\n"
+          "    int i = 0;\n"
+          "    while (i < steps) { i++; }\n"
+          "    gl_FragColor = vec4(float(i) / 8.0, 0.0, 0.0, 1.0);\n"
+          "}\n"
+        : "precision mediump float;\n"
+          "void main() { gl_FragColor = vec4(1.0, 0.0, 0.0, 1.0); }\n";
+    GLuint program = glCreateProgram();
+    glAttachShader(program, compile(GL_VERTEX_SHADER,
+        "attribute vec2 position;\n"
+        "void main() { gl_Position = vec4(position, 0.0, 1.0); }\n"));
+    glAttachShader(program, compile(GL_FRAGMENT_SHADER, fragment));
+    glBindAttribLocation(program, 0, "position");
+    glLinkProgram(program);
+    glUseProgram(program);
+    glGetError();
+
+    static const GLfloat triangle[] = {-1.0f, -1.0f, 3.0f, -1.0f, -1.0f, 3.0f};
+    static const GLfixed fixed_triangle[] = {-65536, -65536, 3 * 65536, -65536, -65536, 3 * 65536};
+    static const GLuint indices[] = {0, 1, 2};
+    GLuint buffers[2];
+    glGenBuffers(2, buffers);
+    GLenum error = GL_NO_ERROR;
+    glEnableVertexAttribArray(0);
+    if (strcmp(mode, "client-arrays") == 0) {
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, triangle);
+        error = glGetError();
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    } else if (strcmp(mode, "fixed") == 0) {
+        glBindBuffer(GL_ARRAY_BUFFER, buffers[0]);
+        glBufferData(GL_ARRAY_BUFFER, sizeof fixed_triangle, fixed_triangle, GL_STATIC_DRAW);
+        glVertexAttribPointer(0, 2, GL_FIXED, GL_FALSE, 0, (const void *)0);
+        error = glGetError();
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    } else {
+        glBindBuffer(GL_ARRAY_BUFFER, buffers[0]);
+        glBufferData(GL_ARRAY_BUFFER, sizeof triangle, triangle, GL_STATIC_DRAW);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, (const void *)0);
+        if (strcmp(mode, "uint-indices") == 0) {
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[1]);
+            glBufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof indices, indices, GL_STATIC_DRAW);
+            glDrawElements(GL_TRIANGLES, 3, GL_UNSIGNED_INT, (const void *)0);
+            error = glGetError();
+        } else if (strcmp(mode, "npot-mipmap") == 0) {
+            static unsigned char texels[100 * 64 * 4];
+            GLuint texture;
+            glGenTextures(1, &texture);
+            glBindTexture(GL_TEXTURE_2D, texture);
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, 100, 64, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels);
+            glGenerateMipmap(GL_TEXTURE_2D);
+            error = glGetError();
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        } else if (strcmp(mode, "shader-binary") == 0) {
+            GLuint s = glCreateShader(GL_VERTEX_SHADER);
+            glShaderBinary(1, &s, 0, "", 0);
+            error = glGetError();
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        } else {
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        }
+    }
+    eglSwapBuffers(dpy, surface);
+    printf("error 0x%04X\n", error);
+    eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglTerminate(dpy);
+    return 0;
+}

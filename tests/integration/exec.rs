@@ -1,0 +1,233 @@
+//! `portloss exec`: native GLES 2 programs run with their calls through the WebGL 1 gate —
+//! Mesa's es2gears_x11 at every tier, a program of ours that reaches GL only through dlopen and
+//! eglGetProcAddress (every call of it must be seen), and programs that each break one WebGL
+//! rule (each must get its rule). DISPLAY is removed, so exec starts an Xvfb for each.
+
+use portloss::exec::ExecReport;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// The interposer beside the portloss binary; built here when `cargo test` did not build it.
+fn interposer() -> &'static Path {
+    static LIB: OnceLock<PathBuf> = OnceLock::new();
+    LIB.get_or_init(|| {
+        let bin = Path::new(env!("CARGO_BIN_EXE_portloss"));
+        let lib = bin.with_file_name(portloss::exec::INTERPOSER_FILE);
+        let status = Command::new(env!("CARGO"))
+            .args(["build", "--quiet", "-p", "portloss-gles"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .status()
+            .expect("cargo runs");
+        assert!(status.success(), "building portloss-gles failed");
+        assert!(lib.is_file(), "{} missing after the build", lib.display());
+        lib
+    })
+}
+
+/// A C program of tests/data/exec compiled with `cc` and `libs`, once per test binary run.
+fn compiled(source: &str, libs: &[&str]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("portloss-exec-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join(source.trim_end_matches(".c"));
+    if !out.exists() {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/exec")
+            .join(source);
+        let status = Command::new("cc")
+            .arg("-o")
+            .arg(&out)
+            .arg(&src)
+            .args(libs)
+            .status()
+            .expect("cc runs");
+        assert!(status.success(), "cc {source} failed");
+    }
+    out
+}
+
+/// es2gears_x11 (Debian's mesa-utils-bin installs it under its multiarch name).
+fn es2gears() -> PathBuf {
+    [
+        "/usr/bin/es2gears_x11",
+        "/usr/bin/es2gears_x11.x86_64-linux-gnu",
+    ]
+    .iter()
+    .map(PathBuf::from)
+    .find(|p| p.is_file())
+    .expect("es2gears_x11 is missing: scripts/setup.sh installs mesa-utils-bin")
+}
+
+/// `portloss exec FLAGS -- PROGRAM ARGS` without a display: its exit status, stdout, and
+/// exec.json.
+fn exec(flags: &[&str], program: &Path, args: &[&str]) -> (i32, String, ExecReport) {
+    let out = tempfile::tempdir().unwrap();
+    let result = Command::new(env!("CARGO_BIN_EXE_portloss"))
+        .arg("exec")
+        .args(flags)
+        .arg("--out")
+        .arg(out.path())
+        .arg("--timeout")
+        .arg("120")
+        .arg("--")
+        .arg(program)
+        .args(args)
+        .env_remove("DISPLAY")
+        .env(portloss::exec::ENV_INTERPOSER, interposer())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let text = std::fs::read_to_string(out.path().join("exec.json"))
+        .unwrap_or_else(|e| panic!("no exec.json ({e}):\n{stdout}\n{stderr}"));
+    let html = std::fs::read_to_string(out.path().join("report.html")).unwrap();
+    assert!(html.contains("<h2>Violations"), "{html}");
+    let report: ExecReport = serde_json::from_str(&text).unwrap();
+    (result.status.code().unwrap_or(-1), stdout, report)
+}
+
+fn rules_of(r: &ExecReport) -> Vec<(&str, &str)> {
+    r.violations
+        .iter()
+        .map(|v| (v.rule.as_str(), v.entry_point.as_str()))
+        .collect()
+}
+
+#[test]
+fn es2gears_runs_20_frames_under_every_tier() {
+    let gears = es2gears();
+    for tier in ["min", "desktop", "mobile", "chromium-swiftshader"] {
+        let (code, stdout, r) = exec(&["--tier", tier, "--frames", "20"], &gears, &[]);
+        assert_eq!(code, 0, "tier {tier}: {stdout}");
+        assert_eq!(r.tier, tier);
+        assert_eq!(r.frames, 20, "tier {tier}");
+        assert_eq!(r.ended, [portloss::exec::record::Ending::Frames]);
+        assert!(r.names_bound, "tier {tier}: interception incomplete");
+        assert!(r.xvfb_display.is_some(), "no DISPLAY, so exec starts Xvfb");
+        assert_eq!(r.calls["eglSwapBuffers"], 20);
+        // es2gears draws its three gears with glDrawArrays every frame.
+        assert!(r.calls["glDrawArrays"] >= 20 * 3, "{:?}", r.calls);
+        assert_eq!(
+            r.gl_calls,
+            r.calls
+                .iter()
+                .filter(|(k, _)| k.starts_with("gl"))
+                .map(|(_, n)| n)
+                .sum::<u64>()
+        );
+        for v in &r.violations {
+            assert!(
+                portloss::webgl1::rules::ALL
+                    .iter()
+                    .any(|rule| rule.id == v.rule),
+                "{v:?}"
+            );
+            assert!(v.count >= 1 && !v.section.is_empty());
+        }
+    }
+}
+
+#[test]
+fn a_program_reaching_gl_through_dlopen_and_eglgetprocaddress_is_seen_whole() {
+    let program = compiled("dlopen_triangle.c", &["-ldl"]);
+    let (code, stdout, r) = exec(&["--tier", "min"], &program, &[]);
+    assert_eq!(code, 0, "{stdout}");
+    assert!(stdout.contains("pixel 255 0 0 255"), "{stdout}");
+    let own: u64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("gl-calls "))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no gl-calls line: {stdout}"));
+    assert_eq!(
+        r.gl_calls, own,
+        "the program made {own} GL calls, the gate saw {}",
+        r.gl_calls
+    );
+    assert!(r.names_bound);
+    assert_eq!(r.frames, 3);
+    assert!(r.resolved.len() >= 21, "{:?}", r.resolved);
+    assert!(r.resolved.values().all(|w| *w), "{:?}", r.resolved);
+    assert_eq!(r.calls["glDrawArrays"], 3);
+    assert_eq!(rules_of(&r), [], "a clean program breaks no rule");
+}
+
+#[test]
+fn each_rule_breaking_program_gets_its_rule() {
+    let program = compiled("rule_breakers.c", &["-lEGL", "-lGLESv2"]);
+    for (mode, rule, entry) in [
+        ("client-arrays", "no-client-arrays", "glVertexAttribPointer"),
+        ("fixed", "attrib-type", "glVertexAttribPointer"),
+        ("while-loop", "loops-for-only", "glCompileShader"),
+        ("uint-indices", "extension-not-granted", "glDrawElements"),
+        ("npot-mipmap", "npot-no-mipmaps", "glGenerateMipmap"),
+        ("shader-binary", "no-webgl-equivalent", "glShaderBinary"),
+    ] {
+        let (code, stdout, r) = exec(&["--tier", "min"], &program, &[mode]);
+        assert_eq!(code, 0, "{mode}: {stdout}");
+        let rules = rules_of(&r);
+        assert!(rules.contains(&(rule, entry)), "{mode}: {rules:?}");
+        let v = r.violations.iter().find(|v| v.rule == rule).unwrap();
+        assert_eq!(v.first_frame, 0);
+        if mode == "while-loop" {
+            assert_eq!(v.shader_line, Some(5));
+            assert_eq!(
+                v.shader_source.as_deref(),
+                Some("while (i < steps) { i++; }")
+            );
+        }
+    }
+}
+
+#[test]
+fn refuse_does_what_a_browser_does_and_abort_stops_at_the_first() {
+    let program = compiled("rule_breakers.c", &["-lEGL", "-lGLESv2"]);
+    // Forwarded, Mesa accepts the client array: no error.
+    let (_, stdout, _) = exec(&["--on-violation", "report"], &program, &["client-arrays"]);
+    assert!(stdout.contains("error 0x0000"), "{stdout}");
+    // Refused, the program's glGetError gets WebGL's INVALID_OPERATION.
+    let (code, stdout, r) = exec(&["--on-violation", "refuse"], &program, &["client-arrays"]);
+    assert_eq!(code, 0, "{stdout}");
+    assert!(stdout.contains("error 0x0502"), "{stdout}");
+    assert_eq!(
+        r.violations[0].webgl_error.as_deref(),
+        Some("INVALID_OPERATION")
+    );
+    let (code, _, r) = exec(&["--on-violation", "abort"], &program, &["fixed"]);
+    assert_eq!(code, portloss::exec::record::ABORT_STATUS);
+    assert_eq!(r.ended, [portloss::exec::record::Ending::Abort]);
+    assert_eq!(rules_of(&r), [("attrib-type", "glVertexAttribPointer")]);
+}
+
+/// The interposer exports every entry point of gl2.h and egl.h.
+#[test]
+fn the_interposer_exports_all_of_gles2_and_egl() {
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(interposer())
+        .output()
+        .expect("nm (binutils) runs");
+    let symbols = String::from_utf8_lossy(&out.stdout);
+    let exported: std::collections::HashSet<&str> = symbols
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(2))
+        .collect();
+    for (header, marker, count) in [
+        ("/usr/include/GLES2/gl2.h", "GL_APIENTRY gl", 142),
+        ("/usr/include/EGL/egl.h", "EGLAPIENTRY egl", 44),
+    ] {
+        // The name starts at the marker's last word.
+        let name_at = marker.rfind(' ').unwrap() + 1;
+        let text = std::fs::read_to_string(header)
+            .unwrap_or_else(|e| panic!("{header}: {e} (libgles-dev and libegl-dev install it)"));
+        let names: Vec<&str> = text
+            .match_indices(marker)
+            .map(|(i, _)| {
+                let rest = &text[i + name_at..];
+                rest.split(|c: char| !c.is_alphanumeric()).next().unwrap()
+            })
+            .collect();
+        assert_eq!(names.len(), count, "{header}");
+        let missing: Vec<&&str> = names.iter().filter(|n| !exported.contains(**n)).collect();
+        assert!(missing.is_empty(), "not exported: {missing:?}");
+    }
+}
