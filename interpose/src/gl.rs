@@ -32,7 +32,7 @@ crate::entries! { Api::Gl;
     fn glBlendFunc(sfactor: GLenum, dfactor: GLenum);
     fn glBlendFuncSeparate(sfactorRGB: GLenum, dfactorRGB: GLenum, sfactorAlpha: GLenum, dfactorAlpha: GLenum);
     fn glBufferData(target: GLenum, size: GLsizeiptr, data: *const c_void, usage: GLenum) => buffer_data;
-    fn glBufferSubData(target: GLenum, offset: GLintptr, size: GLsizeiptr, data: *const c_void);
+    fn glBufferSubData(target: GLenum, offset: GLintptr, size: GLsizeiptr, data: *const c_void) => buffer_sub_data;
     fn glCheckFramebufferStatus(target: GLenum) -> GLenum;
     fn glClear(mask: GLbitfield) => clear;
     fn glClearColor(red: GLfloat, green: GLfloat, blue: GLfloat, alpha: GLfloat);
@@ -58,7 +58,7 @@ crate::entries! { Api::Gl;
     fn glDepthRangef(n: GLfloat, f: GLfloat);
     fn glDetachShader(program: GLuint, shader: GLuint);
     fn glDisable(cap: GLenum) => disable;
-    fn glDisableVertexAttribArray(index: GLuint);
+    fn glDisableVertexAttribArray(index: GLuint) => disable_vertex_attrib_array;
     fn glDrawArrays(mode: GLenum, first: GLint, count: GLsizei) => draw_arrays;
     fn glDrawElements(mode: GLenum, count: GLsizei, type_: GLenum, indices: *const c_void) => draw_elements;
     fn glEnable(cap: GLenum) => enable;
@@ -199,21 +199,54 @@ mod hooks {
         gated(Es2Call::BindBuffer { target, buffer }, forward)
     }
 
+    /// `size` bytes at `data`, kept for an ELEMENT_ARRAY_BUFFER (whose indices draws are
+    /// checked by) only.
+    unsafe fn element_bytes<'a>(
+        target: GLenum,
+        data: *const c_void,
+        size: GLsizeiptr,
+    ) -> Option<&'a [u8]> {
+        const ELEMENT_ARRAY_BUFFER: GLenum = 0x8893;
+        (target == ELEMENT_ARRAY_BUFFER && !data.is_null() && size > 0)
+            .then(|| unsafe { std::slice::from_raw_parts(data as *const u8, size as usize) })
+    }
+
     pub unsafe fn buffer_data(
         forward: impl FnOnce(),
         target: GLenum,
         size: GLsizeiptr,
-        _data: *const c_void,
+        data: *const c_void,
         usage: GLenum,
     ) {
+        let call = Es2Call::BufferData {
+            target,
+            size,
+            usage,
+            data: unsafe { element_bytes(target, data, size) },
+        };
+        gated(call, forward)
+    }
+
+    pub unsafe fn buffer_sub_data(
+        forward: impl FnOnce(),
+        target: GLenum,
+        offset: GLintptr,
+        size: GLsizeiptr,
+        data: *const c_void,
+    ) {
+        let data = unsafe { element_bytes(target, data, size) }.unwrap_or_default();
         gated(
-            Es2Call::BufferData {
+            Es2Call::BufferSubData {
                 target,
-                size,
-                usage,
+                offset,
+                data,
             },
             forward,
         )
+    }
+
+    pub unsafe fn disable_vertex_attrib_array(forward: impl FnOnce(), index: GLuint) {
+        gated(Es2Call::DisableVertexAttribArray { index }, forward)
     }
 
     pub unsafe fn delete_buffers(forward: impl FnOnce(), n: GLsizei, buffers: *const GLuint) {
@@ -491,6 +524,7 @@ mod hooks {
         };
         let linked = iv(LINK_STATUS) != 0;
         let mut samplers = Vec::new();
+        let mut attributes = Vec::new();
         if linked {
             let active = crate::real::symbol(
                 Api::Gl,
@@ -513,6 +547,48 @@ mod hooks {
             );
             let location: unsafe extern "C" fn(GLuint, *const GLchar) -> GLint =
                 unsafe { std::mem::transmute(location) };
+            const ACTIVE_ATTRIBUTES: GLenum = 0x8B89;
+            let attrib = crate::real::symbol(
+                Api::Gl,
+                super::Entry::glGetActiveAttrib as usize,
+                "glGetActiveAttrib",
+            );
+            let attrib: unsafe extern "C" fn(
+                GLuint,
+                GLuint,
+                GLsizei,
+                *mut GLsizei,
+                *mut GLint,
+                *mut GLenum,
+                *mut GLchar,
+            ) = unsafe { std::mem::transmute(attrib) };
+            let attrib_location = crate::real::symbol(
+                Api::Gl,
+                super::Entry::glGetAttribLocation as usize,
+                "glGetAttribLocation",
+            );
+            let attrib_location: unsafe extern "C" fn(GLuint, *const GLchar) -> GLint =
+                unsafe { std::mem::transmute(attrib_location) };
+            for index in 0..iv(ACTIVE_ATTRIBUTES).max(0) as u32 {
+                let mut name = [0 as GLchar; 256];
+                let (mut len, mut size, mut ty) = (0, 0, 0);
+                unsafe {
+                    attrib(
+                        program,
+                        index,
+                        256,
+                        &mut len,
+                        &mut size,
+                        &mut ty,
+                        name.as_mut_ptr(),
+                    )
+                };
+                let loc = unsafe { attrib_location(program, name.as_ptr()) };
+                if loc >= 0 {
+                    let name = unsafe { CStr::from_ptr(name.as_ptr()) };
+                    attributes.push((name.to_string_lossy().into_owned(), loc as u32));
+                }
+            }
             for index in 0..iv(ACTIVE_UNIFORMS).max(0) as u32 {
                 let mut name = [0 as GLchar; 256];
                 let (mut len, mut size, mut ty) = (0, 0, 0);
@@ -553,6 +629,7 @@ mod hooks {
             program,
             linked,
             samplers,
+            attributes,
         };
         // Already forwarded: only the state changes.
         gated(call, || ())

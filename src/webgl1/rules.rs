@@ -151,6 +151,12 @@ pub const INDEX_BUFFER_BOUNDS: Rule = Rule {
     section: "WebGL 1.0 §6.7 Out-of-bounds fetches from the index buffer",
     text: "an indexed draw may not fetch indices past the end of the ELEMENT_ARRAY_BUFFER",
 };
+pub const VERTEX_ATTRIB_RANGE: Rule = Rule {
+    id: "vertex-attrib-range",
+    section: "WebGL 1.0 §6.6 Enabled Vertex Attributes and Range Checking",
+    text: "a draw may not fetch a vertex past the end of the buffer of an enabled attribute \
+          array the program reads, nor read an enabled array that has no buffer",
+};
 pub const NO_CURRENT_PROGRAM: Rule = Rule {
     id: "no-current-program",
     section: "WebGL 1.0 §6.37 Transferring vertices when current program is null; OpenGL ES \
@@ -529,6 +535,7 @@ pub const ALL: &[&Rule] = &[
     &PRIMITIVE_MODES,
     &INDEX_TYPES,
     &INDEX_BUFFER_BOUNDS,
+    &VERTEX_ATTRIB_RANGE,
     &NO_CURRENT_PROGRAM,
     &NO_WEBGL_EQUIVALENT,
     &NO_TESSELLATION,
@@ -635,6 +642,7 @@ pub fn webgl_error(rule: &Rule) -> Option<u32> {
         | "no-client-arrays"
         | "offset-alignment"
         | "index-buffer-bounds"
+        | "vertex-attrib-range"
         | "no-current-program"
         | "no-webgl-equivalent"
         | "no-texture-bound"

@@ -8,14 +8,22 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-/// The interposer beside the portloss binary; built here when `cargo test` did not build it.
+/// The interposer beside the portloss binary, built (or relinked) here: `cargo test` builds
+/// the cdylib's unit tests, not the cdylib. The build names this test target, so cargo resolves
+/// the dev-dependencies' features as `cargo test` did and links the portloss it already built
+/// instead of building portloss again without them.
 fn interposer() -> &'static Path {
     static LIB: OnceLock<PathBuf> = OnceLock::new();
     LIB.get_or_init(|| {
         let bin = Path::new(env!("CARGO_BIN_EXE_portloss"));
         let lib = bin.with_file_name(portloss::exec::INTERPOSER_FILE);
-        let status = Command::new(env!("CARGO"))
-            .args(["build", "--quiet", "-p", "portloss-gles"])
+        let mut build = Command::new(env!("CARGO"));
+        build.args(["build", "--quiet", "-p", "portloss", "-p", "portloss-gles"]);
+        build.args(["--lib", "--test", "integration"]);
+        if bin.parent().and_then(Path::file_name) == Some("release".as_ref()) {
+            build.arg("--release");
+        }
+        let status = build
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .status()
             .expect("cargo runs");
@@ -159,6 +167,7 @@ fn each_rule_breaking_program_gets_its_rule() {
         ("fixed", "attrib-type", "glVertexAttribPointer"),
         ("while-loop", "loops-for-only", "glCompileShader"),
         ("uint-indices", "extension-not-granted", "glDrawElements"),
+        ("index-range", "vertex-attrib-range", "glDrawElements"),
         ("npot-mipmap", "npot-no-mipmaps", "glGenerateMipmap"),
         ("shader-binary", "no-webgl-equivalent", "glShaderBinary"),
     ] {

@@ -198,7 +198,72 @@ pub fn draw_arrays(
 ) -> GateResult<()> {
     let call = format!("drawArrays(0x{mode:X}, {first}, {count})");
     primitive_mode(s, &call, mode)?;
-    ready_to_draw(s, &call, driver_status)
+    ready_to_draw(s, &call, driver_status)?;
+    let last = (count > 0).then(|| (first.max(0) as u64) + count as u64 - 1);
+    vertices_in_range(s, &call, last)
+}
+
+/// WebGL 1.0 §6.6: every enabled array the program in use reads has a buffer, and holds vertex
+/// `last` (the largest a draw fetches; None: it fetches none, or the indices are not known).
+fn vertices_in_range(s: &GateState, call: &str, last: Option<u64>) -> GateResult<()> {
+    let Some(info) = s.current_program.and_then(|p| s.programs.get(&p)) else {
+        return Ok(());
+    };
+    for (name, location) in &info.attributes {
+        let Some(a) = s.attribs.get(location).filter(|a| a.enabled) else {
+            continue;
+        };
+        let Some(buffer) = a.buffer else {
+            return s.err(
+                call,
+                &rules::NO_CLIENT_ARRAYS,
+                format!("attribute {name} (location {location}) reads an array with no buffer"),
+            );
+        };
+        let (Some(last), Some(bytes)) = (last, attrib_type_size(a.ty)) else {
+            continue;
+        };
+        let element = a.size.max(0) as u64 * bytes as u64;
+        let stride = if a.stride == 0 {
+            element
+        } else {
+            a.stride as u64
+        };
+        let need = a.offset as u64 + stride * last + element;
+        let size = s.buffers.get(&buffer).map_or(0, |b| b.size) as u64;
+        if need > size {
+            return s.err(
+                call,
+                &rules::VERTEX_ATTRIB_RANGE,
+                format!(
+                    "attribute {name} (location {location}) reads vertex {last}, to byte {need}, \
+                     past the end of its {size}-byte buffer"
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The largest of the `count` indices of type `bytes` wide at `offset` in `buffer`, when its
+/// contents are known.
+fn largest_index(
+    s: &GateState,
+    buffer: NativeBuffer,
+    offset: usize,
+    count: usize,
+    bytes: usize,
+) -> Option<u64> {
+    let data = s.element_data.get(&buffer)?;
+    let indices = data.get(offset..offset + count * bytes)?;
+    indices
+        .chunks_exact(bytes)
+        .map(|c| match bytes {
+            1 => c[0] as u64,
+            2 => u16::from_ne_bytes([c[0], c[1]]) as u64,
+            _ => u32::from_ne_bytes([c[0], c[1], c[2], c[3]]) as u64,
+        })
+        .max()
 }
 
 /// `drawElements(mode, count, ty, offset)` from the bound ELEMENT_ARRAY_BUFFER, every index
@@ -255,7 +320,10 @@ pub fn draw_elements(
             format!("reads to byte {end}, past the end of the {size}-byte index buffer"),
         );
     }
-    ready_to_draw(s, &call, driver_status)
+    ready_to_draw(s, &call, driver_status)?;
+    let count = count.max(0) as usize;
+    let last = largest_index(s, buffer, offset as usize, count, bytes as usize);
+    vertices_in_range(s, &call, last)
 }
 
 /// ANGLE_instanced_arrays' `drawArraysInstancedANGLE(mode, first, count, instances)`.
@@ -296,6 +364,49 @@ mod tests {
         s.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(buffer(1)));
         s.buffer_data(buffer(1), size);
         s
+    }
+
+    #[test]
+    fn a_draw_fetches_no_vertex_past_an_enabled_arrays_buffer() {
+        let mut s = drawable(min());
+        if let Some(info) = s.programs.get_mut(&program(1)) {
+            info.attributes.push(("position".into(), 0));
+        }
+        s.bind_buffer(glow::ARRAY_BUFFER, Some(buffer(1)));
+        s.buffer_data(buffer(1), 3 * 8);
+        s.vertex_attrib_pointer(0, (2, glow::FLOAT), 0, 0);
+        let draw =
+            |s: &GateState, count| draw_arrays(s, (glow::TRIANGLES, 0, count), driver_complete);
+        // Disabled, the array is not read at all.
+        assert_eq!(draw(&s, 4), Ok(()));
+        s.enable_vertex_attrib_array(0, true);
+        assert_eq!(draw(&s, 3), Ok(()));
+        let e = refused(draw(&s, 4));
+        assert_eq!(e.rule.id, "vertex-attrib-range");
+        assert_eq!(
+            e.detail,
+            "attribute position (location 0) reads vertex 3, to byte 32, past the end of its \
+             24-byte buffer"
+        );
+        // Indices: the largest one decides.
+        s.bind_buffer(glow::ELEMENT_ARRAY_BUFFER, Some(buffer(2)));
+        let indices: Vec<u8> = [0u16, 2, 1, 7]
+            .iter()
+            .flat_map(|i| i.to_ne_bytes())
+            .collect();
+        s.buffer_data(buffer(2), indices.len());
+        s.element_contents(buffer(2), indices.len(), Some(&indices));
+        let elements = |s: &GateState, count| {
+            draw_elements(
+                s,
+                (glow::TRIANGLES, count, glow::UNSIGNED_SHORT, 0),
+                driver_complete,
+            )
+        };
+        assert_eq!(elements(&s, 3), Ok(()));
+        assert_eq!(rule_of(elements(&s, 4)), "vertex-attrib-range");
+        s.element_sub_data(buffer(2), 6, &2u16.to_ne_bytes());
+        assert_eq!(elements(&s, 4), Ok(()));
     }
 
     #[test]

@@ -357,6 +357,7 @@ impl Gate {
         });
         unsafe { self.gl.buffer_data_u8_slice(target, data, usage) };
         self.state.buffer_data(buffer, data.len());
+        self.state.element_contents(buffer, data.len(), Some(data));
         Ok(())
     }
 
@@ -424,6 +425,8 @@ impl Gate {
             self.gl
                 .vertex_attrib_pointer_f32(index, size, ty, normalized, stride, offset)
         };
+        self.state
+            .vertex_attrib_pointer(index, (size, ty), stride, offset as usize);
         Ok(())
     }
 
@@ -431,12 +434,14 @@ impl Gate {
         buffers::enable_vertex_attrib_array(&self.state, index)?;
         self.record(|_| Call::EnableVertexAttribArray { index });
         unsafe { self.gl.enable_vertex_attrib_array(index) };
+        self.state.enable_vertex_attrib_array(index, true);
         Ok(())
     }
 
     pub fn disable_vertex_attrib_array(&mut self, index: u32) {
         self.record(|_| Call::DisableVertexAttribArray { index });
         unsafe { self.gl.disable_vertex_attrib_array(index) };
+        self.state.enable_vertex_attrib_array(index, false);
     }
 
     /// ANGLE_instanced_arrays' `vertexAttribDivisorANGLE`.
@@ -755,6 +760,14 @@ impl Gate {
             };
             info.uniform_names.extend(vt.uniform_names);
             info.uniform_names.extend(ft.uniform_names);
+            for index in 0..gl.get_active_attributes(program) {
+                let Some(a) = gl.get_active_attribute(program, index) else {
+                    continue;
+                };
+                if let Some(location) = gl.get_attrib_location(program, &a.name) {
+                    info.attributes.push((a.name, location));
+                }
+            }
             let count = gl.get_active_uniforms(program);
             for index in 0..count {
                 let Some(u) = gl.get_active_uniform(program, index) else {

@@ -29,10 +29,19 @@ pub enum Es2Call<'a> {
         target: u32,
         buffer: u32,
     },
+    /// `data`: the contents, given for ELEMENT_ARRAY_BUFFER (whose indices draws are checked
+    /// by) when the call passes them.
     BufferData {
         target: u32,
         size: isize,
         usage: u32,
+        data: Option<&'a [u8]>,
+    },
+    /// `data` given for ELEMENT_ARRAY_BUFFER only.
+    BufferSubData {
+        target: u32,
+        offset: isize,
+        data: &'a [u8],
     },
     DeleteBuffers(&'a [u32]),
     /// `pointer` is an offset into the bound ARRAY_BUFFER, or a client address when none is.
@@ -44,6 +53,9 @@ pub enum Es2Call<'a> {
         pointer: usize,
     },
     EnableVertexAttribArray {
+        index: u32,
+    },
+    DisableVertexAttribArray {
         index: u32,
     },
     DrawArrays {
@@ -122,11 +134,13 @@ pub enum Es2Call<'a> {
         shader: u32,
         stage: Option<Stage>,
     },
-    /// After the driver linked `program`: whether it did, and its sampler uniforms.
+    /// After the driver linked `program`: whether it did, its sampler uniforms and its active
+    /// attributes (name and location).
     LinkProgram {
         program: u32,
         linked: bool,
         samplers: Vec<(String, u32)>,
+        attributes: Vec<(String, u32)>,
     },
     UseProgram {
         program: u32,
@@ -214,6 +228,7 @@ impl Es2State {
                 target,
                 size,
                 usage,
+                ..
             } => buffers::buffer_data(s, *target, (*size).max(0) as usize, *usage).map(drop),
             Es2Call::VertexAttribPointer {
                 index,
@@ -293,6 +308,8 @@ impl Es2State {
                 format!("{entry} has no WebGL 1 equivalent"),
             ),
             Es2Call::DeleteBuffers(_)
+            | Es2Call::BufferSubData { .. }
+            | Es2Call::DisableVertexAttribArray { .. }
             | Es2Call::DeleteTextures(_)
             | Es2Call::BindFramebuffer { .. }
             | Es2Call::DeleteFramebuffers(_)
@@ -346,15 +363,36 @@ impl Es2State {
                     s.bind_buffer(*target, name(*buffer, glow::NativeBuffer));
                 }
             }
-            Es2Call::BufferData { target, size, .. } => {
-                let bound = match *target {
-                    glow::ARRAY_BUFFER => s.array_buffer,
-                    glow::ELEMENT_ARRAY_BUFFER => s.element_buffer,
-                    _ => None,
-                };
-                if let Some(b) = bound {
-                    s.buffer_data(b, (*size).max(0) as usize);
+            Es2Call::BufferData {
+                target, size, data, ..
+            } => {
+                if let Some(b) = bound_buffer(s, *target) {
+                    let size = (*size).max(0) as usize;
+                    s.buffer_data(b, size);
+                    s.element_contents(b, size, *data);
                 }
+            }
+            Es2Call::BufferSubData {
+                target,
+                offset,
+                data,
+            } => {
+                if let Some(b) = bound_buffer(s, *target) {
+                    s.element_sub_data(b, (*offset).max(0) as usize, data);
+                }
+            }
+            Es2Call::VertexAttribPointer {
+                index,
+                size,
+                ty,
+                stride,
+                pointer,
+            } => s.vertex_attrib_pointer(*index, (*size, *ty), *stride, *pointer),
+            Es2Call::EnableVertexAttribArray { index } => {
+                s.enable_vertex_attrib_array(*index, true)
+            }
+            Es2Call::DisableVertexAttribArray { index } => {
+                s.enable_vertex_attrib_array(*index, false)
             }
             Es2Call::DeleteBuffers(names) => {
                 for b in names.iter().filter_map(|&n| name(n, glow::NativeBuffer)) {
@@ -466,6 +504,7 @@ impl Es2State {
                 program,
                 linked,
                 samplers,
+                attributes,
             } => {
                 let Some(p) = name(*program, glow::NativeProgram) else {
                     return;
@@ -484,6 +523,7 @@ impl Es2State {
                             unit: 0,
                         })
                         .collect(),
+                    attributes: attributes.clone(),
                     ..Default::default()
                 };
                 s.create_program(p, info);
@@ -501,6 +541,15 @@ impl Es2State {
             }
             _ => {}
         }
+    }
+}
+
+/// The buffer bound to `target`, one of WebGL's two.
+fn bound_buffer(s: &GateState, target: u32) -> Option<glow::NativeBuffer> {
+    match target {
+        glow::ARRAY_BUFFER => s.array_buffer,
+        glow::ELEMENT_ARRAY_BUFFER => s.element_buffer,
+        _ => None,
     }
 }
 
@@ -610,6 +659,7 @@ mod tests {
                     program: 3,
                     linked: true,
                     samplers: vec![],
+                    attributes: vec![],
                 },
                 Es2Call::UseProgram { program: 3 },
                 Es2Call::BindBuffer {
@@ -620,6 +670,7 @@ mod tests {
                     target: glow::ELEMENT_ARRAY_BUFFER,
                     size: 12,
                     usage: glow::STATIC_DRAW,
+                    data: None,
                 },
             ],
         );
@@ -658,6 +709,67 @@ mod tests {
         );
         let client = draw(glow::UNSIGNED_SHORT, 3, 0x5555_0000);
         assert_eq!(rule(&s, &client), Some("no-client-arrays"));
+    }
+
+    #[test]
+    fn an_index_past_the_vertex_buffer_breaks_vertex_attrib_range() {
+        let mut s = min();
+        let indices: Vec<u8> = [0u16, 1, 2, 1000]
+            .iter()
+            .flat_map(|i| i.to_ne_bytes())
+            .collect();
+        run(
+            &mut s,
+            &[
+                Es2Call::LinkProgram {
+                    program: 1,
+                    linked: true,
+                    samplers: vec![],
+                    attributes: vec![("position".into(), 0)],
+                },
+                Es2Call::UseProgram { program: 1 },
+                Es2Call::BindBuffer {
+                    target: glow::ARRAY_BUFFER,
+                    buffer: 1,
+                },
+                Es2Call::BufferData {
+                    target: glow::ARRAY_BUFFER,
+                    size: 3 * 12,
+                    usage: glow::STATIC_DRAW,
+                    data: None,
+                },
+                Es2Call::VertexAttribPointer {
+                    index: 0,
+                    size: 3,
+                    ty: glow::FLOAT,
+                    stride: 0,
+                    pointer: 0,
+                },
+                Es2Call::EnableVertexAttribArray { index: 0 },
+                Es2Call::BindBuffer {
+                    target: glow::ELEMENT_ARRAY_BUFFER,
+                    buffer: 2,
+                },
+                Es2Call::BufferData {
+                    target: glow::ELEMENT_ARRAY_BUFFER,
+                    size: indices.len() as isize,
+                    usage: glow::STATIC_DRAW,
+                    data: Some(&indices),
+                },
+            ],
+        );
+        let draw = |count| Es2Call::DrawElements {
+            mode: glow::TRIANGLES,
+            count,
+            ty: glow::UNSIGNED_SHORT,
+            indices: 0,
+        };
+        assert_eq!(rule(&s, &draw(3)), None);
+        let v = s.check(&draw(4), complete).unwrap_err();
+        assert_eq!(v.error.rule.id, "vertex-attrib-range");
+        assert_eq!(v.code, Some(rules::INVALID_OPERATION));
+        run(&mut s, &[Es2Call::DisableVertexAttribArray { index: 0 }]);
+        assert_eq!(rule(&s, &draw(4)), None);
     }
 
     #[test]

@@ -19,6 +19,18 @@ pub struct BufferInfo {
     pub size: usize,
 }
 
+/// A vertex attribute array: where `vertexAttribPointer` last pointed it (the ARRAY_BUFFER bound
+/// then, None for client memory) and whether it is enabled.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AttribArray {
+    pub enabled: bool,
+    pub buffer: Option<NativeBuffer>,
+    pub size: i32,
+    pub ty: u32,
+    pub stride: i32,
+    pub offset: usize,
+}
+
 /// A texture's level 0 and sampling parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TextureInfo {
@@ -80,6 +92,8 @@ pub struct ProgramInfo {
     /// Original (page) uniform name -> the name ANGLE gave it.
     pub uniform_names: HashMap<String, String>,
     pub samplers: Vec<Sampler>,
+    /// The active attributes, name and location, which a draw reads.
+    pub attributes: Vec<(String, u32)>,
     /// The shader files, `vs + fs`, for messages.
     pub labels: String,
 }
@@ -102,6 +116,10 @@ pub struct GateState {
     pub buffers: HashMap<NativeBuffer, BufferInfo>,
     pub array_buffer: Option<NativeBuffer>,
     pub element_buffer: Option<NativeBuffer>,
+    /// ELEMENT_ARRAY_BUFFER contents, for the largest index a draw reads.
+    pub element_data: HashMap<NativeBuffer, Vec<u8>>,
+    /// Vertex attribute index -> its array.
+    pub attribs: BTreeMap<u32, AttribArray>,
     pub textures: HashMap<NativeTexture, TextureInfo>,
     pub active_unit: u32,
     /// Texture unit -> the TEXTURE_2D bound there.
@@ -124,6 +142,8 @@ impl GateState {
             buffers: HashMap::new(),
             array_buffer: None,
             element_buffer: None,
+            element_data: HashMap::new(),
+            attribs: BTreeMap::new(),
             textures: HashMap::new(),
             active_unit: 0,
             bound_textures: HashMap::new(),
@@ -236,8 +256,61 @@ impl GateState {
         }
     }
 
+    /// The contents `bufferData` gave an ELEMENT_ARRAY_BUFFER (`data` None: zeros, as WebGL
+    /// initialises it); other buffers' contents are not kept.
+    pub fn element_contents(&mut self, buffer: NativeBuffer, size: usize, data: Option<&[u8]>) {
+        if self.buffers.get(&buffer).map(|b| b.target) == Some(glow::ELEMENT_ARRAY_BUFFER) {
+            let bytes = data.map_or_else(|| vec![0; size], <[u8]>::to_vec);
+            self.element_data.insert(buffer, bytes);
+        }
+    }
+
+    /// `bufferSubData(offset, data)` into an ELEMENT_ARRAY_BUFFER whose contents are kept (the
+    /// part past its end is the driver's error, not written).
+    pub fn element_sub_data(&mut self, buffer: NativeBuffer, offset: usize, data: &[u8]) {
+        if let Some(bytes) = self.element_data.get_mut(&buffer) {
+            let end = offset.saturating_add(data.len()).min(bytes.len());
+            if offset < end {
+                bytes[offset..end].copy_from_slice(&data[..end - offset]);
+            }
+        }
+    }
+
+    /// `vertexAttribPointer(index, size, ty, _, stride, offset)` from the bound ARRAY_BUFFER.
+    pub fn vertex_attrib_pointer(
+        &mut self,
+        index: u32,
+        (size, ty): (i32, u32),
+        stride: i32,
+        offset: usize,
+    ) {
+        let buffer = self.array_buffer;
+        let a = self.attribs.entry(index).or_default();
+        *a = AttribArray {
+            buffer,
+            size,
+            ty,
+            stride,
+            offset,
+            ..*a
+        };
+    }
+
+    /// `enableVertexAttribArray(index)` (`on`) or `disableVertexAttribArray(index)`.
+    pub fn enable_vertex_attrib_array(&mut self, index: u32, on: bool) {
+        self.attribs.entry(index).or_default().enabled = on;
+    }
+
     pub fn delete_buffer(&mut self, buffer: NativeBuffer) {
         self.buffers.remove(&buffer);
+        self.element_data.remove(&buffer);
+        for a in self
+            .attribs
+            .values_mut()
+            .filter(|a| a.buffer == Some(buffer))
+        {
+            a.buffer = None;
+        }
         if self.array_buffer == Some(buffer) {
             self.array_buffer = None;
         }

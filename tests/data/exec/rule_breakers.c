@@ -4,6 +4,7 @@
  *   fixed          a GL_FIXED vertex attribute (§6.16)
  *   while-loop     a `while` loop in a fragment shader (GLSL ES 1.00 Appendix A)
  *   uint-indices   glDrawElements with GL_UNSIGNED_INT indices (OES_element_index_uint)
+ *   index-range    an index past the end of the vertex buffer (WebGL 1.0 §6.6)
  *   npot-mipmap    glGenerateMipmap of a 100x64 texture (ES 2.0 §3.7.11)
  *   shader-binary  glShaderBinary, which WebGL 1 lacks
  * It links libEGL and libGLESv2 directly, draws one frame into a pbuffer (Mesa's surfaceless platform), prints the GL error
@@ -67,6 +68,7 @@ int main(int argc, char **argv) {
     static const GLfloat triangle[] = {-1.0f, -1.0f, 3.0f, -1.0f, -1.0f, 3.0f};
     static const GLfixed fixed_triangle[] = {-65536, -65536, 3 * 65536, -65536, -65536, 3 * 65536};
     static const GLuint indices[] = {0, 1, 2};
+    static const GLushort far_indices[] = {0, 1, 1000};
     GLuint buffers[2];
     glGenBuffers(2, buffers);
     GLenum error = GL_NO_ERROR;
@@ -90,6 +92,11 @@ int main(int argc, char **argv) {
             glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[1]);
             glBufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof indices, indices, GL_STATIC_DRAW);
             glDrawElements(GL_TRIANGLES, 3, GL_UNSIGNED_INT, (const void *)0);
+            error = glGetError();
+        } else if (strcmp(mode, "index-range") == 0) {
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers[1]);
+            glBufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof far_indices, far_indices, GL_STATIC_DRAW);
+            glDrawElements(GL_TRIANGLES, 3, GL_UNSIGNED_SHORT, (const void *)0);
             error = glGetError();
         } else if (strcmp(mode, "npot-mipmap") == 0) {
             static unsigned char texels[100 * 64 * 4];
