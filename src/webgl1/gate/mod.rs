@@ -17,15 +17,17 @@
 //! area ([`textures`], [`framebuffers`], [`programs`], [`buffers`], [`state_calls`]), each
 //! unit-tested without a GL context. Each call of [`Gate`] is the same four steps: check the
 //! rules, record the call (when tracing, [`super::trace`]), forward it to the driver, update the
-//! state.
+//! state. [`raw`] applies the same rules to raw OpenGL ES 2.0 calls, for `portloss exec`; the
+//! rule modules and the state are public for it.
 
-mod buffers;
+pub mod buffers;
 mod enums;
-mod framebuffers;
-mod programs;
-mod state;
-mod state_calls;
-mod textures;
+pub mod framebuffers;
+pub mod programs;
+pub mod raw;
+pub mod state;
+pub mod state_calls;
+pub mod textures;
 
 pub use enums::{HALF_FLOAT_OES, UNSIGNED_INT_24_8_WEBGL};
 
@@ -361,6 +363,7 @@ impl Gate {
         });
         unsafe { self.gl.buffer_data_u8_slice(target, data, usage) };
         self.state.buffer_data(buffer, data.len());
+        self.state.element_contents(buffer, data.len(), Some(data));
         Ok(())
     }
 
@@ -428,6 +431,8 @@ impl Gate {
             self.gl
                 .vertex_attrib_pointer_f32(index, size, ty, normalized, stride, offset)
         };
+        self.state
+            .vertex_attrib_pointer(index, (size, ty), stride, offset as usize);
         Ok(())
     }
 
@@ -435,12 +440,14 @@ impl Gate {
         buffers::enable_vertex_attrib_array(&self.state, index)?;
         self.record(|_| Call::EnableVertexAttribArray { index });
         unsafe { self.gl.enable_vertex_attrib_array(index) };
+        self.state.enable_vertex_attrib_array(index, true);
         Ok(())
     }
 
     pub fn disable_vertex_attrib_array(&mut self, index: u32) {
         self.record(|_| Call::DisableVertexAttribArray { index });
         unsafe { self.gl.disable_vertex_attrib_array(index) };
+        self.state.enable_vertex_attrib_array(index, false);
     }
 
     /// ANGLE_instanced_arrays' `vertexAttribDivisorANGLE`.
@@ -507,7 +514,7 @@ impl Gate {
             format,
             ty,
         };
-        let texture = textures::tex_image_2d(&self.state, &image, data)?;
+        let texture = textures::tex_image_2d(&self.state, &image, data.map(<[u8]>::len))?;
         self.record(|r| Call::TexImage2d {
             target,
             level,
@@ -759,6 +766,14 @@ impl Gate {
             };
             info.uniform_names.extend(vt.uniform_names);
             info.uniform_names.extend(ft.uniform_names);
+            for index in 0..gl.get_active_attributes(program) {
+                let Some(a) = gl.get_active_attribute(program, index) else {
+                    continue;
+                };
+                if let Some(location) = gl.get_attrib_location(program, &a.name) {
+                    info.attributes.push((a.name, location));
+                }
+            }
             let count = gl.get_active_uniforms(program);
             for index in 0..count {
                 let Some(u) = gl.get_active_uniform(program, index) else {
