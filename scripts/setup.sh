@@ -2,11 +2,13 @@
 # Installs what a fresh Debian machine lacks for portloss: libclang (mozangle, ANGLE's shader
 # translator, runs bindgen at build time), Mesa's EGL/GL/GLES drivers (headless contexts),
 # Embree 3 (libembree-dev: the AO ground truth's ray tracer, linked as libembree3), Chromium
-# (`portloss browser-check` replays a trace in it; its tests need it).
+# and Firefox ESR with Xvfb and xauth (`portloss browser-check` replays a trace in them, Firefox
+# under an X server of its own; their tests need them).
 # Safe to run again: it installs only what is missing.
 set -euo pipefail
 
-packages=(libclang-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libembree-dev chromium)
+packages=(libclang-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libembree-dev chromium
+          firefox-esr xvfb xauth)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

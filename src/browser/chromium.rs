@@ -2,12 +2,12 @@
 //! and its stderr, where it logs the page's console (WebGL's own warnings included) with
 //! `--enable-logging=stderr --v=0`.
 
-use anyhow::{bail, Context, Result};
-use std::io::{BufRead, BufReader};
+use super::process::{find_in_path, fresh_profile_dir, remove_profile_dir, Process};
+use super::PageMessages;
+use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 /// Chromium's WebGL backend (its ANGLE backend), `--backend`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -65,33 +65,14 @@ pub fn locate(explicit: Option<&Path>) -> Result<PathBuf> {
         }
         bail!("--chromium {}: no such file", p.display());
     }
-    let path = std::env::var_os("PATH").unwrap_or_default();
-    for name in DEFAULT_NAMES {
-        for dir in std::env::split_paths(&path) {
-            let candidate = dir.join(name);
-            if candidate.is_file() {
-                return Ok(candidate);
-            }
-        }
+    if let Some(found) = find_in_path(&DEFAULT_NAMES) {
+        return Ok(found);
     }
     bail!(
         "Chromium not found (looked for {} in PATH): install it (scripts/setup.sh does: \
          apt-get install -y chromium) or name it with --chromium PATH",
         DEFAULT_NAMES.join(", ")
     )
-}
-
-/// What Chromium's stderr says about the page.
-#[derive(Debug, Default, Clone, PartialEq)]
-pub struct PageMessages {
-    /// Console lines (the page itself logs nothing, so each is the browser speaking about it:
-    /// WebGL's "WebGL: INVALID_…" warnings, deprecations, ...) and GL errors the GPU process
-    /// reports ("GL_INVALID_…"): each one a defect to fix.
-    pub warnings: Vec<String>,
-    /// The GL driver's performance notes ("GL Driver Message (OpenGL, Performance, …)", e.g. "GPU
-    /// stall due to ReadPixels"): the replay's own read-backs at the pass marks cause them; they
-    /// say nothing about the page's calls.
-    pub notes: Vec<String>,
 }
 
 /// Sort Chromium's stderr lines into [`PageMessages`], without their `[pid:tid:time:LEVEL:file]`
@@ -119,89 +100,50 @@ pub fn page_messages(stderr: &[String]) -> PageMessages {
     out
 }
 
-/// A running headless Chromium showing one URL; killed when dropped.
-pub struct Browser {
-    child: Child,
-    stderr: Arc<Mutex<Vec<String>>>,
-    reader: Option<JoinHandle<()>>,
+/// A running headless Chromium showing one URL; stopped (its whole process group) when dropped.
+pub struct Chromium {
+    process: Process,
     profile: PathBuf,
 }
 
-impl Browser {
+impl Chromium {
     /// Start `chromium` on `url` with `backend`, a fresh profile folder, and the flags above.
-    pub fn launch(chromium: &Path, backend: Backend, url: &str) -> Result<Browser> {
-        let profile = fresh_profile_dir()?;
-        let mut child = Command::new(chromium)
-            .args(COMMON_FLAGS)
-            .args(backend.flags())
-            .arg(format!("--user-data-dir={}", profile.display()))
-            .arg(url)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .with_context(|| format!("cannot start {}", chromium.display()))?;
-        let stderr = Arc::new(Mutex::new(Vec::new()));
-        let pipe = child.stderr.take().expect("stderr is piped");
-        let lines = stderr.clone();
-        let reader = std::thread::spawn(move || {
-            for line in BufReader::new(pipe).lines().map_while(|l| l.ok()) {
-                lines.lock().expect("stderr lines").push(line);
+    pub fn launch(chromium: &Path, backend: Backend, url: &str) -> Result<Chromium> {
+        let profile = fresh_profile_dir("chromium")?;
+        let process = Process::spawn(
+            Command::new(chromium)
+                .args(COMMON_FLAGS)
+                .args(backend.flags())
+                .arg(format!("--user-data-dir={}", profile.display()))
+                .arg(url)
+                .stdout(Stdio::null()),
+            &chromium.display().to_string(),
+        );
+        match process {
+            Ok(process) => Ok(Chromium { process, profile }),
+            Err(e) => {
+                remove_profile_dir(&profile);
+                Err(e)
             }
-        });
-        Ok(Browser {
-            child,
-            stderr,
-            reader: Some(reader),
-            profile,
-        })
+        }
     }
 
     /// Whether Chromium has exited (it should not, before the page is done).
     pub fn exited(&mut self) -> Option<std::process::ExitStatus> {
-        self.child.try_wait().ok().flatten()
+        self.process.exited()
     }
 
     /// Stop Chromium and return everything it wrote to stderr.
     pub fn stop(mut self) -> Vec<String> {
-        self.kill();
-        if let Some(r) = self.reader.take() {
-            r.join().ok();
-        }
-        std::mem::take(&mut *self.stderr.lock().expect("stderr lines"))
-    }
-
-    fn kill(&mut self) {
-        // Its zygote, GPU and renderer processes exit with it.
-        self.child.kill().ok();
-        self.child.wait().ok();
+        self.process.stop(Duration::ZERO)
     }
 }
 
-impl Drop for Browser {
+impl Drop for Chromium {
     fn drop(&mut self) {
-        self.kill();
-        // Its child processes may still be writing to the profile for a moment after it died.
-        for _ in 0..20 {
-            if std::fs::remove_dir_all(&self.profile).is_ok() || !self.profile.exists() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(100));
-        }
+        self.process.stop(Duration::ZERO);
+        remove_profile_dir(&self.profile);
     }
-}
-
-/// A new, empty `--user-data-dir` (Chromium's profile) in the temporary folder.
-fn fresh_profile_dir() -> Result<PathBuf> {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_nanos())
-        .unwrap_or(0);
-    let dir =
-        std::env::temp_dir().join(format!("portloss-chromium-{}-{nanos}", std::process::id()));
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("cannot create Chromium's profile folder {}", dir.display()))?;
-    Ok(dir)
 }
 
 #[cfg(test)]

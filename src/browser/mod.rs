@@ -1,13 +1,17 @@
 //! Replaying a run's trace in a real browser (`portloss browser-check`) and reading a browser's
-//! WebGL 1 capabilities (`browser-check --caps`).
+//! WebGL 1 capabilities (`browser-check --caps`), in Chromium or Firefox.
 //!
 //! [`server`] serves the page kept in `browser/` and the trace folder on 127.0.0.1 and receives
-//! the page's results; [`chromium`] starts headless Chromium on it, kept off the network, and
-//! collects what it logs about the page; [`compare`] compares each pass output the browser read
-//! back with the emulator's read-back stored in the trace.
+//! the page's results (any browser can use it); [`chromium`] starts headless Chromium on it and
+//! [`firefox`] Firefox under an Xvfb of its own, each kept off the network, collecting what the
+//! browser logs about the page; [`process`] holds what both need of their processes;
+//! [`compare`] compares each pass output the browser read back with the emulator's read-back
+//! stored in the trace.
 
 pub mod chromium;
 pub mod compare;
+pub mod firefox;
+pub mod process;
 pub mod server;
 
 use crate::output::StagedDir;
@@ -15,7 +19,7 @@ use crate::rig::run_folder::TRACE_DIR;
 use crate::scene::PassId;
 use crate::webgl1::trace::TraceFile;
 use anyhow::{Context, Result};
-use chromium::{Backend, Browser};
+use chromium::Backend;
 use compare::ViewComparison;
 use serde::{Deserialize, Serialize};
 use server::{Event, Server};
@@ -26,14 +30,134 @@ use std::time::{Duration, Instant};
 /// The issue's bar for a pass's agreement: FLIP mean at most this.
 pub const FLIP_MEAN_BAR: f64 = 0.01;
 
+/// Which browser shows the page.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Browser {
+    /// Headless Chromium, whose WebGL is ANGLE, on one of ANGLE's backends.
+    Chromium(Backend),
+    /// Firefox, whose WebGL is Gecko's on the desktop GL driver, under an Xvfb of portloss's own.
+    Firefox,
+}
+
+impl Browser {
+    /// `chromium` or `firefox`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Browser::Chromium(_) => "chromium",
+            Browser::Firefox => "firefox",
+        }
+    }
+
+    /// The folder of its read-backs below `browser/`: Chromium's backend, or `firefox`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Browser::Chromium(backend) => backend.name(),
+            Browser::Firefox => "firefox",
+        }
+    }
+
+    /// Chromium's ANGLE backend; None for Firefox, which has none.
+    pub fn backend(self) -> Option<Backend> {
+        match self {
+            Browser::Chromium(backend) => Some(backend),
+            Browser::Firefox => None,
+        }
+    }
+
+    /// Whether its WebGL draws with this machine's GL driver, so that what it computes is that
+    /// driver's as much as the browser's (SwiftShader is Chromium's own).
+    pub fn on_the_gl_driver(self) -> bool {
+        matches!(self, Browser::Chromium(Backend::GlesEgl) | Browser::Firefox)
+    }
+}
+
 /// How to run the browser.
 #[derive(Debug, Clone)]
 pub struct BrowserOptions {
-    /// Chromium's executable; None: looked up in PATH ([`chromium::locate`]).
-    pub chromium: Option<PathBuf>,
-    pub backend: Backend,
+    pub browser: Browser,
+    /// The browser's executable; None: looked up in PATH ([`chromium::locate`],
+    /// [`firefox::locate`]).
+    pub executable: Option<PathBuf>,
     /// How long the page may take before it counts as not running.
     pub timeout: Duration,
+}
+
+/// The browser as started, for the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct BrowserInfo {
+    /// `chromium` or `firefox`.
+    pub browser: &'static str,
+    /// What `EXECUTABLE --version` printed (e.g. `Mozilla Firefox 153.9.0esr`).
+    pub browser_version: String,
+    pub executable: String,
+    /// Chromium's ANGLE backend; absent for Firefox.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backend: Option<Backend>,
+}
+
+/// What a browser logged about the page.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct PageMessages {
+    /// Its console lines about the page (the page itself logs nothing, so each is the browser
+    /// speaking about it: WebGL's warnings, deprecations, GL errors ...): each one a defect.
+    pub warnings: Vec<String>,
+    /// What is caused by the replay's own machinery, not by the trace's calls (Chromium's GL
+    /// driver performance notes about the read-backs, Firefox's notice about the extension the
+    /// page's context description uses): listed, failing nothing.
+    pub notes: Vec<String>,
+}
+
+/// A started browser showing the page.
+enum Running {
+    Chromium(chromium::Chromium),
+    Firefox(firefox::Firefox),
+}
+
+impl Running {
+    fn exited(&mut self) -> Option<std::process::ExitStatus> {
+        match self {
+            Running::Chromium(b) => b.exited(),
+            Running::Firefox(b) => b.exited(),
+        }
+    }
+
+    /// Stop it and return everything it wrote to stderr.
+    fn stop(self) -> Vec<String> {
+        match self {
+            Running::Chromium(b) => b.stop(),
+            Running::Firefox(b) => b.stop(),
+        }
+    }
+}
+
+/// Find the browser of `opts`, read its version and start it on `url` of `server`.
+fn launch(opts: &BrowserOptions, server: &Server, query: &str) -> Result<(Running, BrowserInfo)> {
+    let exe = match opts.browser {
+        Browser::Chromium(_) => chromium::locate(opts.executable.as_deref())?,
+        Browser::Firefox => firefox::locate(opts.executable.as_deref())?,
+    };
+    let info = BrowserInfo {
+        browser: opts.browser.name(),
+        browser_version: process::version(&exe)?,
+        executable: exe.display().to_string(),
+        backend: opts.browser.backend(),
+    };
+    let url = server.page_url(query);
+    let running = match opts.browser {
+        Browser::Chromium(backend) => {
+            Running::Chromium(chromium::Chromium::launch(&exe, backend, &url)?)
+        }
+        Browser::Firefox => Running::Firefox(firefox::Firefox::launch(&exe, &url)?),
+    };
+    Ok((running, info))
+}
+
+/// What `browser` wrote to stderr about the page served from `server`.
+fn page_messages(browser: Browser, server: &Server, stderr: &[String]) -> PageMessages {
+    match browser {
+        Browser::Chromium(_) => chromium::page_messages(stderr),
+        Browser::Firefox => firefox::page_messages(stderr, &server.origin()),
+    }
 }
 
 /// A `getError` the browser reported after call `i`.
@@ -115,8 +239,9 @@ pub struct CheckReport {
     pub run: String,
     pub trace: String,
     pub tier: String,
-    pub backend: Backend,
-    pub chromium: String,
+    /// Which browser, its version and executable, and Chromium's backend.
+    #[serde(flatten)]
+    pub browser: BrowserInfo,
     #[serde(flatten)]
     pub outcome: Outcome,
     /// The browser's WebGL context (VERSION, RENDERER, ...), as the page read it.
@@ -125,21 +250,24 @@ pub struct CheckReport {
     pub calls_replayed: usize,
     pub webgl_errors: Vec<WebglError>,
     pub failures: Vec<Failure>,
-    /// What Chromium logged about the page (its console, GL errors): each a defect.
+    /// What the browser logged about the page (Chromium: its console and GL errors; Firefox:
+    /// the JavaScript warnings and errors it writes to stderr, WebGL's among them): each a
+    /// defect.
     pub console: Vec<String>,
-    /// The GL driver's performance notes, caused by the replay's own read-backs (not failures).
+    /// What it logged that the replay's own machinery causes ([`PageMessages::notes`]).
     pub console_notes: Vec<String>,
     pub flip_mean_bar: f64,
-    /// What to keep in mind reading the figures (e.g. the browser has fragment highp and the
-    /// tier has not).
+    /// What to keep in mind reading the figures (the browser has fragment highp and the tier
+    /// has not; the browser draws with this machine's GL driver).
     pub notes: Vec<String>,
     pub passes: Vec<PassRow>,
     /// The browser's final image (the first composite, or the shade pass) against the run's
     /// `webgl1/final.png`.
     pub final_image: Option<ViewComparison>,
-    /// Where the browser's read-backs are (`browser/<backend>/`, named as the references).
+    /// Where the browser's read-backs are (`browser/<label>/`, [`Browser::label`], named as the
+    /// references).
     pub read_backs: Option<String>,
-    /// The last lines Chromium wrote to stderr, when the page could not run.
+    /// The last lines the browser wrote to stderr, when the page could not run.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub stderr_tail: Vec<String>,
 }
@@ -169,18 +297,19 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
         );
     }
     let trace = TraceFile::read(&trace_dir)?;
-    let chromium = chromium::locate(opts.chromium.as_deref())?;
     let server = Server::start(Some(&trace_dir))?;
-    let url = server.page_url(&format!("trace={TRACE_DIR}/trace.json&report"));
-    let browser = Browser::launch(&chromium, opts.backend, &url)?;
-    let (done, results, stderr) = collect(&server, browser, opts.timeout);
-    let messages = chromium::page_messages(&stderr);
+    let (browser, info) = launch(
+        opts,
+        &server,
+        &format!("trace={TRACE_DIR}/trace.json&report"),
+    )?;
+    let (done, results, stderr) = collect(&server, browser, &info, opts.timeout);
+    let messages = page_messages(opts.browser, &server, &stderr);
     let mut report = CheckReport {
         run: run_dir.display().to_string(),
         trace: trace_dir.join("trace.json").display().to_string(),
         tier: trace.tier.clone(),
-        backend: opts.backend,
-        chromium: chromium.display().to_string(),
+        browser: info,
         outcome: Outcome::NoWebglErrors,
         context: serde_json::Value::Null,
         calls_in_trace: trace.calls.len(),
@@ -227,13 +356,27 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
             trace.tier
         ));
     }
+    if opts.browser.on_the_gl_driver() {
+        let renderer = ["UNMASKED_RENDERER_WEBGL", "RENDERER"]
+            .iter()
+            .find_map(|k| summary.context.get(*k).and_then(|v| v.as_str()))
+            .unwrap_or("a renderer the page could not name");
+        report.notes.push(format!(
+            "{} draws with this machine's GL driver ({renderer}): what it computes is that \
+             driver's as much as the browser's, so these figures hold for this driver",
+            match opts.browser {
+                Browser::Firefox => "Firefox",
+                Browser::Chromium(_) => "Chromium's ANGLE on gles-egl",
+            }
+        ));
+    }
     report.context = summary.context;
     report.calls_replayed = summary.calls;
     report.webgl_errors = summary.webgl_errors;
     report.failures = summary.failures;
     report.passes = compare_passes(&trace_dir, &trace, &results)?;
     report.final_image = compare_final(run_dir, &trace, &results)?;
-    report.read_backs = Some(write_read_backs(run_dir, opts.backend, &trace, &results)?);
+    report.read_backs = Some(write_read_backs(run_dir, opts.browser, &trace, &results)?);
     if !(report.webgl_errors.is_empty() && report.failures.is_empty() && report.console.is_empty())
     {
         report.outcome = Outcome::WebglErrors;
@@ -243,10 +386,12 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
 
 type Results = HashMap<(usize, usize), Vec<u8>>;
 
-/// Wait for the page: its read-backs, then its summary (or why none came), then stop Chromium.
+/// Wait for the page: its read-backs, then its summary (or why none came), then stop the
+/// browser.
 fn collect(
     server: &Server,
-    mut browser: Browser,
+    mut browser: Running,
+    info: &BrowserInfo,
     timeout: Duration,
 ) -> (Result<String, String>, Results, Vec<String>) {
     let start = Instant::now();
@@ -265,7 +410,8 @@ fn collect(
             None => {
                 if let Some(status) = browser.exited() {
                     break Err(format!(
-                        "Chromium exited ({status}) before the page finished"
+                        "{} exited ({status}) before the page finished",
+                        info.browser_version
                     ));
                 }
                 if start.elapsed() > timeout {
@@ -322,15 +468,15 @@ fn compare_passes(trace_dir: &Path, trace: &TraceFile, results: &Results) -> Res
     Ok(rows)
 }
 
-/// Keep the browser's read-backs as `run_dir/browser/<backend>/`, each under its reference's
-/// file name (`MMM-K.bin`), replacing that folder whole.
+/// Keep the browser's read-backs as `run_dir/browser/<label>/` ([`Browser::label`]), each under
+/// its reference's file name (`MMM-K.bin`), replacing that folder whole.
 fn write_read_backs(
     run_dir: &Path,
-    backend: Backend,
+    browser: Browser,
     trace: &TraceFile,
     results: &Results,
 ) -> Result<String> {
-    let rel = format!("browser/{}", backend.name());
+    let rel = format!("browser/{}", browser.label());
     let staged = StagedDir::new(&run_dir.join(&rel))?;
     for (mark, (_, _, _, outputs)) in trace.marks().enumerate() {
         for (k, out) in outputs.iter().enumerate() {
@@ -398,17 +544,17 @@ fn compare_final(
     )?))
 }
 
-/// This browser's WebGL 1 capabilities as the page reports them (`replay.html?caps`), as JSON.
-pub fn capabilities(opts: &BrowserOptions) -> Result<String> {
-    let chromium = chromium::locate(opts.chromium.as_deref())?;
+/// This browser's WebGL 1 capabilities as the page reports them (`replay.html?caps`), as JSON,
+/// and the browser that reported them.
+pub fn capabilities(opts: &BrowserOptions) -> Result<(String, BrowserInfo)> {
     let server = Server::start(None)?;
-    let mut browser = Browser::launch(&chromium, opts.backend, &server.page_url("caps&report"))?;
+    let (mut browser, info) = launch(opts, &server, "caps&report")?;
     let start = Instant::now();
     loop {
         match server.next_event(Duration::from_millis(200)) {
             Some(Event::Caps(json)) => {
                 browser.stop();
-                return Ok(json);
+                return Ok((json, info));
             }
             Some(Event::Done(json)) => {
                 let stderr = browser.stop();
@@ -420,7 +566,10 @@ pub fn capabilities(opts: &BrowserOptions) -> Result<String> {
             Some(Event::Result { .. }) => {}
             None => {
                 if let Some(status) = browser.exited() {
-                    anyhow::bail!("Chromium exited ({status}) before the page answered");
+                    anyhow::bail!(
+                        "{} exited ({status}) before the page answered",
+                        info.browser_version
+                    );
                 }
                 if start.elapsed() > opts.timeout {
                     anyhow::bail!(

@@ -72,6 +72,11 @@ impl Server {
         })
     }
 
+    /// Where the page comes from: `http://127.0.0.1:PORT/`.
+    pub fn origin(&self) -> String {
+        format!("http://{}/", self.addr)
+    }
+
     /// The page's URL with `query` (e.g. `trace=trace/trace.json&report`).
     pub fn page_url(&self, query: &str) -> String {
         format!("http://{}/replay.html?{query}", self.addr)

@@ -1,14 +1,15 @@
 //! `portloss browser-check RUN_DIR`: replay a run's trace (`run --trace`) in headless Chromium
-//! and compare each pass's output with the emulator's; a table on stdout and
-//! `RUN_DIR/browser-check.json`. Exit 0: no WebGL error or warning; 1: the browser reported
-//! some (gate defects); 2: the page could not run. `--caps FILE` instead writes the browser's
-//! WebGL 1 capabilities (the page's `?caps` JSON).
+//! or in Firefox (`--browser firefox`, under an Xvfb portloss starts) and compare each pass's
+//! output with the emulator's; a table on stdout and `RUN_DIR/browser-check.json`. Exit 0: no
+//! WebGL error or warning; 1: the browser reported some (gate defects); 2: the page could not
+//! run. `--caps FILE` instead writes the browser's WebGL 1 capabilities (the page's `?caps`
+//! JSON).
 
 use crate::browser::chromium::Backend;
 use crate::browser::compare::ViewComparison;
-use crate::browser::{self, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
+use crate::browser::{self, Browser, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
 use crate::output::write_file_atomically;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -18,12 +19,19 @@ pub struct BrowserCheckArgs {
     /// A run's output folder holding a trace (`portloss run --trace --out RUN_DIR`).
     #[arg(required_unless_present = "caps")]
     pub run_dir: Option<PathBuf>,
+    /// The browser that shows the page.
+    #[arg(long, value_enum, default_value_t = BrowserArg::Chromium)]
+    pub browser: BrowserArg,
     /// Chromium's executable (default: chromium, chromium-browser or google-chrome in PATH).
     #[arg(long, value_name = "PATH")]
     pub chromium: Option<PathBuf>,
-    /// Chromium's WebGL backend.
-    #[arg(long, value_enum, default_value_t = Backend::Swiftshader)]
-    pub backend: Backend,
+    /// Firefox's executable (default: firefox-esr or firefox in PATH).
+    #[arg(long, value_name = "PATH")]
+    pub firefox: Option<PathBuf>,
+    /// Chromium's WebGL backend (default swiftshader); Chromium's only: refused with
+    /// --browser firefox.
+    #[arg(long, value_enum)]
+    pub backend: Option<Backend>,
     /// Seconds the page may take before it counts as not running.
     #[arg(long, default_value_t = 300, value_name = "SECONDS")]
     pub timeout: u64,
@@ -35,16 +43,64 @@ pub struct BrowserCheckArgs {
     pub caps: Option<PathBuf>,
 }
 
-pub fn execute(args: &BrowserCheckArgs) -> Result<ExitCode> {
-    let opts = BrowserOptions {
-        chromium: args.chromium.clone(),
-        backend: args.backend,
-        timeout: Duration::from_secs(args.timeout),
+/// `--browser`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BrowserArg {
+    /// Headless Chromium: WebGL by ANGLE, on the --backend
+    Chromium,
+    /// Firefox under an Xvfb portloss starts: Gecko's WebGL on the desktop GL driver (Mesa
+    /// llvmpipe here)
+    Firefox,
+}
+
+/// The browser options of `args`, refusing the other browser's flags.
+fn options(args: &BrowserCheckArgs) -> Result<BrowserOptions> {
+    let (browser, executable) = match args.browser {
+        BrowserArg::Chromium => {
+            if let Some(p) = &args.firefox {
+                bail!(
+                    "--firefox {} names Firefox's executable, and the browser is Chromium: add \
+                     --browser firefox, or name Chromium's with --chromium PATH",
+                    p.display()
+                );
+            }
+            (
+                Browser::Chromium(args.backend.unwrap_or(Backend::Swiftshader)),
+                args.chromium.clone(),
+            )
+        }
+        BrowserArg::Firefox => {
+            if let Some(b) = args.backend {
+                bail!(
+                    "--backend {} is Chromium's (which of ANGLE's backends its WebGL runs on); \
+                     Firefox has none — its WebGL draws with the desktop GL driver under Xvfb — \
+                     so leave --backend out with --browser firefox",
+                    b.name()
+                );
+            }
+            if let Some(p) = &args.chromium {
+                bail!(
+                    "--chromium {} names Chromium's executable, and the browser is Firefox: \
+                     name Firefox's with --firefox PATH",
+                    p.display()
+                );
+            }
+            (Browser::Firefox, args.firefox.clone())
+        }
     };
+    Ok(BrowserOptions {
+        browser,
+        executable,
+        timeout: Duration::from_secs(args.timeout),
+    })
+}
+
+pub fn execute(args: &BrowserCheckArgs) -> Result<ExitCode> {
+    let opts = options(args)?;
     if let Some(file) = &args.caps {
-        let json = browser::capabilities(&opts)?;
+        let (json, info) = browser::capabilities(&opts)?;
         write_file_atomically(file, json.as_bytes())?;
-        println!("wrote {} ({} backend)", file.display(), args.backend.name());
+        println!("wrote {} ({})", file.display(), browser_words(&info));
         return Ok(ExitCode::SUCCESS);
     }
     let run_dir = args
@@ -67,6 +123,14 @@ pub fn execute(args: &BrowserCheckArgs) -> Result<ExitCode> {
         Outcome::WebglErrors => ExitCode::from(1),
         Outcome::PageCouldNotRun { .. } => ExitCode::from(2),
     })
+}
+
+/// `Chromium 156.0… (backend swiftshader)` or `Mozilla Firefox 153.9.0esr (under Xvfb)`.
+fn browser_words(info: &browser::BrowserInfo) -> String {
+    match info.backend {
+        Some(b) => format!("{}, backend {}", info.browser_version, b.name()),
+        None => format!("{}, under Xvfb", info.browser_version),
+    }
 }
 
 fn renderer(report: &CheckReport) -> String {
@@ -92,16 +156,16 @@ fn figures(f: &ViewComparison) -> String {
 
 fn print_report(report: &CheckReport) {
     println!(
-        "browser-check {} (tier {}) in Chromium, backend {}: {}",
+        "browser-check {} (tier {}) in {}: {}",
         report.run,
         report.tier,
-        report.backend.name(),
+        browser_words(&report.browser),
         renderer(report)
     );
     if let Outcome::PageCouldNotRun { reason } = &report.outcome {
         println!("THE PAGE COULD NOT RUN: {reason}");
         for line in &report.stderr_tail {
-            println!("  chromium: {line}");
+            println!("  {}: {line}", report.browser.browser);
         }
         return;
     }
@@ -122,7 +186,7 @@ fn print_report(report: &CheckReport) {
         println!("note: {note}");
     }
     for note in &report.console_notes {
-        println!("  (driver note, from the replay's read-backs, not a failure: {note})");
+        println!("  (console note, from the replay's own machinery, not a failure: {note})");
     }
     println!();
     println!(

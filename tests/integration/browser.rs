@@ -6,9 +6,9 @@
 //! The tests that start Chromium are compiled as ignored, with the reason, where build.rs found
 //! no Chromium (`cfg(portloss_no_chromium)`; `bash scripts/setup.sh` installs it).
 
-use portloss::browser::chromium::{Backend, Browser};
+use portloss::browser::chromium::{Backend, Chromium};
 use portloss::browser::server::{Event, Server};
-use portloss::browser::{check, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
+use portloss::browser::{check, Browser, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
 use portloss::cli::run::{run, RunOptions};
 use portloss::context::Headless;
 use portloss::passes::PassId;
@@ -25,7 +25,7 @@ use std::process::Command;
 use std::time::Duration;
 
 /// A webgl1-only traced run of `scene` at `width`×`height`, one warm-up and one measured frame.
-fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
+pub(super) fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
     let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
         profile: ProfileChoice::Webgl1,
@@ -46,14 +46,14 @@ fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height: u32) {
 
 fn options(backend: Backend) -> BrowserOptions {
     BrowserOptions {
-        chromium: None,
-        backend,
+        browser: Browser::Chromium(backend),
+        executable: None,
         timeout: Duration::from_secs(300),
     }
 }
 
 /// The pass marks of a frame of an AO scene: the geometry pass, then per method its four passes.
-fn expected_marks(methods: &[&str]) -> Vec<(PassId, Option<String>)> {
+pub(super) fn expected_marks(methods: &[&str]) -> Vec<(PassId, Option<String>)> {
     let mut v = vec![(PassId::Geometry, None)];
     for m in methods {
         let method = match *m {
@@ -305,7 +305,7 @@ fn trace_needs_the_webgl1_profile() {
 }
 
 /// The report's pass rows that are over the bar, as `label view FLIP` strings.
-fn over_bar(report: &CheckReport) -> Vec<String> {
+pub(super) fn over_bar(report: &CheckReport) -> Vec<String> {
     report
         .over_bar()
         .iter()
@@ -416,7 +416,7 @@ fn on_chromium_over_this_mesa_the_replay_differs_only_by_mesas_fp16_stores() {
 }
 
 /// `trace.json` of `dir` with `edit` applied to its list of calls (renumbered after).
-fn edit_trace(dir: &Path, edit: impl FnOnce(&mut Vec<serde_json::Value>)) {
+pub(super) fn edit_trace(dir: &Path, edit: impl FnOnce(&mut Vec<serde_json::Value>)) {
     let path = dir.join("trace/trace.json");
     let mut trace: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -573,7 +573,7 @@ fn the_page_refuses_calls_it_does_not_know_even_prototype_names() {
     std::fs::write(trace.join("trace.json"), json.to_string()).unwrap();
     let server = Server::start(Some(&trace)).unwrap();
     let chromium = portloss::browser::chromium::locate(None).unwrap();
-    let browser = Browser::launch(
+    let browser = Chromium::launch(
         &chromium,
         Backend::Swiftshader,
         &server.page_url("trace=trace/trace.json&report"),

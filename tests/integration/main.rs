@@ -10,6 +10,7 @@ mod ao;
 mod browser;
 mod cli;
 mod faults;
+mod firefox;
 mod fuzz;
 mod layers;
 mod properties;
