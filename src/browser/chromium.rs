@@ -118,6 +118,8 @@ impl Chromium {
                 .arg(url)
                 .stdout(Stdio::null()),
             &chromium.display().to_string(),
+            // Its profile is thrown away: nothing to shut down cleanly.
+            Duration::ZERO,
         );
         match process {
             Ok(process) => Ok(Chromium { process, profile }),
@@ -135,13 +137,13 @@ impl Chromium {
 
     /// Stop Chromium and return everything it wrote to stderr.
     pub fn stop(mut self) -> Vec<String> {
-        self.process.stop(Duration::ZERO)
+        self.process.stop()
     }
 }
 
 impl Drop for Chromium {
     fn drop(&mut self) {
-        self.process.stop(Duration::ZERO);
+        self.process.stop();
         remove_profile_dir(&self.profile);
     }
 }

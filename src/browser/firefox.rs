@@ -172,7 +172,7 @@ pub fn page_messages(stderr: &[String], origin: &str) -> PageMessages {
     out
 }
 
-/// Xvfb on a display of its own choosing; stopped when dropped.
+/// Xvfb on a display of its own choosing; stopped (SIGTERM first) when dropped.
 struct Xvfb {
     process: Process,
     display: u32,
@@ -190,6 +190,8 @@ impl Xvfb {
         let mut process = Process::spawn(
             Command::new(&exe).args(XVFB_ARGS).stdout(Stdio::piped()),
             &exe.display().to_string(),
+            // SIGTERM first: Xvfb removes its lock file and socket on it.
+            Duration::from_secs(2),
         )?;
         let stdout = process.take_stdout().expect("stdout is piped");
         let (tx, rx) = std::sync::mpsc::channel();
@@ -199,7 +201,7 @@ impl Xvfb {
             tx.send(read.map(|_| line)).ok();
         });
         let failed = |process: &mut Process, why: String| -> anyhow::Error {
-            let stderr = process.stop(Duration::ZERO);
+            let stderr = process.stop();
             anyhow::anyhow!(
                 "Xvfb ({}) did not start: {why}{}",
                 XVFB_ARGS.join(" "),
@@ -232,8 +234,7 @@ impl Xvfb {
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        // SIGTERM first: Xvfb removes its lock file and socket on it.
-        self.process.stop(Duration::from_secs(2));
+        self.process.stop();
     }
 }
 
@@ -269,6 +270,8 @@ impl Firefox {
                         // Its stdout is its own scripts' console, nothing about the page.
                         .stdout(Stdio::null()),
                     &firefox.display().to_string(),
+                    // Its profile is thrown away: nothing to shut down cleanly.
+                    Duration::ZERO,
                 )
             });
         match started {
@@ -296,14 +299,13 @@ impl Firefox {
 
     /// Stop Firefox and return everything it wrote to stderr.
     pub fn stop(mut self) -> Vec<String> {
-        // Its profile is thrown away: nothing to shut down cleanly.
-        self.process.stop(Duration::ZERO)
+        self.process.stop()
     }
 }
 
 impl Drop for Firefox {
     fn drop(&mut self) {
-        self.process.stop(Duration::ZERO);
+        self.process.stop();
         remove_profile_dir(&self.profile);
     }
 }

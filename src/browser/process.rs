@@ -13,15 +13,21 @@ use std::time::{Duration, Instant};
 
 const SIGKILL: i32 = 9;
 const SIGTERM: i32 = 15;
+const PR_SET_PDEATHSIG: i32 = 1;
 
+// std links the C library already, and has no call for a process group or a parent's death.
 extern "C" {
-    // POSIX kill(2); std links the C library already, and std has no call for a process group.
+    /// kill(2).
     fn kill(pid: i32, sig: i32) -> i32;
+    /// prctl(2), Linux.
+    fn prctl(option: i32, ...) -> i32;
 }
 
 /// A started process group: its leader, and what the group writes to the leader's stderr.
 pub struct Process {
     child: Child,
+    /// How long it may take to end on SIGTERM before SIGKILL; zero: SIGKILL at once.
+    grace: Duration,
     stderr: Arc<Mutex<Vec<String>>>,
     reader: Option<JoinHandle<()>>,
     /// Whether the group has been signalled and the leader waited for.
@@ -30,9 +36,21 @@ pub struct Process {
 
 impl Process {
     /// Spawn `cmd` as the leader of a new process group, stdin closed and stderr collected;
-    /// `name` says what failed to start (its stdout is whatever `cmd` set).
-    pub fn spawn(cmd: &mut Command, name: &str) -> Result<Process> {
+    /// `name` says what failed to start (its stdout is whatever `cmd` set). Stopping it gives it
+    /// `grace` to end on SIGTERM (zero: SIGKILL at once). Outside portloss's group a Ctrl-C no
+    /// longer reaches it, so the leader also gets that signal when portloss dies without
+    /// stopping it (a browser's own processes end with it: they lose their parent).
+    pub fn spawn(cmd: &mut Command, name: &str, grace: Duration) -> Result<Process> {
         use std::os::unix::process::CommandExt;
+        let on_death = if grace.is_zero() { SIGKILL } else { SIGTERM };
+        // SAFETY: between fork and exec the closure makes one system call (async-signal-safe),
+        // touching no memory of the parent.
+        let cmd = unsafe {
+            cmd.pre_exec(move || {
+                prctl(PR_SET_PDEATHSIG, on_death as std::ffi::c_ulong);
+                Ok(())
+            })
+        };
         let mut child = cmd
             .stdin(Stdio::null())
             .stderr(Stdio::piped())
@@ -49,6 +67,7 @@ impl Process {
         });
         Ok(Process {
             child,
+            grace,
             stderr,
             reader: Some(reader),
             stopped: false,
@@ -65,10 +84,10 @@ impl Process {
         self.child.try_wait().ok().flatten()
     }
 
-    /// Stop the group (SIGTERM, then SIGKILL for what is left after `grace`; straight SIGKILL
-    /// for a zero `grace`) and return everything written to stderr.
-    pub fn stop(&mut self, grace: Duration) -> Vec<String> {
-        self.signal_and_wait(grace);
+    /// Stop the group (SIGTERM, then SIGKILL for what is left after its grace; straight
+    /// SIGKILL for none) and return everything written to stderr.
+    pub fn stop(&mut self) -> Vec<String> {
+        self.signal_and_wait();
         if let Some(r) = self.reader.take() {
             // The pipe closes when the last process of the group holding it has died.
             r.join().ok();
@@ -76,7 +95,8 @@ impl Process {
         std::mem::take(&mut *self.stderr.lock().expect("stderr lines"))
     }
 
-    fn signal_and_wait(&mut self, grace: Duration) {
+    fn signal_and_wait(&mut self) {
+        let grace = self.grace;
         if self.stopped {
             return;
         }
@@ -102,7 +122,7 @@ impl Process {
 
 impl Drop for Process {
     fn drop(&mut self) {
-        self.signal_and_wait(Duration::ZERO);
+        self.signal_and_wait();
     }
 }
 
@@ -173,7 +193,12 @@ mod tests {
             "sleep 300 & echo $! > {}; echo started >&2; wait",
             pidfile.display()
         );
-        let mut p = Process::spawn(Command::new("sh").args(["-c", &script]), "sh").unwrap();
+        let mut p = Process::spawn(
+            Command::new("sh").args(["-c", &script]),
+            "sh",
+            Duration::from_millis(500),
+        )
+        .unwrap();
         let start = Instant::now();
         while !pidfile.is_file() || std::fs::read_to_string(&pidfile).unwrap().trim().is_empty() {
             assert!(start.elapsed() < Duration::from_secs(10), "no grandchild");
@@ -184,7 +209,7 @@ mod tests {
             .trim()
             .parse()
             .unwrap();
-        let lines = p.stop(Duration::from_millis(500));
+        let lines = p.stop();
         assert_eq!(lines, ["started"]);
         // The grandchild is gone (or a zombie awaiting init) soon after its group was killed:
         // a killed process may still be exiting when kill(2) returns.
