@@ -130,7 +130,7 @@ impl Running {
     }
 }
 
-/// Find the browser of `opts`, read its version and start it on `url` of `server`.
+/// Find the browser of `opts`, read its version and start it on `server`'s page with `query`.
 fn launch(opts: &BrowserOptions, server: &Server, query: &str) -> Result<(Running, BrowserInfo)> {
     let exe = match opts.browser {
         Browser::Chromium(_) => chromium::locate(opts.executable.as_deref())?,
