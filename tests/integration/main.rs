@@ -11,6 +11,7 @@ mod browser;
 mod cli;
 mod exec;
 mod faults;
+mod firefox;
 mod fuzz;
 mod layers;
 mod properties;
