@@ -3,7 +3,9 @@
 //
 // With &report, results go back to the page's own server (portloss browser-check): each pass
 // output's read-back as POST result/<mark>/<output> (raw bytes), then POST done (JSON), or
-// POST caps (JSON). Nothing from the trace is ever put into the page as HTML: text only.
+// POST caps (JSON). With &inputs=emulator, each output is set to the emulator's read-back after
+// it is read, so that every pass runs on the emulator's inputs: what it differs by then is its
+// own shading. Nothing from the trace is ever put into the page as HTML: text only.
 'use strict';
 
 (function () {
@@ -13,6 +15,7 @@
   const CAPS_VERSION = 2;
   const params = new URLSearchParams(location.search);
   const reporting = params.has('report');
+  const emulatorInputs = params.get('inputs') === 'emulator';
 
   function status(text) {
     document.getElementById('status').textContent = text;
@@ -225,6 +228,8 @@
         outputs: [],
       };
       this.marks = 0;
+      // Framebuffer id -> the texture id at its COLOR_ATTACHMENT0 (what readPixels reads).
+      this.colorTexture = new Map();
     }
 
     // The object of `kind` with trace id `id` (null stays null).
@@ -305,8 +310,22 @@
         gl.readPixels(0, 0, w, h, gl.RGBA, o.type === gl.FLOAT ? gl.FLOAT : gl.UNSIGNED_BYTE, px);
         this.result.outputs.push({ mark: mark, output: k, i: c.i, pass: c.pass, bytes: px.byteLength });
         if (reporting) await post('result/' + mark + '/' + k, px, 'application/octet-stream');
+        if (emulatorInputs) await this.setToReference(gl, o, w, h, px.byteLength);
       }
       gl.bindFramebuffer(gl.FRAMEBUFFER, bound);
+    }
+
+    // Replace an output's texels with the emulator's read-back (rows bottom-up, as read).
+    async setToReference(gl, o, w, h, bytes) {
+      if (typeof o.reference !== 'string') throw new Error('an output without a reference');
+      const id = this.colorTexture.get(integer(o.framebuffer, 'framebuffer id'));
+      if (id === undefined) throw new Error('framebuffer ' + o.framebuffer + ' has no texture at COLOR_ATTACHMENT0');
+      const data = await this.bytes({ file: o.reference, bytes: bytes });
+      const bound = gl.getParameter(gl.TEXTURE_BINDING_2D);
+      gl.bindTexture(gl.TEXTURE_2D, this.get('texture', id));
+      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, gl.RGBA, o.type === gl.FLOAT ? gl.FLOAT : gl.UNSIGNED_BYTE,
+        o.type === gl.FLOAT ? new Float32Array(data) : new Uint8Array(data));
+      gl.bindTexture(gl.TEXTURE_2D, bound);
     }
   }
 
@@ -356,6 +375,12 @@
     framebufferTexture2D(gl, c) {
       gl.framebufferTexture2D(c.target, c.attachment, c.textarget, this.get('texture', c.texture),
         c.level);
+      if (c.attachment === gl.COLOR_ATTACHMENT0) {
+        const fb = gl.getParameter(gl.FRAMEBUFFER_BINDING);
+        for (const [id, object] of this.objects.framebuffer) {
+          if (object === fb) this.colorTexture.set(id, c.texture);
+        }
+      }
     },
     checkFramebufferStatus(gl, c) {
       const s = gl.checkFramebufferStatus(c.target);

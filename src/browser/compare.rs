@@ -18,6 +18,7 @@
 //! colours and AO in [0, 1]) over pixels finite in both; the non-finite counts are pixels with a
 //! NaN or ±Inf in a channel of the view.
 
+use crate::measure::coverage::Mask;
 use crate::measure::image_diff::Image;
 use crate::measure::metrics;
 use crate::passes::geometry::unpack_depth;
@@ -117,15 +118,77 @@ pub struct ViewComparison {
     pub max_abs: f64,
     pub nonfinite_emulator: usize,
     pub nonfinite_browser: usize,
+    /// Coverage apart from shading; absent where the frame has no G-buffer to tell surfaces by
+    /// (the final PNG, a trace without a geometry mark).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<CoverageSplit>,
 }
 
-/// Compare `browser` with `reference` (RGBA values, rows bottom-up, `width`×`height`) as `view`.
+impl ViewComparison {
+    /// Over its bar: where coverage is told apart, the pass's own shading FLIP mean (or, without
+    /// the replay on the emulator's inputs, the one outside the reach) over
+    /// [`super::SHADING_FLIP_MEAN_BAR`], never when no pixel is left to judge; else the whole
+    /// image's over [`super::FLIP_MEAN_BAR`].
+    pub fn over_bar(&self) -> bool {
+        match &self.coverage {
+            Some(c) => c
+                .shading
+                .as_ref()
+                .or(c.outside_reach.as_ref())
+                .is_some_and(|s| s.flip_mean > super::SHADING_FLIP_MEAN_BAR),
+            None => self.flip_mean > super::FLIP_MEAN_BAR,
+        }
+    }
+}
+
+/// A view's pixels split into those a coverage difference reaches and the rest, and the pass's
+/// own shading (module documentation).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CoverageSplit {
+    /// Pixels where the two G-buffers of the frame show different surfaces (the same in every
+    /// row of one frame), and their share of the image.
+    pub surfaces_differ: usize,
+    pub surfaces_differ_share: f64,
+    /// Pixels whose result the pass reads from such a pixel (through its footprint and those of
+    /// the passes before it; the pixels themselves included), and their share.
+    pub reached: usize,
+    pub reached_share: f64,
+    /// The replay's figures over the pixels not reached (None when none is left).
+    pub outside_reach: Option<ShadingFigures>,
+    /// The pass's own shading: the browser's output with the pass on the emulator's inputs, over
+    /// the pixels where the pass itself draws the same surfaces (the geometry pass: where they do
+    /// not differ; the full-screen passes: all). None without that replay.
+    pub shading: Option<ShadingFigures>,
+}
+
+/// What tells coverage apart in one view (rows bottom-up, as the read-backs).
+#[derive(Debug, Clone, Copy)]
+pub struct CoverageInput<'a> {
+    pub differ: &'a Mask,
+    pub reached: &'a Mask,
+    /// The browser's read-back with the pass on the emulator's inputs, and the pixels to leave
+    /// out of it.
+    pub own: Option<(&'a [f32], &'a Mask)>,
+}
+
+/// FLIP and max abs over the pixels no coverage difference reaches.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShadingFigures {
+    pub pixels: usize,
+    pub flip_mean: f64,
+    pub flip_p99: f64,
+    pub max_abs: f64,
+}
+
+/// Compare `browser` with `reference` (RGBA values, rows bottom-up, `width`×`height`) as `view`;
+/// with `coverage`, also apart from coverage.
 pub fn compare_view(
     view: View,
     width: u32,
     height: u32,
     reference: &[f32],
     browser: &[f32],
+    coverage: Option<CoverageInput<'_>>,
 ) -> Result<ViewComparison> {
     let values =
         |rgba: &[f32]| -> Vec<Vec<f32>> { rgba.chunks_exact(4).map(|p| view.values(p)).collect() };
@@ -182,6 +245,29 @@ pub fn compare_view(
         }
     };
     let m = metrics::compare(&image(&r), &image(&b))?;
+    let coverage = match coverage {
+        None => None,
+        Some(c) => Some(CoverageSplit {
+            surfaces_differ: c.differ.count(),
+            surfaces_differ_share: c.differ.share(),
+            reached: c.reached.count(),
+            reached_share: c.reached.share(),
+            outside_reach: figures_over(&r, &b, &image, width, c.reached)?,
+            shading: match c.own {
+                None => None,
+                Some((own, leave_out)) => {
+                    if own.len() != reference.len() {
+                        bail!(
+                            "{} values of the replay on the emulator's inputs, {} expected",
+                            own.len(),
+                            reference.len()
+                        );
+                    }
+                    figures_over(&r, &values(own), &image, width, leave_out)?
+                }
+            },
+        }),
+    };
     Ok(ViewComparison {
         view,
         flip_mean: m.flip_mean,
@@ -189,7 +275,56 @@ pub fn compare_view(
         max_abs,
         nonfinite_emulator: bad_r,
         nonfinite_browser: bad_b,
+        coverage,
     })
+}
+
+/// The figures over the pixels not in `leave_out` (None when none is left). FLIP filters
+/// neighbourhoods, so it runs on the browser's image with the pixels left out set to the
+/// emulator's: they add no error to the pixels beside them. `r`, `b`: the view's values, rows
+/// bottom-up; `image` shows them (rows top-down).
+fn figures_over(
+    r: &[Vec<f32>],
+    b: &[Vec<f32>],
+    image: &dyn Fn(&[Vec<f32>]) -> Image,
+    width: u32,
+    leave_out: &Mask,
+) -> Result<Option<ShadingFigures>> {
+    let (w, n) = (width as usize, r.len());
+    if leave_out.set.len() != n || b.len() != n {
+        bail!(
+            "a coverage mask of {} pixels for a view of {n}",
+            leave_out.set.len()
+        );
+    }
+    let h = n / w.max(1);
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    let mut max_abs = 0.0f64;
+    let mut kept = Vec::with_capacity(n);
+    for (i, (pr, pb)) in r.iter().zip(b).enumerate() {
+        if leave_out.set[i] {
+            kept.push(pr.clone());
+            continue;
+        }
+        kept.push(pb.clone());
+        if finite(pr) && finite(pb) {
+            for (x, y) in pr.iter().zip(pb) {
+                max_abs = max_abs.max((*x as f64 - *y as f64).abs());
+            }
+        }
+    }
+    // Mask rows are bottom-up, image rows top-down.
+    let keep: Vec<bool> = (0..n)
+        .map(|k| !leave_out.set[(h - 1 - k / w) * w + k % w])
+        .collect();
+    Ok(
+        metrics::flip_over(&image(r), &image(&kept), &keep)?.map(|(mean, p99)| ShadingFigures {
+            pixels: n - leave_out.count(),
+            flip_mean: mean,
+            flip_p99: p99,
+            max_abs,
+        }),
+    )
 }
 
 #[cfg(test)]
@@ -223,18 +358,70 @@ mod tests {
         let reference: Vec<f32> = (0..w * h)
             .flat_map(|i| [0.0, 0.0, 1.0, 10.0 + i as f32])
             .collect();
-        let same = compare_view(View::GbufferDepth, w, h, &reference, &reference).unwrap();
+        let same = compare_view(View::GbufferDepth, w, h, &reference, &reference, None).unwrap();
         assert_eq!((same.flip_mean, same.max_abs), (0.0, 0.0));
         let mut other = reference.clone();
         other[3] += 50.0; // one depth far off
         other[7] = f32::NAN;
-        let d = compare_view(View::GbufferDepth, w, h, &reference, &other).unwrap();
+        let d = compare_view(View::GbufferDepth, w, h, &reference, &other, None).unwrap();
         assert!(d.flip_mean > 0.0, "{d:?}");
         assert_eq!(d.max_abs, 50.0);
         assert_eq!((d.nonfinite_emulator, d.nonfinite_browser), (0, 1));
         // The normals of the same pixels agree.
-        let n = compare_view(View::Normals, w, h, &reference, &other).unwrap();
+        let n = compare_view(View::Normals, w, h, &reference, &other, None).unwrap();
         assert_eq!(n.max_abs, 0.0);
+    }
+
+    #[test]
+    fn a_coverage_difference_stays_out_of_the_shading_figures_and_shading_stays_in() {
+        let (w, h) = (16, 8);
+        let reference: Vec<f32> = (0..w * h).flat_map(|_| [0.5, 0.5, 0.5, 1.0]).collect();
+        // The browser shows another surface at pixel (3, 2) (rows bottom-up), which reaches its
+        // right neighbour in this pass.
+        let mut browser = reference.clone();
+        let (at, beside) = (2 * w as usize + 3, 2 * w as usize + 4);
+        browser[at * 4] = 1.0;
+        browser[beside * 4] = 0.9;
+        let mut differ = Mask::empty(w, h);
+        differ.set[at] = true;
+        let mut reached = differ.clone();
+        reached.set[beside] = true;
+        let none = Mask::empty(w, h);
+        // On the emulator's inputs the pass itself differs a little elsewhere.
+        let mut own = reference.clone();
+        own[(5 * w as usize + 10) * 4 + 1] = 0.52;
+        let input = CoverageInput {
+            differ: &differ,
+            reached: &reached,
+            own: Some((&own, &none)),
+        };
+        let c = compare_view(View::Color, w, h, &reference, &browser, Some(input)).unwrap();
+        assert!(c.flip_mean > 0.0 && (c.max_abs - 0.5).abs() < 1e-6, "{c:?}");
+        let split = c.coverage.unwrap();
+        assert_eq!((split.surfaces_differ, split.reached), (1, 2));
+        assert_eq!(split.reached_share, 2.0 / (w * h) as f64);
+        let outside = split.outside_reach.unwrap();
+        assert_eq!(
+            (outside.pixels, outside.flip_mean, outside.max_abs),
+            ((w * h) as usize - 2, 0.0, 0.0)
+        );
+        let shading = split.shading.unwrap();
+        assert_eq!(shading.pixels, (w * h) as usize);
+        assert!(shading.flip_mean > 0.0 && (shading.max_abs - 0.02).abs() < 1e-6);
+        // Everything reached: no figures to give, and nothing judged by the bar.
+        let all = Mask {
+            width: w,
+            height: h,
+            set: vec![true; (w * h) as usize],
+        };
+        let input = CoverageInput {
+            differ: &differ,
+            reached: &all,
+            own: None,
+        };
+        let c = compare_view(View::Color, w, h, &reference, &browser, Some(input)).unwrap();
+        assert_eq!(c.coverage.as_ref().unwrap().outside_reach, None);
+        assert!(!c.over_bar());
     }
 
     #[test]

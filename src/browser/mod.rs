@@ -8,8 +8,10 @@
 
 pub mod chromium;
 pub mod compare;
+pub mod coverage;
 pub mod server;
 
+use crate::measure::coverage::Mask;
 use crate::output::StagedDir;
 use crate::rig::run_folder::TRACE_DIR;
 use crate::scene::PassId;
@@ -23,8 +25,13 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// The issue's bar for a pass's agreement: FLIP mean at most this.
+/// portloss's bar for agreeing images: FLIP mean at most this. `browser-check` judges a whole
+/// image by it only where it cannot tell coverage apart (no G-buffer of the frame).
 pub const FLIP_MEAN_BAR: f64 = 0.01;
+
+/// `browser-check`'s bar for a pass's shading: FLIP mean over the pixels no coverage difference
+/// reaches at most this. Coverage differences are reported as a count and a share, not judged.
+pub const SHADING_FLIP_MEAN_BAR: f64 = 0.001;
 
 /// How to run the browser.
 #[derive(Debug, Clone)]
@@ -130,6 +137,7 @@ pub struct CheckReport {
     /// The GL driver's performance notes, caused by the replay's own read-backs (not failures).
     pub console_notes: Vec<String>,
     pub flip_mean_bar: f64,
+    pub shading_flip_mean_bar: f64,
     /// What to keep in mind reading the figures (e.g. the browser has fragment highp and the
     /// tier has not).
     pub notes: Vec<String>,
@@ -145,15 +153,11 @@ pub struct CheckReport {
 }
 
 impl CheckReport {
-    /// Rows whose FLIP mean is over [`FLIP_MEAN_BAR`].
+    /// Rows over their bar ([`ViewComparison::over_bar`]).
     pub fn over_bar(&self) -> Vec<&PassRow> {
         self.passes
             .iter()
-            .filter(|r| {
-                r.figures
-                    .as_ref()
-                    .is_some_and(|f| f.flip_mean > FLIP_MEAN_BAR)
-            })
+            .filter(|r| r.figures.as_ref().is_some_and(ViewComparison::over_bar))
             .collect()
     }
 }
@@ -171,9 +175,12 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
     let trace = TraceFile::read(&trace_dir)?;
     let chromium = chromium::locate(opts.chromium.as_deref())?;
     let server = Server::start(Some(&trace_dir))?;
-    let url = server.page_url(&format!("trace={TRACE_DIR}/trace.json&report"));
-    let browser = Browser::launch(&chromium, opts.backend, &url)?;
-    let (done, results, stderr) = collect(&server, browser, opts.timeout);
+    let replay = |query: &str| -> Result<_> {
+        let url = server.page_url(&format!("trace={TRACE_DIR}/trace.json&report{query}"));
+        let browser = Browser::launch(&chromium, opts.backend, &url)?;
+        Ok(collect(&server, browser, opts.timeout))
+    };
+    let (done, results, stderr) = replay("")?;
     let messages = chromium::page_messages(&stderr);
     let mut report = CheckReport {
         run: run_dir.display().to_string(),
@@ -190,6 +197,7 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
         console: messages.warnings,
         console_notes: messages.notes,
         flip_mean_bar: FLIP_MEAN_BAR,
+        shading_flip_mean_bar: SHADING_FLIP_MEAN_BAR,
         notes: vec![],
         passes: vec![],
         final_image: None,
@@ -231,8 +239,37 @@ pub fn check(run_dir: &Path, opts: &BrowserOptions) -> Result<CheckReport> {
     report.calls_replayed = summary.calls;
     report.webgl_errors = summary.webgl_errors;
     report.failures = summary.failures;
-    report.passes = compare_passes(&trace_dir, &trace, &results)?;
-    report.final_image = compare_final(run_dir, &trace, &results)?;
+    // Again with every pass on the emulator's inputs: what each pass differs by then is its own.
+    let (own_done, own_results, _) = replay("&inputs=emulator")?;
+    let own = match own_done.map(|json| serde_json::from_str::<PageSummary>(&json)) {
+        Ok(Ok(s)) if s.fatal.is_none() && s.webgl_errors.is_empty() && s.failures.is_empty() => {
+            Some(own_results)
+        }
+        other => {
+            let why = match other {
+                Err(reason) => reason,
+                Ok(Ok(PageSummary {
+                    fatal: Some(reason),
+                    ..
+                })) => reason,
+                Ok(Ok(s)) => format!(
+                    "{} WebGL errors, {} failed calls (first: {:?})",
+                    s.webgl_errors.len(),
+                    s.failures.len(),
+                    s.failures.first().map(|f| &f.message)
+                ),
+                Ok(Err(e)) => format!("its summary is not what it should be: {e}"),
+            };
+            report.notes.push(format!(
+                "the replay on the emulator's inputs did not run through ({why}): no shading \
+                 figures of the passes' own"
+            ));
+            None
+        }
+    };
+    let (passes, reach) = compare_passes(&trace_dir, &trace, &results, own.as_ref())?;
+    report.passes = passes;
+    report.final_image = compare_final(run_dir, &trace, &results, own.as_ref(), &reach)?;
     report.read_backs = Some(write_read_backs(run_dir, opts.backend, &trace, &results)?);
     if !(report.webgl_errors.is_empty() && report.failures.is_empty() && report.console.is_empty())
     {
@@ -280,46 +317,150 @@ fn collect(
     (done, results, browser.stop())
 }
 
-fn compare_passes(trace_dir: &Path, trace: &TraceFile, results: &Results) -> Result<Vec<PassRow>> {
-    let mut rows = Vec::new();
-    for (mark, (i, pass, section, outputs)) in trace.marks().enumerate() {
+/// The rows, and per mark what [`frame_coverage`] found; `own`: the read-backs of the replay
+/// on the emulator's inputs.
+fn compare_passes(
+    trace_dir: &Path,
+    trace: &TraceFile,
+    results: &Results,
+    own: Option<&Results>,
+) -> Result<(Vec<PassRow>, Vec<Option<(Mask, Mask)>>)> {
+    // Every output as the emulator and the browser read it back (or why the browser's is not
+    // there), then the frame's coverage, then the figures.
+    let marks: Vec<_> = trace.marks().collect();
+    let mut decoded = Vec::with_capacity(marks.len());
+    for (mark, (_, _, _, outputs)) in marks.iter().enumerate() {
+        let mut per_output = Vec::with_capacity(outputs.len());
         for (k, out) in outputs.iter().enumerate() {
             let reference_file = trace_dir.join(&out.reference);
             let reference = std::fs::read(&reference_file)
                 .with_context(|| format!("cannot read {}", reference_file.display()))?;
             let reference = compare::decode(&reference, out.ty, out.width, out.height)
                 .with_context(|| reference_file.display().to_string())?;
+            let browser = match results.get(&(mark, k)) {
+                None => Err("the browser sent no read-back (see the failures)".to_string()),
+                Some(bytes) => compare::decode(bytes, out.ty, out.width, out.height)
+                    .map_err(|e| format!("the browser's read-back: {e}")),
+            };
+            per_output.push((reference, browser));
+        }
+        decoded.push(per_output);
+    }
+    let reach = frame_coverage(trace_dir, trace, &decoded)?;
+    let mut rows = Vec::new();
+    for (mark, (i, pass, section, outputs)) in marks.iter().enumerate() {
+        for (k, out) in outputs.iter().enumerate() {
             let row = |figures, missing| PassRow {
                 mark,
-                i,
-                pass: *pass,
+                i: *i,
+                pass: **pass,
                 section: section.map(str::to_string),
                 output: k,
                 figures,
                 missing,
             };
-            let Some(bytes) = results.get(&(mark, k)) else {
-                rows.push(row(
-                    None,
-                    Some("the browser sent no read-back (see the failures)".into()),
-                ));
-                continue;
-            };
-            let browser = match compare::decode(bytes, out.ty, out.width, out.height) {
+            let (reference, browser) = &decoded[mark][k];
+            let browser = match browser {
                 Ok(b) => b,
-                Err(e) => {
-                    rows.push(row(None, Some(format!("the browser's read-back: {e}"))));
+                Err(why) => {
+                    rows.push(row(None, Some(why.clone())));
                     continue;
                 }
             };
-            for view in compare::views(*pass, k, out.ty) {
-                let figures =
-                    compare::compare_view(view, out.width, out.height, &reference, &browser)?;
+            let own = own
+                .and_then(|o| o.get(&(mark, k)))
+                .map(|bytes| compare::decode(bytes, out.ty, out.width, out.height))
+                .transpose()
+                .context("the read-back of the replay on the emulator's inputs")?;
+            let none = Mask::empty(out.width, out.height);
+            let coverage = reach[mark]
+                .as_ref()
+                .map(|(differ, reached)| compare::CoverageInput {
+                    differ,
+                    reached,
+                    // The full-screen passes draw every pixel in both: on equal inputs they
+                    // cover alike.
+                    own: own.as_deref().map(|o| {
+                        (
+                            o,
+                            if **pass == PassId::Geometry {
+                                differ
+                            } else {
+                                &none
+                            },
+                        )
+                    }),
+                });
+            for view in compare::views(**pass, k, out.ty) {
+                let figures = compare::compare_view(
+                    view, out.width, out.height, reference, browser, coverage,
+                )?;
                 rows.push(row(Some(figures), None));
             }
         }
     }
-    Ok(rows)
+    Ok((rows, reach))
+}
+
+/// Per mark: the frame's surface differences and the pixels they reach in that pass's output
+/// (None before a geometry mark, or when the browser's G-buffer is missing). A pass reads what
+/// reached its inputs: the G-buffer's differences for the passes that read the G-buffer alone
+/// (geometry, linearize-depth, shade), else what reached the pass before it (an AO pass reads
+/// the linearized depth, the blur that AO, the composite the blurred AO and the G-buffer).
+type Decoded = Vec<Vec<(Vec<f32>, std::result::Result<Vec<f32>, String>)>>;
+
+fn frame_coverage(
+    trace_dir: &Path,
+    trace: &TraceFile,
+    decoded: &Decoded,
+) -> Result<Vec<Option<(Mask, Mask)>>> {
+    let settings = coverage::pass_settings(trace_dir, trace)?;
+    let mut out = Vec::with_capacity(decoded.len());
+    // The frame's differences and the emulator's depth; what reached the previous pass.
+    let mut frame: Option<(Mask, Vec<f32>)> = None;
+    let mut previous: Option<Mask> = None;
+    for (mark, (i, pass, _, outputs)) in trace.marks().enumerate() {
+        if *pass == PassId::Geometry {
+            frame = None;
+            previous = None;
+            let browser: Option<Vec<&[f32]>> = decoded[mark]
+                .iter()
+                .map(|(_, b)| b.as_ref().ok().map(Vec::as_slice))
+                .collect();
+            if let (Some(browser), Some(first)) = (browser, outputs.first()) {
+                let reference: Vec<&[f32]> =
+                    decoded[mark].iter().map(|(r, _)| r.as_slice()).collect();
+                let float = first.ty == glow::FLOAT;
+                let far = if float {
+                    1.0
+                } else {
+                    settings[mark]
+                        .uniform_f32("uFar")
+                        .with_context(|| format!("the trace's geometry pass at call {i}"))?
+                };
+                frame = Some(coverage::surfaces_differ(
+                    first.width,
+                    first.height,
+                    &reference,
+                    &browser,
+                    float,
+                    far,
+                )?);
+            }
+        }
+        let Some((differ, depth)) = &frame else {
+            out.push(None);
+            continue;
+        };
+        let input = match (pass, &previous) {
+            (PassId::Geometry | PassId::LinearizeDepth | PassId::Shade, _) | (_, None) => differ,
+            (_, Some(p)) => p,
+        };
+        let reached = coverage::footprint(*pass, &settings[mark], i)?.reach(input, depth)?;
+        previous = Some(reached.clone());
+        out.push(Some((differ.clone(), reached)));
+    }
+    Ok(out)
 }
 
 /// Keep the browser's read-backs as `run_dir/browser/<backend>/`, each under its reference's
@@ -353,6 +494,8 @@ fn compare_final(
     run_dir: &Path,
     trace: &TraceFile,
     results: &Results,
+    own: Option<&Results>,
+    reach: &[Option<(Mask, Mask)>],
 ) -> Result<Option<ViewComparison>> {
     let png = run_dir.join("webgl1/final.png");
     let Some((mark, out)) = trace
@@ -389,12 +532,24 @@ fn compare_final(
         .map(|&b| b as f32 / 255.0)
         .collect();
     let browser = compare::decode(browser, out.ty, out.width, out.height)?;
+    let own = own
+        .and_then(|o| o.get(&(mark, 0)))
+        .map(|bytes| compare::decode(bytes, out.ty, out.width, out.height))
+        .transpose()?;
+    let none = Mask::empty(out.width, out.height);
     Ok(Some(compare::compare_view(
         compare::View::Color,
         out.width,
         out.height,
         &reference,
         &browser,
+        reach[mark]
+            .as_ref()
+            .map(|(differ, reached)| compare::CoverageInput {
+                differ,
+                reached,
+                own: own.as_deref().map(|o| (o, &none)),
+            }),
     )?))
 }
 

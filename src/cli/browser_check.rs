@@ -5,8 +5,10 @@
 //! WebGL 1 capabilities (the page's `?caps` JSON).
 
 use crate::browser::chromium::Backend;
-use crate::browser::compare::ViewComparison;
-use crate::browser::{self, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
+use crate::browser::compare::{ShadingFigures, ViewComparison};
+use crate::browser::{
+    self, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR, SHADING_FLIP_MEAN_BAR,
+};
 use crate::output::write_file_atomically;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -90,6 +92,29 @@ fn figures(f: &ViewComparison) -> String {
     )
 }
 
+/// Coverage apart from shading: the surface differences and what they reach (count, share),
+/// then the figures over the other pixels.
+fn coverage_figures(f: &ViewComparison) -> Option<String> {
+    let c = f.coverage.as_ref()?;
+    let shading = |s: &Option<ShadingFigures>| match s {
+        Some(s) => format!(
+            "{:>7} {:>9.5} {:>9.5} {:>10.3e}",
+            s.pixels, s.flip_mean, s.flip_p99, s.max_abs
+        ),
+        None => format!("{:>7} {:>9} {:>9} {:>10}", 0, "-", "-", "-"),
+    };
+    Some(format!(
+        "{:<15} {:>6} {:>6.2}% {:>7} {:>6.2}% | {} | {}",
+        f.view.name(),
+        c.surfaces_differ,
+        100.0 * c.surfaces_differ_share,
+        c.reached,
+        100.0 * c.reached_share,
+        shading(&c.outside_reach),
+        shading(&c.shading)
+    ))
+}
+
 fn print_report(report: &CheckReport) {
     println!(
         "browser-check {} (tier {}) in Chromium, backend {}: {}",
@@ -145,9 +170,60 @@ fn print_report(report: &CheckReport) {
             figures(f)
         );
     }
+    let split: Vec<(String, String)> = report
+        .passes
+        .iter()
+        .filter_map(|r| Some((r.label(), r.output, r.figures.as_ref()?)))
+        .map(|(label, k, f)| (format!("{label:<26} {k:>3}"), f))
+        .chain(
+            report
+                .final_image
+                .iter()
+                .map(|f| (format!("{:<26} {:>3}", "final (webgl1/final.png)", ""), f)),
+        )
+        .filter_map(|(head, f)| Some((head, coverage_figures(f)?)))
+        .collect();
+    if !split.is_empty() {
+        println!(
+            "\ncoverage apart from shading: pixels where the G-buffers show different surfaces \
+             (depth or normal beyond one pixel's change), those the pass reaches from them \
+             (its footprint); the replay's figures outside the reach; the pass's own shading \
+             (on the emulator's inputs, over the pixels it draws alike)"
+        );
+        let figures = ["pixels", "FLIP mean", "FLIP p99", "max abs"];
+        println!(
+            "{:<26} {:>3} {:<15} {:>6} {:>7} {:>7} {:>7} | {:>7} {:>9} {:>9} {:>10} | {:>7} {:>9} \
+             {:>9} {:>10}",
+            "pass",
+            "out",
+            "view",
+            "differ",
+            "share",
+            "reached",
+            "share",
+            figures[0],
+            figures[1],
+            figures[2],
+            figures[3],
+            figures[0],
+            figures[1],
+            figures[2],
+            figures[3],
+        );
+        println!(
+            "{:<26} {:>3} {:<15} {:>31} | {:^39} | {:^39}",
+            "", "", "", "", "outside the reach", "own shading (the bar)"
+        );
+        for (head, line) in &split {
+            println!("{head} {line}");
+        }
+    }
     let over = report.over_bar();
     if over.is_empty() {
-        println!("\nevery pass within FLIP mean {FLIP_MEAN_BAR}");
+        println!(
+            "\nevery pass within shading FLIP mean {SHADING_FLIP_MEAN_BAR} (whole images without \
+             a G-buffer: FLIP mean {FLIP_MEAN_BAR})"
+        );
     } else {
         let names: Vec<String> = over
             .iter()
@@ -159,7 +235,11 @@ fn print_report(report: &CheckReport) {
                 )
             })
             .collect();
-        println!("\nover FLIP mean {FLIP_MEAN_BAR}: {}", names.join(", "));
+        println!(
+            "\nover shading FLIP mean {SHADING_FLIP_MEAN_BAR} (whole images without a G-buffer: \
+             FLIP mean {FLIP_MEAN_BAR}): {}",
+            names.join(", ")
+        );
     }
     if report.outcome == Outcome::WebglErrors {
         println!("\nTHE BROWSER REPORTED WEBGL ERRORS OR WARNINGS (each a gate defect):");

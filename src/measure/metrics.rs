@@ -274,6 +274,33 @@ pub fn compare(reference: &Image, test: &Image) -> Result<ErrorMetrics> {
     })
 }
 
+/// FLIP's mean and 99th percentile over the pixels where `keep` is true (rows top-down, as the
+/// images), the error map taken on the whole images; None when no pixel is kept.
+pub fn flip_over(reference: &Image, test: &Image, keep: &[bool]) -> Result<Option<(f64, f64)>> {
+    check_pair(reference, test)?;
+    if keep.len() != reference.pixel_count() {
+        bail!(
+            "flip_over: {} pixels to keep or not for a {}x{} image",
+            keep.len(),
+            reference.width,
+            reference.height
+        );
+    }
+    let (r, t) = sanitized_rgb(reference, test);
+    let map = flip_map(reference.width, reference.height, &r, &t).to_vec();
+    let kept: Vec<f32> = map
+        .iter()
+        .zip(keep)
+        .filter(|(_, k)| **k)
+        .map(|(e, _)| *e)
+        .collect();
+    if kept.is_empty() {
+        return Ok(None);
+    }
+    let mean = kept.iter().map(|&e| e as f64).sum::<f64>() / kept.len() as f64;
+    Ok(Some((mean, percentile(&kept, 0.99))))
+}
+
 /// [`compare`] of two single-channel buffers (AO) of `width`×`height`, rows top-down.
 pub fn compare_grey(
     width: u32,

@@ -2,6 +2,7 @@
 //! report ([`ao::AoComparison`], [`crate::rig::profile_diff::ProfileDiff`]).
 
 pub mod ao;
+pub mod coverage;
 pub mod image_diff;
 pub mod metrics;
 pub mod pareto;

@@ -14,6 +14,7 @@
 
 pub mod blur;
 pub mod composite;
+pub mod footprint;
 pub mod hbao;
 pub mod hbao_plus;
 pub mod linearize;
