@@ -8,7 +8,9 @@
 
 use portloss::browser::chromium::{Backend, Browser};
 use portloss::browser::server::{Event, Server};
-use portloss::browser::{check, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR};
+use portloss::browser::{
+    check, BrowserOptions, CheckReport, Outcome, FLIP_MEAN_BAR, SHADING_FLIP_MEAN_BAR,
+};
 use portloss::cli::run::{run, RunOptions};
 use portloss::context::Headless;
 use portloss::passes::PassId;
@@ -304,14 +306,22 @@ fn trace_needs_the_webgl1_profile() {
     assert!(e.contains("--trace") && e.contains("webgl1"), "{e}");
 }
 
-/// The report's pass rows that are over the bar, as `label view FLIP` strings.
+/// The report's pass rows that are over the bar, as `label view FLIP` strings (the whole
+/// image's, then the pass's own shading).
 fn over_bar(report: &CheckReport) -> Vec<String> {
     report
         .over_bar()
         .iter()
         .map(|r| {
             let f = r.figures.as_ref().unwrap();
-            format!("{} {} {:.4}", r.label(), f.view.name(), f.flip_mean)
+            let own = f.coverage.as_ref().and_then(|c| c.shading.as_ref());
+            format!(
+                "{} {} {:.4} (own {:?})",
+                r.label(),
+                f.view.name(),
+                f.flip_mean,
+                own.map(|s| s.flip_mean)
+            )
         })
         .collect()
 }
@@ -342,13 +352,19 @@ fn a_small_ao_run_replays_on_swiftshader_within_the_bar_without_webgl_errors() {
         report.passes.iter().all(|r| r.figures.is_some()),
         "{report:#?}"
     );
-    assert!(
-        over_bar(&report).is_empty(),
-        "over FLIP mean {FLIP_MEAN_BAR}: {:?}",
-        over_bar(&report)
-    );
+    // Whole images within portloss's bar; every pass after the geometry within the shading bar
+    // on the emulator's inputs. (The geometry pass's own figures hold the rasterizers' sub-pixel
+    // placement, which a curved blob at 160x90 shows more than hall does; the hall test below
+    // holds it to the shading bar.)
     for r in &report.passes {
         let f = r.figures.as_ref().unwrap();
+        assert!(f.flip_mean <= FLIP_MEAN_BAR, "{} {f:?}", r.label());
+        let own = f.coverage.as_ref().unwrap().shading.as_ref().unwrap();
+        assert!(
+            r.pass == PassId::Geometry || own.flip_mean <= SHADING_FLIP_MEAN_BAR,
+            "{} {own:?}",
+            r.label()
+        );
         assert_eq!(
             (f.nonfinite_emulator, f.nonfinite_browser),
             (0, 0),
@@ -413,6 +429,74 @@ fn on_chromium_over_this_mesa_the_replay_differs_only_by_mesas_fp16_stores() {
             );
         }
     }
+}
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn hall_on_swiftshader_tells_coverage_apart_and_every_pass_shades_within_the_bar() {
+    // SwiftShader and this machine's llvmpipe put some silhouette pixels on different surfaces;
+    // every later pass spreads them. Told apart, what is left of each pass is its own shading.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    traced_run(&out, "hall", "desktop", 320, 180);
+    let report = check(&out, &options(Backend::Swiftshader)).unwrap();
+    assert_eq!(report.outcome, Outcome::NoWebglErrors, "{report:#?}");
+    assert!(report.notes.is_empty(), "{:?}", report.notes);
+    let pixels = 320 * 180;
+    let mut whole_over = 0;
+    for r in &report.passes {
+        let f = r.figures.as_ref().unwrap();
+        let c = f
+            .coverage
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}", r.label()));
+        assert!(c.surfaces_differ > 0, "{}: {c:?}", r.label());
+        assert!(c.reached >= c.surfaces_differ, "{}: {c:?}", r.label());
+        assert_eq!(c.reached_share, c.reached as f64 / pixels as f64);
+        // The passes that read the G-buffer at the pixel alone reach nothing more; AO reads
+        // neighbourhoods.
+        match r.pass {
+            PassId::Geometry | PassId::LinearizeDepth => {
+                assert_eq!(c.reached, c.surfaces_differ, "{}", r.label())
+            }
+            PassId::Ssao | PassId::Hbao | PassId::HbaoPlus => {
+                assert!(c.reached > 10 * c.surfaces_differ, "{}: {c:?}", r.label())
+            }
+            _ => {}
+        }
+        let own = c.shading.as_ref().unwrap();
+        let drawn_alike = if r.pass == PassId::Geometry {
+            pixels - c.surfaces_differ
+        } else {
+            pixels
+        };
+        assert_eq!(own.pixels, drawn_alike, "{}", r.label());
+        assert!(
+            own.flip_mean <= SHADING_FLIP_MEAN_BAR,
+            "{} {}: own shading {own:?}",
+            r.label(),
+            f.view.name()
+        );
+        whole_over += usize::from(f.flip_mean > SHADING_FLIP_MEAN_BAR);
+    }
+    assert!(over_bar(&report).is_empty(), "{:?}", over_bar(&report));
+    // The whole images mix coverage in: most are over the bar the shading keeps.
+    assert!(whole_over > report.passes.len() / 2, "{whole_over}");
+    let json = serde_json::to_value(&report).unwrap();
+    assert_eq!(json["shading_flip_mean_bar"], SHADING_FLIP_MEAN_BAR);
+    let geometry = &json["passes"][0]["coverage"];
+    for field in [
+        "surfaces_differ",
+        "surfaces_differ_share",
+        "reached",
+        "reached_share",
+    ] {
+        assert!(geometry[field].is_number(), "{field}: {geometry}");
+    }
+    assert!(geometry["shading"]["flip_mean"].is_number(), "{geometry}");
 }
 
 /// `trace.json` of `dir` with `edit` applied to its list of calls (renumbered after).
