@@ -8,7 +8,7 @@ use super::{Progress, Rig, Under};
 use crate::measure::image_diff::Image;
 use crate::measure::timing::{frame_median, OutsideFrameTime, PassTime, PassTimer};
 use crate::passes::ao::{AoParams, AoPipeline};
-use crate::passes::geometry::{GBufferData, GeometryPass};
+use crate::passes::geometry::{GBufferData, GBufferLayout, GeometryPass};
 use crate::passes::shade::ShadePass;
 use crate::passes::{PassId, PassRecord};
 use crate::profile::Extension;
@@ -61,6 +61,8 @@ pub struct ProfileRun {
     pub times: Vec<PassTime>,
     pub final_image: Image,
     pub gbuffer: GBufferData,
+    /// Whether the G-buffer was RGBA8 (normals in 8 bits, depth packed).
+    pub gbuffer_packed: bool,
     /// One-off costs outside the frame: mesh upload, and webgl1's CPU tessellation.
     pub outside_frame: Vec<OutsideFrameTime>,
     /// One entry per AO method, in the requested order (empty: no AO).
@@ -220,6 +222,7 @@ fn read_back(
         (None, None) => bail!("no shade pass and no AO method: nothing makes the final image"),
     };
     let gbuffer = passes.geometry.read(gpu, setup.frame().far)?;
+    let gbuffer_packed = passes.geometry.layout == GBufferLayout::Rgba8Packed;
     let mut records: Vec<PassRecord> = scene.tess_record.iter().cloned().collect();
     records.push(passes.geometry.record(gpu, scene.gpu_mesh()));
     records.extend(passes.shade.as_ref().map(|s| s.record()));
@@ -237,6 +240,7 @@ fn read_back(
         times: timer.summary(),
         final_image,
         gbuffer,
+        gbuffer_packed,
         outside_frame,
         ao,
         trace: None,

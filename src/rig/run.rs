@@ -11,10 +11,11 @@ use super::render::{self, ProfileRun, RenderOptions};
 use super::scene::SceneSetup;
 use super::truth::{self, TruthInput, TruthOptions, TruthRun};
 use super::{OpenOptions, Progress, Recording, Rig, Under};
-use crate::faults::ThesisFaults;
+use crate::faults::{ThesisFault, ThesisFaults};
 use crate::measure::image_diff::ImageDiff;
 use crate::measure::{AoComparison, AoOutputs, AoReferences, TruthReferences};
-use crate::passes::ao::AoParams;
+use crate::passes::ao::footprint::Footprint;
+use crate::passes::ao::{AoParams, ViewUniforms};
 use crate::passes::geometry::GBufferData;
 use crate::passes::{self, PassNeeds, PassPlan};
 use crate::profile::{ProfileChoice, ProfileKind, Tier};
@@ -272,7 +273,11 @@ pub fn compare(
         .filter(|r| !r.under.profile().is_reference())
         .filter_map(|r| Some((gl4?, r)))
     {
-        let diff = ProfileDiff::new(frame_images(g), frame_images(r))?;
+        let diff = ProfileDiff::new(
+            frame_images(g),
+            frame_images(r),
+            &footprints_to_final(plan, args),
+        )?;
         differences.push((r.under.profile(), diff));
     }
     let start = if !args.truth.no_truth && !plan.ao_methods.is_empty() {
@@ -362,5 +367,38 @@ fn frame_images(r: &ProfileRun) -> FrameImages<'_> {
     FrameImages {
         final_image: &r.final_image,
         gbuffer: &r.gbuffer,
+        packed: r.gbuffer_packed,
     }
+}
+
+/// The footprints of the passes from the G-buffer to the final image: the shade pass, or the
+/// first AO method's pass, its blur and its composite, with the settings both profiles ran
+/// (the thesis' 4× radius taken where asked: the larger reach).
+fn footprints_to_final(plan: &RunPlan, args: &RunOptions) -> Vec<Footprint> {
+    let Some(method) = plan.ao_methods.first() else {
+        return vec![Footprint::Pixel];
+    };
+    let mut params = args.ao_params;
+    if args.faults().contains(ThesisFault::RadiusX4) {
+        params.radius *= 4.0;
+    }
+    let view = ViewUniforms::new(&plan.setup.frame(), &params);
+    let pass = match method {
+        AoMethod::Ssao => Footprint::Ssao {
+            proj_info: view.proj_info,
+            radius: params.radius,
+        },
+        AoMethod::Hbao | AoMethod::HbaoPlus => Footprint::Horizon {
+            radius_to_screen: view.radius_to_screen,
+            steps: params.hbao_steps,
+            cell: if *method == AoMethod::Hbao { 1 } else { 4 },
+        },
+    };
+    vec![
+        pass,
+        Footprint::Blur {
+            radius: params.blur_radius,
+        },
+        Footprint::Pixel,
+    ]
 }

@@ -16,7 +16,7 @@ use crate::passes::geometry::GBufferDiff;
 use crate::passes::{PassId, PassPlan, PassRecord};
 use crate::profile::{ProfileKind, Tier};
 use crate::rig::frames::FrameOptions;
-use crate::rig::profile_diff::ProfileDiff;
+use crate::rig::profile_diff::{FinalCoverage, ProfileDiff};
 use crate::rig::references::References;
 use crate::rig::render::{AoMethodRun, ProfileRun};
 use crate::rig::scene::SceneSetup;
@@ -165,6 +165,8 @@ struct DiffRecord {
     final_image: image_diff::ImageDiff,
     /// The geometry pass's G-buffer.
     geometry: GBufferDiff,
+    /// The final image apart from coverage (pixels showing other surfaces and what they reach).
+    coverage: FinalCoverage,
     heat_map: String,
     heat_map_full_scale: f32,
     /// The G-buffer's normals and depth images compared the same way.
@@ -224,6 +226,7 @@ fn diff_record(report: &RunReport<'_>, (profile, d): &(ProfileKind, ProfileDiff)
         compared: *profile,
         final_image: d.final_image.clone(),
         geometry: d.geometry.clone(),
+        coverage: d.coverage.clone(),
         heat_map: heat.final_image,
         heat_map_full_scale: HEAT_FULL_SCALE,
         normals_heat_map: heat.normals,
