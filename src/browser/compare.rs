@@ -17,6 +17,13 @@
 //! abs error is in the view's own units (depth in view-space units, or depth/far where packed;
 //! colours and AO in [0, 1]) over pixels finite in both; the non-finite counts are pixels with a
 //! NaN or ±Inf in a channel of the view.
+//!
+//! Apart from coverage ([`CoverageSplit`]): the count and share of the frame's pixels on
+//! different surfaces and of those the pass reaches from them ([`super::coverage`]), the same
+//! figures over the pixels not reached, and the pass's own shading: its output on the
+//! emulator's inputs over the pixels it draws alike. Pixels left out of a figure take the
+//! emulator's values before FLIP runs, so that FLIP's filters carry none of their error to the
+//! pixels kept.
 
 use crate::measure::coverage::Mask;
 use crate::measure::image_diff::Image;

@@ -4,7 +4,10 @@
 //! [`server`] serves the page kept in `browser/` and the trace folder on 127.0.0.1 and receives
 //! the page's results; [`chromium`] starts headless Chromium on it, kept off the network, and
 //! collects what it logs about the page; [`compare`] compares each pass output the browser read
-//! back with the emulator's read-back stored in the trace.
+//! back with the emulator's read-back stored in the trace, apart from coverage: [`coverage`]
+//! finds the pixels the two G-buffers show different surfaces at and what they reach in each
+//! pass, and a second replay with every output set to the emulator's read-back
+//! (`&inputs=emulator`) gives each pass's own shading.
 
 pub mod chromium;
 pub mod compare;
@@ -317,14 +320,17 @@ fn collect(
     (done, results, browser.stop())
 }
 
-/// The rows, and per mark what [`frame_coverage`] found; `own`: the read-backs of the replay
-/// on the emulator's inputs.
+/// Per mark: the frame's surface differences and what they reach in the mark's output.
+type Reach = Vec<Option<(Mask, Mask)>>;
+
+/// The rows, and what [`frame_coverage`] found; `own`: the read-backs of the replay on the
+/// emulator's inputs.
 fn compare_passes(
     trace_dir: &Path,
     trace: &TraceFile,
     results: &Results,
     own: Option<&Results>,
-) -> Result<(Vec<PassRow>, Vec<Option<(Mask, Mask)>>)> {
+) -> Result<(Vec<PassRow>, Reach)> {
     // Every output as the emulator and the browser read it back (or why the browser's is not
     // there), then the frame's coverage, then the figures.
     let marks: Vec<_> = trace.marks().collect();
@@ -402,18 +408,15 @@ fn compare_passes(
     Ok((rows, reach))
 }
 
+/// Per mark and output: the emulator's read-back, the browser's or why there is none.
+type Decoded = Vec<Vec<(Vec<f32>, std::result::Result<Vec<f32>, String>)>>;
+
 /// Per mark: the frame's surface differences and the pixels they reach in that pass's output
 /// (None before a geometry mark, or when the browser's G-buffer is missing). A pass reads what
 /// reached its inputs: the G-buffer's differences for the passes that read the G-buffer alone
 /// (geometry, linearize-depth, shade), else what reached the pass before it (an AO pass reads
 /// the linearized depth, the blur that AO, the composite the blurred AO and the G-buffer).
-type Decoded = Vec<Vec<(Vec<f32>, std::result::Result<Vec<f32>, String>)>>;
-
-fn frame_coverage(
-    trace_dir: &Path,
-    trace: &TraceFile,
-    decoded: &Decoded,
-) -> Result<Vec<Option<(Mask, Mask)>>> {
+fn frame_coverage(trace_dir: &Path, trace: &TraceFile, decoded: &Decoded) -> Result<Reach> {
     let settings = coverage::pass_settings(trace_dir, trace)?;
     let mut out = Vec::with_capacity(decoded.len());
     // The frame's differences and the emulator's depth; what reached the previous pass.

@@ -172,9 +172,7 @@ pub fn surfaces_differ(
             let (pa, pb) = (&a[i], &b[i]);
             let finite =
                 |s: &Surface| s.depth.is_finite() && s.normal.iter().all(|n| n.is_finite());
-            mask.set[i] = if !(finite(pa) && finite(pb)) {
-                true
-            } else if (pa.depth > 0.0) != (pb.depth > 0.0) {
+            mask.set[i] = if !(finite(pa) && finite(pb)) || (pa.depth > 0.0) != (pb.depth > 0.0) {
                 true
             } else if pa.depth <= 0.0 {
                 false
