@@ -237,7 +237,10 @@
       };
       this.marks = 0;
       // Framebuffer id -> the texture id at its COLOR_ATTACHMENT0 (what readPixels reads).
+      // Per framebuffer id: the texture id at its COLOR_ATTACHMENT0 and the layer (null: a 2D
+      // texture); per texture object: its internal format. For setToReference.
       this.colorTexture = new Map();
+      this.formats = new Map();
     }
 
     // The object of `kind` with trace id `id` (null stays null).
@@ -325,17 +328,65 @@
       gl.bindFramebuffer(gl.FRAMEBUFFER, bound);
     }
 
-    // Replace an output's texels with the emulator's read-back (rows bottom-up, as read).
+    // Replace an output's texels with the emulator's read-back (rows bottom-up, as read), in
+    // the texture (or array layer) at its COLOR_ATTACHMENT0, in that texture's own format.
     async setToReference(gl, o, w, h, bytes) {
       if (typeof o.reference !== 'string') throw new Error('an output without a reference');
-      const id = this.colorTexture.get(integer(o.framebuffer, 'framebuffer id'));
-      if (id === undefined) throw new Error('framebuffer ' + o.framebuffer + ' has no texture at COLOR_ATTACHMENT0');
-      const data = await this.bytes({ file: o.reference, bytes: bytes });
-      const bound = gl.getParameter(gl.TEXTURE_BINDING_2D);
-      gl.bindTexture(gl.TEXTURE_2D, this.get('texture', id));
-      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, gl.RGBA, o.type === gl.FLOAT ? gl.FLOAT : gl.UNSIGNED_BYTE,
-        o.type === gl.FLOAT ? new Float32Array(data) : new Uint8Array(data));
-      gl.bindTexture(gl.TEXTURE_2D, bound);
+      const a = this.colorTexture.get(integer(o.framebuffer, 'framebuffer id'));
+      if (a === undefined) throw new Error('framebuffer ' + o.framebuffer + ' has no texture at COLOR_ATTACHMENT0');
+      const texture = this.get('texture', a.texture);
+      const channels = Replay.channels(gl, this.formats.get(texture));
+      const float = o.type === gl.FLOAT;
+      const rgba = float ? new Float32Array(await this.bytes({ file: o.reference, bytes: bytes }))
+        : new Uint8Array(await this.bytes({ file: o.reference, bytes: bytes }));
+      let data = rgba;
+      if (channels < 4) {
+        data = float ? new Float32Array(w * h * channels) : new Uint8Array(w * h * channels);
+        for (let p = 0; p < w * h; p++) {
+          for (let c = 0; c < channels; c++) data[p * channels + c] = rgba[p * 4 + c];
+        }
+      }
+      const format = channels === 1 ? gl.RED : channels === 2 ? gl.RG : gl.RGBA;
+      const type = float ? gl.FLOAT : gl.UNSIGNED_BYTE;
+      if (a.layer === null) {
+        const bound = gl.getParameter(gl.TEXTURE_BINDING_2D);
+        gl.bindTexture(gl.TEXTURE_2D, texture);
+        gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, format, type, data);
+        gl.bindTexture(gl.TEXTURE_2D, bound);
+      } else {
+        const bound = gl.getParameter(gl.TEXTURE_BINDING_2D_ARRAY);
+        gl.bindTexture(gl.TEXTURE_2D_ARRAY, texture);
+        gl.texSubImage3D(gl.TEXTURE_2D_ARRAY, 0, 0, 0, a.layer, w, h, 1, format, type, data);
+        gl.bindTexture(gl.TEXTURE_2D_ARRAY, bound);
+      }
+    }
+
+    // Channels of a texture's internal format: WebGL 2's one- and two-channel formats, else 4
+    // (WebGL 1's formats, and a texture whose format the page did not see).
+    static channels(gl, internalformat) {
+      if (gl.R32F === undefined) return 4;
+      switch (internalformat) {
+        case gl.R32F: case gl.R16F: case gl.R8: return 1;
+        case gl.RG32F: case gl.RG16F: case gl.RG8: return 2;
+        default: return 4;
+      }
+    }
+
+    // Remember the internal format of the texture bound to `target` (2D or 2D array).
+    noteFormat(gl, target, internalformat) {
+      const binding = target === gl.TEXTURE_2D ? gl.TEXTURE_BINDING_2D
+        : gl.TEXTURE_2D_ARRAY !== undefined && target === gl.TEXTURE_2D_ARRAY ? gl.TEXTURE_BINDING_2D_ARRAY
+          : null;
+      if (binding !== null) this.formats.set(gl.getParameter(binding), internalformat);
+    }
+
+    // Remember which texture (and layer) the bound framebuffer has at COLOR_ATTACHMENT0.
+    noteColorAttachment(gl, attachment, texture, layer) {
+      if (attachment !== gl.COLOR_ATTACHMENT0) return;
+      const fb = gl.getParameter(gl.FRAMEBUFFER_BINDING);
+      for (const [id, object] of this.objects.framebuffer) {
+        if (object === fb) this.colorTexture.set(id, { texture: texture, layer: layer });
+      }
     }
   }
 
@@ -377,6 +428,7 @@
       const data = c.pixels ? Replay.pixels(gl, c.type, await this.bytes(c.pixels)) : null;
       gl.texImage2D(c.target, c.level, c.internalformat, c.width, c.height, c.border, c.format,
         c.type, data);
+      this.noteFormat(gl, c.target, c.internalformat);
     },
     texParameteri(gl, c) { gl.texParameteri(c.target, c.pname, c.param); },
     deleteTexture(gl, c) { gl.deleteTexture(this.get('texture', c.texture)); },
@@ -385,12 +437,7 @@
     framebufferTexture2D(gl, c) {
       gl.framebufferTexture2D(c.target, c.attachment, c.textarget, this.get('texture', c.texture),
         c.level);
-      if (c.attachment === gl.COLOR_ATTACHMENT0) {
-        const fb = gl.getParameter(gl.FRAMEBUFFER_BINDING);
-        for (const [id, object] of this.objects.framebuffer) {
-          if (object === fb) this.colorTexture.set(id, c.texture);
-        }
-      }
+      this.noteColorAttachment(gl, c.attachment, c.texture, null);
     },
     checkFramebufferStatus(gl, c) {
       const s = gl.checkFramebufferStatus(c.target);
@@ -415,13 +462,16 @@
     bindVertexArray(gl, c) { gl.bindVertexArray(this.get('vertexArray', c.array)); },
     texStorage2D(gl, c) {
       gl.texStorage2D(c.target, c.levels, c.internalformat, c.width, c.height);
+      this.noteFormat(gl, c.target, c.internalformat);
     },
     texStorage3D(gl, c) {
       gl.texStorage3D(c.target, c.levels, c.internalformat, c.width, c.height, c.depth);
+      this.noteFormat(gl, c.target, c.internalformat);
     },
     framebufferTextureLayer(gl, c) {
       gl.framebufferTextureLayer(c.target, c.attachment, this.get('texture', c.texture), c.level,
         c.layer);
+      this.noteColorAttachment(gl, c.attachment, c.texture, c.layer);
     },
     drawBuffers(gl, c) {
       if (!Array.isArray(c.buffers)) throw new Error('buffers is not a list');
