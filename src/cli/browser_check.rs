@@ -240,12 +240,16 @@ fn print_report(report: &CheckReport) {
         .iter()
         .filter_map(|r| Some((r.label(), r.output, r.figures.as_ref()?)))
         .map(|(label, k, f)| (format!("{label:<26} {k:>3}"), f))
-        .chain(
-            report
-                .final_image
-                .iter()
-                .map(|f| (format!("{:<26} {:>3}", "final (webgl1/final.png)", ""), f)),
-        )
+        .chain(report.final_image.iter().map(|f| {
+            (
+                format!(
+                    "{:<26} {:>3}",
+                    format!("final ({})", report.final_png()),
+                    ""
+                ),
+                f,
+            )
+        }))
         .filter_map(|(head, f)| Some((head, coverage_figures(f)?)))
         .collect();
     if !split.is_empty() {
