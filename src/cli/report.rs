@@ -13,7 +13,8 @@ pub struct ReportArgs {
     /// Folders written by `portloss run` (run.json) or `portloss sweep` (sweep.json).
     #[arg(required = true, value_name = "DIR")]
     pub dirs: Vec<PathBuf>,
-    /// The page to write (self-contained: images inline, no network).
+    /// The page to write (self-contained: images inline, each linking its full-resolution PNG
+    /// in its folder, relative to the page; no network).
     #[arg(long, value_name = "FILE.html", default_value = "portloss-report.html")]
     pub out: PathBuf,
 }
@@ -24,7 +25,7 @@ pub fn execute(args: &ReportArgs) -> Result<ExitCode> {
         .iter()
         .map(|d| report::load(d))
         .collect::<Result<Vec<_>>>()?;
-    let html = report::render(&inputs)?;
+    let html = report::render(&inputs, &args.out)?;
     write_file_atomically(&args.out, html.as_bytes())?;
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)

@@ -49,7 +49,7 @@ impl Image {
         let mut out = Vec::with_capacity(self.rgba.len());
         for px in self.rgba.chunks_exact(4) {
             if px.iter().any(|v| !v.is_finite()) {
-                out.extend_from_slice(&[255, 0, 255, 255]);
+                out.extend_from_slice(&NONFINITE_COLOUR);
             } else {
                 out.extend(px.iter().map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8));
             }
@@ -130,6 +130,9 @@ pub fn diff(a: &Image, b: &Image) -> anyhow::Result<ImageDiff> {
     })
 }
 
+/// The colour of a non-finite pixel, in an image and in the heat map (off the heat map's ramp).
+pub const NONFINITE_COLOUR: [u8; 4] = [255, 0, 255, 255];
+
 /// A heat map of |a − b| (max over RGB): black = equal, through red and yellow to white at
 /// `full_scale` or more. Rows top-down, RGBA8.
 pub fn heat_map(a: &Image, b: &Image, full_scale: f32) -> Vec<u8> {
@@ -137,7 +140,7 @@ pub fn heat_map(a: &Image, b: &Image, full_scale: f32) -> Vec<u8> {
     for (pa, pb) in a.rgba.chunks_exact(4).zip(b.rgba.chunks_exact(4)) {
         let d = (0..3).map(|c| (pa[c] - pb[c]).abs()).fold(0.0f32, f32::max);
         if !d.is_finite() {
-            out.extend_from_slice(&[255, 0, 255, 255]);
+            out.extend_from_slice(&NONFINITE_COLOUR);
             continue;
         }
         let t = (d / full_scale).clamp(0.0, 1.0);

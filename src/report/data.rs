@@ -137,6 +137,16 @@ pub struct OutsideFrameData {
     pub median_ms: Option<f64>,
 }
 
+impl AoData {
+    /// The method's final image (the composite with its AO): the last of `images`.
+    pub fn composite(&self) -> Option<&str> {
+        self.images
+            .last()
+            .filter(|_| self.images.len() > 1)
+            .map(String::as_str)
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 pub struct AoData {
     pub method: AoMethod,
@@ -144,7 +154,8 @@ pub struct AoData {
     pub times: Vec<TimeData>,
     pub ao_median_ms: Option<f64>,
     pub frame_median_ms: Option<f64>,
-    /// The AO image, then the method's final image.
+    /// The AO image, then (in records since the unblurred AO is written) the AO before the
+    /// blur, then the method's final image.
     pub images: Vec<String>,
     pub vs_gl4: Option<MetricData>,
     pub vs_truth: Option<MetricData>,

@@ -1,5 +1,6 @@
-//! The port-loss report: one self-contained HTML page (images inline as data URIs, plots as
-//! inline SVG, no network) built from run records (`run.json`), sweep records (`sweep.json`)
+//! The port-loss report: one self-contained HTML page (images inline as data URIs at the size
+//! they are shown, each linking its full-resolution PNG in the run's folder; plots as inline
+//! SVG; no network) built from run records (`run.json`), sweep records (`sweep.json`)
 //! and stiff-case records (`stiff.json`: a scene's rows are shown with it). `portloss run`
 //! writes one beside its outputs (`report.html`); `portloss report DIR...` merges several
 //! folders, e.g. one run per tier, scene by scene.
@@ -109,14 +110,27 @@ pub fn load(dir: &Path) -> Result<Input> {
 /// as `portloss report DIR` reads the folder, so both give the same page.
 pub fn for_run(label: &str, dir: &Path, json: &str) -> Result<String> {
     let data: RunData = serde_json::from_str(json).context("the run record does not read back")?;
-    page::render(&[Input {
-        label: label.to_string(),
-        dir: dir.to_path_buf(),
-        record: Record::Run(Box::new(data)),
-    }])
+    // The page is written in the folder: its links are the images' own paths.
+    page::render(
+        &[Input {
+            label: label.to_string(),
+            dir: dir.to_path_buf(),
+            record: Record::Run(Box::new(data)),
+        }],
+        &[PathBuf::new()],
+    )
 }
 
-/// The report of several folders, scene by scene.
-pub fn render(inputs: &[Input]) -> Result<String> {
-    page::render(inputs)
+/// The report of several folders, scene by scene, to be written as the file `page` (its
+/// links to the full-resolution images are relative to where it is).
+pub fn render(inputs: &[Input], page: &Path) -> Result<String> {
+    let at = match page.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let links = inputs
+        .iter()
+        .map(|i| html::relative_path(at, &i.dir))
+        .collect::<Result<Vec<_>>>()?;
+    page::render(inputs, &links)
 }

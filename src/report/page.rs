@@ -8,7 +8,7 @@ use super::data::{
     AoData, DiffData, MetricData, PassRecordData, ProfileData, RunData, StiffRowData, SweepData,
     TimeData,
 };
-use super::html::{esc, image_uri, list, num, para, Cell, Table};
+use super::html::{esc, list, num, para, shown_image, Cell, Reduce, Shown, Table};
 use super::model::{self, causes, fallbacks_of, ProfileRecords, Section};
 use super::svg::{self, Point, Series};
 use super::views;
@@ -20,14 +20,14 @@ use crate::scene::PassId;
 use anyhow::{bail, Result};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const STYLE: &str = "body{font:15px/1.45 system-ui,sans-serif;margin:1.5em auto;max-width:1500px;\
 padding:0 1em;color:#222}h1{font-size:1.6em}h2{margin-top:2em;border-bottom:2px solid #444}\
 table{border-collapse:collapse;margin:.6em 0;font-size:13px}th,td{border:1px solid #bbb;\
 padding:3px 6px;text-align:left;vertical-align:top}th{background:#eee}td.n{text-align:right}\
 .lead{max-width:70em}.note{color:#555;max-width:70em}.figs{display:flex;flex-wrap:wrap;gap:10px}\
-figure{margin:0;width:360px}figure img{width:100%;image-rendering:pixelated;border:1px solid #ccc}\
+figure{margin:0;width:360px}figure img{width:100%;height:auto;image-rendering:pixelated;border:1px solid #ccc}\
 figcaption{font-size:12px}img[data-toggle]{cursor:pointer}svg.plot{font-size:12px;margin:.5em 0;\
 display:block}svg .title{font-weight:bold;font-size:13px}svg .grid{stroke:#ddd}\
 svg .frame{stroke:#888}svg .point{font-size:11px}";
@@ -46,6 +46,8 @@ const SCRIPT: &str = "for (const img of document.querySelectorAll('img[data-togg
 struct Run<'a> {
     label: &'a str,
     dir: &'a Path,
+    /// The folder as the page links it (relative to the page).
+    link: &'a Path,
     data: &'a RunData,
 }
 
@@ -104,8 +106,8 @@ impl<'a> Run<'a> {
             .map(|p| p.ao.iter().map(|a| a.method).collect())
             .unwrap_or_default()
     }
-    fn image(&self, rel: &str) -> Result<String> {
-        image_uri(self.dir, rel)
+    fn image(&self, rel: &str, reduce: Reduce) -> Result<Shown> {
+        shown_image(self.dir, self.link, rel, reduce, EMBED_WIDTH)
     }
 }
 
@@ -169,11 +171,13 @@ fn psnr(db: Option<f64>) -> String {
     db.map_or("identical".into(), |d| format!("{} dB", num(Some(d), 1)))
 }
 
-pub fn render(inputs: &[Input]) -> Result<String> {
+/// The page of `inputs`; `links[i]` is input i's folder as the page reaches it (relative to
+/// where the page is written).
+pub fn render(inputs: &[Input], links: &[PathBuf]) -> Result<String> {
     if inputs.is_empty() {
         bail!("nothing to report: no folders given");
     }
-    let scenes = scenes(inputs);
+    let scenes = scenes(inputs, links);
     let stiff: Vec<&StiffRowData> = inputs
         .iter()
         .filter_map(|i| match &i.record {
@@ -299,9 +303,9 @@ fn intro() -> String {
 }
 
 /// Inputs grouped by scene name and size, in the order first given.
-fn scenes(inputs: &[Input]) -> Vec<Scene<'_>> {
+fn scenes<'a>(inputs: &'a [Input], links: &'a [PathBuf]) -> Vec<Scene<'a>> {
     let mut out: Vec<Scene> = Vec::new();
-    for input in inputs {
+    for (input, link) in inputs.iter().zip(links) {
         let (name, size) = match &input.record {
             Record::Run(r) => (r.scene.name.clone(), r.scene.size),
             Record::Sweep(s) => (s.scene.clone(), s.size),
@@ -323,6 +327,7 @@ fn scenes(inputs: &[Input]) -> Vec<Scene<'_>> {
             Record::Run(r) => out[i].runs.push(Run {
                 label: &input.label,
                 dir: &input.dir,
+                link,
                 data: r,
             }),
             Record::Sweep(s) => out[i].sweeps.push(Sweep {
@@ -825,9 +830,17 @@ fn left_out(runs: &[Run]) -> String {
     s
 }
 
+/// How wide a figure is shown, in CSS pixels (the style's `figure{width:360px}`).
+pub const FIGURE_WIDTH: u32 = 360;
+
+/// How wide a figure's image is embedded, in image pixels: one per CSS pixel, the size that
+/// keeps a 1080p report with three AO methods and the truth under 8 MB (docs/outputs.md); the
+/// full resolution is a click away.
+pub const EMBED_WIDTH: u32 = FIGURE_WIDTH;
+
 /// An image on the page.
 struct Figure {
-    uri: String,
+    image: Shown,
     caption: String,
     /// This image's id, when a webgl1 image toggles to it.
     id: Option<String>,
@@ -847,8 +860,12 @@ fn figure_row(title: &str, figures: &[Figure]) -> String {
         }
         let _ = writeln!(
             s,
-            "<figure><img src=\"{}\" alt=\"{}\"{attrs}><figcaption>{}</figcaption></figure>",
-            esc(&f.uri),
+            "<figure><a href=\"{}\"><img src=\"{}\" width=\"{}\" height=\"{}\" alt=\"{}\"{attrs}>\
+             </a><figcaption>{}</figcaption></figure>",
+            esc(&f.image.href),
+            esc(&f.image.uri),
+            f.image.width,
+            f.image.height,
             esc(&f.caption),
             esc(&f.caption)
         );
@@ -891,7 +908,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
         if let Some(rel) = base.gl4().and_then(|g| g.image(file)) {
             let id = next_id();
             figs.push(Figure {
-                uri: base.image(rel)?,
+                image: base.image(rel, Reduce::Mean)?,
                 caption: gl4_caption(file),
                 id: Some(id.clone()),
                 toggle: None,
@@ -905,7 +922,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             let Some(w) = r.profile(kind) else { continue };
             if let Some(rel) = w.image(file) {
                 figs.push(Figure {
-                    uri: r.image(rel)?,
+                    image: r.image(rel, Reduce::Mean)?,
                     caption: format!("{} {file}", w.label()),
                     id: None,
                     toggle: gl4_id.clone(),
@@ -918,7 +935,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
                     _ => &d.depth_heat_map,
                 };
                 figs.push(Figure {
-                    uri: r.image(heat)?,
+                    image: r.image(heat, Reduce::Max)?,
                     caption: format!(
                         "|{} − gl4|: black = equal, red, yellow, white = {} or more",
                         w.label(),
@@ -946,13 +963,13 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
         if let Some(tr) = truth_run {
             let t = tr.data.ao_truth.as_ref().expect("found with a truth");
             figs.push(Figure {
-                uri: tr.image(&t.image)?,
+                image: tr.image(&t.image, Reduce::Mean)?,
                 caption: "reference: ray-traced truth".into(),
                 id: None,
                 toggle: None,
             });
             figs.push(Figure {
-                uri: tr.image(&t.onscreen_image)?,
+                image: tr.image(&t.onscreen_image, Reduce::Mean)?,
                 caption: "reference: on-screen truth (occluders inside the view frustum)".into(),
                 id: None,
                 toggle: None,
@@ -962,7 +979,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
         if let Some(a) = base.ao(crate::profile::REFERENCE, m) {
             let id = next_id();
             figs.push(Figure {
-                uri: base.image(&a.images[0])?,
+                image: base.image(&a.images[0], Reduce::Mean)?,
                 caption: gl4_caption(&format!("{m} AO")),
                 id: Some(id.clone()),
                 toggle: None,
@@ -979,7 +996,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             let Some(w) = r.profile(kind) else { continue };
             let Some(a) = w.ao_of(m) else { continue };
             figs.push(Figure {
-                uri: r.image(&a.images[0])?,
+                image: r.image(&a.images[0], Reduce::Mean)?,
                 caption: format!("{} {m} AO", w.label()),
                 id: None,
                 toggle: gl4_id.clone(),
@@ -999,10 +1016,13 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
         // The composite of this method.
         let mut figs = Vec::new();
         let mut gl4_id = None;
-        if let Some(a) = base.ao(crate::profile::REFERENCE, m) {
+        if let Some(rel) = base
+            .ao(crate::profile::REFERENCE, m)
+            .and_then(|a| a.composite())
+        {
             let id = next_id();
             figs.push(Figure {
-                uri: base.image(&a.images[1])?,
+                image: base.image(rel, Reduce::Mean)?,
                 caption: gl4_caption(&format!("composite with {m}")),
                 id: Some(id.clone()),
                 toggle: None,
@@ -1013,9 +1033,11 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
             .iter()
             .flat_map(|r| r.compared().into_iter().map(move |k| (r, k)))
         {
-            if let (Some(w), Some(a)) = (r.profile(kind), r.ao(kind, m)) {
+            if let (Some(w), Some(rel)) =
+                (r.profile(kind), r.ao(kind, m).and_then(|a| a.composite()))
+            {
                 figs.push(Figure {
-                    uri: r.image(&a.images[1])?,
+                    image: r.image(rel, Reduce::Mean)?,
                     caption: format!("{} composite with {m}", w.label()),
                     id: None,
                     toggle: gl4_id.clone(),
@@ -1029,7 +1051,7 @@ fn images(runs: &[Run], ids: &mut usize) -> Result<String> {
 
 fn heat_figure(r: &Run, v: &MetricData, what: &str) -> Result<Figure> {
     Ok(Figure {
-        uri: r.image(&v.heat_map)?,
+        image: r.image(&v.heat_map, Reduce::Max)?,
         caption: format!(
             "FLIP map, {what}: mean {} (black = 0, yellow = 1)",
             num(v.metrics.flip_mean, 4)
@@ -1463,5 +1485,10 @@ mod tests {
             "webgl1: no texelFetch"
         );
         assert_eq!(per_profile(&[Webgl2, Webgpu], forced), "");
+    }
+
+    #[test]
+    fn the_style_shows_figures_as_wide_as_the_images_are_embedded_for() {
+        assert!(STYLE.contains(&format!("figure{{margin:0;width:{FIGURE_WIDTH}px}}")));
     }
 }

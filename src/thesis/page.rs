@@ -8,8 +8,8 @@ use super::figures::{self, ApiTable, CopiesTable};
 use super::grid::{run_link, GridCell};
 use super::ThesisRecord;
 use crate::measure::pareto;
-use crate::report::html::{esc, image_uri, list, num, para, Cell, Table};
-use crate::report::page::document;
+use crate::report::html::{esc, list, num, para, shown_image, Cell, Reduce, Table};
+use crate::report::page::{document, EMBED_WIDTH};
 use crate::report::svg::{self, Point, Series};
 use crate::scene::AoMethod;
 use anyhow::Result;
@@ -114,13 +114,19 @@ fn grid_section(record: &ThesisRecord, dir: &Path) -> Result<String> {
             for m in AoMethod::ALL {
                 match cell(record, &g.name, &p, m) {
                     Some(c) => {
-                        let uri = image_uri(dir, &c.image)?;
+                        // Shown as small as the report's figures; the link is the run's report.
+                        let img =
+                            shown_image(dir, Path::new(""), &c.image, Reduce::Mean, EMBED_WIDTH)?;
                         let _ = write!(
                             s,
-                            "<td><figure><a href=\"{}\"><img src=\"{uri}\" alt=\"{}\"></a>\
+                            "<td><figure><a href=\"{}\"><img src=\"{}\" width=\"{}\" height=\"{}\" \
+                             alt=\"{}\"></a>\
                              <figcaption>FLIP vs truth {}, occlusion MAE {}, AO {} ms</figcaption>\
                              </figure></td>",
                             esc(&run_link(c).to_string_lossy()),
+                            esc(&img.uri),
+                            img.width,
+                            img.height,
                             esc(&format!("{} {} {}", c.scene, c.profile, c.method)),
                             esc(&num(c.flip_vs_truth, 3)),
                             esc(&num(c.occlusion_mae, 4)),

@@ -10,6 +10,7 @@ use crate::support::browser_page::{assert_loads_cleanly, check_in_chromium};
 use portloss::browser::chromium;
 use portloss::cli::run::{run, RunOptions};
 use portloss::profile::Tier;
+use portloss::report::page::EMBED_WIDTH;
 use portloss::report::{self, REPORT_HTML};
 use portloss::rig::frames::FrameOptions;
 use portloss::scene::{Scene, Size};
@@ -19,10 +20,15 @@ use std::process::Command;
 /// A run of `scene` under both profiles at 160×90, one warm-up and one measured frame; the
 /// truth (for AO scenes) traced into `cache`.
 fn small_run(out: &Path, scene: &str, tier: &str, cache: &Path) -> String {
+    sized_run(out, scene, tier, cache, (160, 90))
+}
+
+/// [`small_run`] at `(width, height)`.
+fn sized_run(out: &Path, scene: &str, tier: &str, cache: &Path, (w, h): (u32, u32)) -> String {
     let mut args = RunOptions {
         scene: Some(Scene::resolve(scene).unwrap()),
         tier: Tier::resolve(tier).unwrap(),
-        size: Some(Size::new(160, 90).unwrap()),
+        size: Some(Size::new(w, h).unwrap()),
         out: out.to_path_buf(),
         frames: FrameOptions {
             frames: 1,
@@ -34,6 +40,66 @@ fn small_run(out: &Path, scene: &str, tier: &str, cache: &Path) -> String {
     args.truth.cache_dir = Some(cache.to_path_buf());
     run(&args).unwrap();
     std::fs::read_to_string(out.join(REPORT_HTML)).expect("report.html beside the run")
+}
+
+/// Standard base64 decoded (the page's data URIs).
+fn unbase64(text: &str) -> Vec<u8> {
+    const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = Vec::new();
+    for chunk in text.as_bytes().chunks(4) {
+        let data: Vec<u8> = chunk.iter().copied().filter(|&c| c != b'=').collect();
+        let n = data.iter().enumerate().fold(0u32, |n, (i, c)| {
+            let v = ALPHABET
+                .iter()
+                .position(|a| a == c)
+                .expect("a base64 digit") as u32;
+            n | v << (18 - 6 * i)
+        });
+        out.extend((0..data.len() - 1).map(|i| (n >> (16 - 8 * i)) as u8));
+    }
+    out
+}
+
+/// Check every figure of `html`, a page written in `page_dir`: it links a full-resolution PNG
+/// that is there (the link relative to the page), and its embedded image is that image at most
+/// [`EMBED_WIDTH`] wide, as the `img` says, in proportion. Returns how many were reduced.
+fn assert_figures_link_full_pngs(html: &str, page_dir: &Path) -> usize {
+    let mut reduced = 0;
+    let figures: Vec<&str> = html.split("<figure><a href=\"").skip(1).collect();
+    assert_eq!(
+        figures.len(),
+        html.matches("<figure>").count(),
+        "a figure without a link"
+    );
+    for f in figures {
+        let href = &f[..f.find('"').unwrap()];
+        assert!(!href.contains("..") && !href.starts_with('/'), "{href}");
+        let full = page_dir.join(href.replace("%2B", "+"));
+        let full = image::open(&full).unwrap_or_else(|e| panic!("{}: {e}", full.display()));
+        let img = &f[f.find("<img src=\"data:image/png;base64,").expect(href)..];
+        let attr = |name: &str| -> u32 {
+            let at = img.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+            img[at..at + img[at..].find('"').unwrap()].parse().unwrap()
+        };
+        let b64 = &img[img.find(',').unwrap() + 1..img.find("\" ").unwrap()];
+        let shown = image::load_from_memory(&unbase64(b64)).unwrap();
+        assert_eq!(
+            (shown.width(), shown.height()),
+            (attr("width"), attr("height")),
+            "{href}"
+        );
+        assert!(shown.width() <= EMBED_WIDTH.min(full.width()), "{href}");
+        let aspect = |w: u32, h: u32| w as f64 / h as f64;
+        let (a, b) = (
+            aspect(shown.width(), shown.height()),
+            aspect(full.width(), full.height()),
+        );
+        assert!((a - b).abs() < 0.02 * b, "{href}: {a} against {b}");
+        if shown.width() < full.width() {
+            reduced += 1;
+        }
+    }
+    reduced
 }
 
 /// The text between `<table class="NAME">` and its `</table>`.
@@ -117,16 +183,49 @@ fn an_ao_runs_report_has_every_section_a_row_per_pass_and_reads_back_from_its_fo
     // its FLIP map against the truth, webgl1's AO and its maps against gl4 and the truth, and
     // the two composites.
     assert_eq!(images, 3 * 3 + 3 * (2 + 2 + 3 + 2), "images");
+    // 160 wide, narrower than shown: each embedded as it is, each linking its PNG.
+    assert_eq!(assert_figures_link_full_pngs(&html, &out), 0);
+    // The composite row shows each method's final image (not the AO before the blur).
+    for m in ["ssao", "hbao", "hbao%2B"] {
+        assert!(
+            html.contains(&format!("<a href=\"gl4/final-{m}.png\">")),
+            "{m}"
+        );
+        assert!(
+            html.contains(&format!("<a href=\"webgl1/final-{m}.png\">")),
+            "{m}"
+        );
+    }
     for remote in ["src=\"http", "href=\"http", "url(", "@import"] {
         assert!(!html.contains(remote), "{remote}");
     }
     assert_eq!(html.matches("<svg class=\"plot\"").count(), 2);
     // `portloss report DIR` makes the same page from the folder.
-    let again = report::render(&[report::load(&out).unwrap()]).unwrap();
+    let again = report::render(&[report::load(&out).unwrap()], &out.join(REPORT_HTML)).unwrap();
     assert!(
         again == html,
         "report DIR differs from the run's report.html"
     );
+}
+
+#[test]
+fn a_large_runs_images_are_embedded_at_the_size_shown_each_linking_its_full_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("wide");
+    let html = sized_run(
+        &out,
+        "blob",
+        "desktop",
+        &dir.path().join("cache"),
+        (800, 450),
+    );
+    // Final, normals, depth: gl4 | webgl1 | heat map, every one reduced from 800 wide.
+    assert_eq!(assert_figures_link_full_pngs(&html, &out), 9);
+    assert!(html.contains(&format!("width=\"{EMBED_WIDTH}\"")));
+    // The folder moved, the page still finds them: its links are relative.
+    let moved = dir.path().join("moved");
+    std::fs::rename(&out, &moved).unwrap();
+    assert_figures_link_full_pngs(&html, &moved);
 }
 
 #[test]
@@ -144,6 +243,11 @@ fn merged_runs_sit_side_by_side_pass_by_pass() {
         .unwrap();
     assert!(out.status.success(), "{out:?}");
     let html = std::fs::read_to_string(&page).unwrap();
+    // Each image links its run's full-resolution PNG, relative to the merged page (gl4 shown
+    // once, from the first run).
+    assert!(html.contains("<a href=\"desk/gl4/final.png\">"));
+    assert!(html.contains("<a href=\"low/webgl1/final.png\">"));
+    assert_figures_link_full_pngs(&html, dir.path());
     let verdict = table(&html, "verdict");
     let geometry = rows_where(verdict, 1, "geometry");
     assert_eq!(geometry.len(), 2, "{verdict}");
@@ -187,7 +291,7 @@ fn a_scene_named_script_is_escaped_everywhere() {
     // A folder named so is escaped too.
     let odd = dir.path().join("<b>run");
     std::fs::rename(dir.path().join("out"), &odd).unwrap();
-    let merged = report::render(&[report::load(&odd).unwrap()]).unwrap();
+    let merged = report::render(&[report::load(&odd).unwrap()], &odd.join(REPORT_HTML)).unwrap();
     assert!(!merged.contains("<b>run") && merged.contains("&lt;b&gt;run"));
 }
 
