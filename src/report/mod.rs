@@ -131,6 +131,12 @@ pub fn render(inputs: &[Input], page: &Path) -> Result<String> {
     let links = inputs
         .iter()
         .map(|i| html::relative_path(at, &i.dir))
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>>>()
+        .with_context(|| {
+            format!(
+                "cannot write {}: its folder is needed for the links to the images",
+                page.display()
+            )
+        })?;
     page::render(inputs, &links)
 }

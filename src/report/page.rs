@@ -27,10 +27,10 @@ padding:0 1em;color:#222}h1{font-size:1.6em}h2{margin-top:2em;border-bottom:2px 
 table{border-collapse:collapse;margin:.6em 0;font-size:13px}th,td{border:1px solid #bbb;\
 padding:3px 6px;text-align:left;vertical-align:top}th{background:#eee}td.n{text-align:right}\
 .lead{max-width:70em}.note{color:#555;max-width:70em}.figs{display:flex;flex-wrap:wrap;gap:10px}\
-figure{margin:0;width:360px}figure img{width:100%;height:auto;image-rendering:pixelated;border:1px solid #ccc}\
-figcaption{font-size:12px}img[data-toggle]{cursor:pointer}svg.plot{font-size:12px;margin:.5em 0;\
-display:block}svg .title{font-weight:bold;font-size:13px}svg .grid{stroke:#ddd}\
-svg .frame{stroke:#888}svg .point{font-size:11px}";
+figure{margin:0;width:360px}figure img{width:100%;height:auto;image-rendering:pixelated;\
+border:1px solid #ccc}figcaption{font-size:12px}img[data-toggle]{cursor:pointer}\
+svg.plot{font-size:12px;margin:.5em 0;display:block}svg .title{font-weight:bold;font-size:13px}\
+svg .grid{stroke:#ddd}svg .frame{stroke:#888}svg .point{font-size:11px}";
 
 /// Hold the pointer on a webgl1 image to see gl4's in its place (both are on the page already).
 const SCRIPT: &str = "for (const img of document.querySelectorAll('img[data-toggle]')) {\n\
