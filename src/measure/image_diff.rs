@@ -138,7 +138,15 @@ pub const NONFINITE_COLOUR: [u8; 4] = [255, 0, 255, 255];
 pub fn heat_map(a: &Image, b: &Image, full_scale: f32) -> Vec<u8> {
     let mut out = Vec::with_capacity(a.pixel_count() * 4);
     for (pa, pb) in a.rgba.chunks_exact(4).zip(b.rgba.chunks_exact(4)) {
-        let d = (0..3).map(|c| (pa[c] - pb[c]).abs()).fold(0.0f32, f32::max);
+        // A NaN in either image is non-finite here: `f32::max` alone would drop it and paint
+        // the pixel black, "equal".
+        let d = (0..3).map(|c| (pa[c] - pb[c]).abs()).fold(0.0f32, |m, x| {
+            if m.is_nan() || x.is_nan() {
+                f32::NAN
+            } else {
+                m.max(x)
+            }
+        });
         if !d.is_finite() {
             out.extend_from_slice(&NONFINITE_COLOUR);
             continue;
@@ -167,6 +175,29 @@ mod tests {
             height: 1,
             rgba: values.to_vec(),
         }
+    }
+
+    #[test]
+    fn a_nan_or_an_infinity_in_either_image_is_painted_non_finite() {
+        let a = img(&[0.1, 0.2, 0.3, 1.0, 0.5, 0.5, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let b = img(&[
+            0.1,
+            f32::NAN,
+            0.3,
+            1.0,
+            f32::INFINITY,
+            0.5,
+            0.5,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        ]);
+        let h = heat_map(&a, &b, 0.125);
+        assert_eq!(&h[0..4], &NONFINITE_COLOUR);
+        assert_eq!(&h[4..8], &NONFINITE_COLOUR);
+        assert_eq!(&h[8..12], &[0, 0, 0, 255]);
     }
 
     #[test]
