@@ -727,17 +727,16 @@ pub(super) fn edit_trace(dir: &Path, edit: impl FnOnce(&mut Vec<serde_json::Valu
     std::fs::write(&path, serde_json::to_vec(&trace).unwrap()).unwrap();
 }
 
-#[test]
-#[cfg_attr(
-    portloss_no_chromium,
-    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
-)]
-fn a_call_webgl_refuses_is_reported_with_its_index_and_name_and_exit_1() {
+/// A small traced run with a call inserted that WebGL refuses (`bindTexture` of
+/// TEXTURE_2D_ARRAY at index [`REFUSED_AT`]), checked by `browser-check` with `args`: exit 1, the
+/// call named by index in the output, and the report's outcome and errors say so. Returns the
+/// output and `browser-check.json`, for the browser's own messages.
+pub(super) fn check_a_refused_call(args: &[&str]) -> (String, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     traced_run(&out, "blob", "min", 32, 18);
     // TEXTURE_2D_ARRAY (0x8C1A) is not a WebGL 1 texture target.
-    let index = 5;
+    let index = REFUSED_AT;
     edit_trace(&out, |calls| {
         calls.insert(
             index,
@@ -746,15 +745,12 @@ fn a_call_webgl_refuses_is_reported_with_its_index_and_name_and_exit_1() {
     });
     let output = Command::new(env!("CARGO_BIN_EXE_portloss"))
         .arg("browser-check")
+        .args(args)
         .arg(&out)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
     assert_eq!(output.status.code(), Some(1), "{stdout}");
-    assert!(
-        stdout.contains("THE BROWSER REPORTED WEBGL ERRORS"),
-        "{stdout}"
-    );
     assert!(
         stdout.contains(&format!("call {index} bindTexture: INVALID_ENUM")),
         "{stdout}"
@@ -765,6 +761,23 @@ fn a_call_webgl_refuses_is_reported_with_its_index_and_name_and_exit_1() {
     assert_eq!(
         json["webgl_errors"],
         serde_json::json!([{"i": index, "fn": "bindTexture", "error": "INVALID_ENUM"}])
+    );
+    (stdout, json)
+}
+
+/// Where [`check_a_refused_call`] inserts its call.
+pub(super) const REFUSED_AT: usize = 5;
+
+#[test]
+#[cfg_attr(
+    portloss_no_chromium,
+    ignore = "Chromium is not installed: bash scripts/setup.sh installs it"
+)]
+fn a_call_webgl_refuses_is_reported_with_its_index_and_name_and_exit_1() {
+    let (stdout, json) = check_a_refused_call(&[]);
+    assert!(
+        stdout.contains("THE BROWSER REPORTED WEBGL ERRORS"),
+        "{stdout}"
     );
     // Chromium's own console warning about it is collected too.
     let console = json["console"].to_string();

@@ -7,7 +7,7 @@
 //! The tests that start Firefox are compiled as ignored, with the reason, where build.rs found
 //! no Firefox or no Xvfb (`cfg(portloss_no_firefox)`; `bash scripts/setup.sh` installs them).
 
-use super::browser::{edit_trace, expected_marks, over_bar, traced_run};
+use super::browser::{check_a_refused_call, expected_marks, over_bar, traced_run};
 use portloss::browser::firefox::{self, Firefox};
 use portloss::browser::server::{Event, Server};
 use portloss::browser::{check, Browser, BrowserOptions, Outcome, FLIP_MEAN_BAR};
@@ -77,35 +77,7 @@ fn a_small_ao_run_replays_in_firefox_within_the_bar_without_webgl_errors() {
     ignore = "Firefox or Xvfb is not installed: bash scripts/setup.sh installs them"
 )]
 fn a_call_firefox_refuses_is_reported_by_index_name_and_its_own_warning() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    traced_run(&out, "blob", "min", 32, 18);
-    // TEXTURE_2D_ARRAY (0x8C1A) is not a WebGL 1 texture target.
-    let index = 5;
-    edit_trace(&out, |calls| {
-        calls.insert(
-            index,
-            serde_json::json!({"fn": "bindTexture", "target": 0x8C1A, "texture": null}),
-        )
-    });
-    let output = Command::new(env!("CARGO_BIN_EXE_portloss"))
-        .args(["browser-check", "--browser", "firefox"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert_eq!(output.status.code(), Some(1), "{stdout}");
-    assert!(
-        stdout.contains(&format!("call {index} bindTexture: INVALID_ENUM")),
-        "{stdout}"
-    );
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("browser-check.json")).unwrap()).unwrap();
-    assert_eq!(json["outcome"], "webgl-errors");
-    assert_eq!(
-        json["webgl_errors"],
-        serde_json::json!([{"i": index, "fn": "bindTexture", "error": "INVALID_ENUM"}])
-    );
+    let (_, json) = check_a_refused_call(&["--browser", "firefox"]);
     // Firefox's own warning about it, read from its stderr, and nothing else.
     let console: Vec<&str> = json["console"]
         .as_array()
