@@ -270,13 +270,15 @@ fn call_arguments(text: &str, name: &str) -> Option<usize> {
 }
 
 /// The rule a first error breaks, from ANGLE's message (`token`: the quoted token of the error).
+/// `page`: the macros ANGLE defined for a WebGL 1 source, which is then read to tell what an index
+/// error indexed; None for a source that is not WebGL 1's.
 fn rule_for(
     token: &str,
     message: &str,
     stage: Stage,
     source: &str,
     line: Option<u32>,
-    origin: &Origin,
+    page: Option<&Origin>,
 ) -> Option<&'static Rule> {
     let m = message;
     if m.contains("This type of loop is not allowed") {
@@ -298,7 +300,10 @@ fn rule_for(
         return Some(&rules::LOOP_FORM);
     }
     if m.contains("Index expression must be constant") {
-        return Some(index_rule(source, line, stage, origin));
+        return Some(match page {
+            Some(origin) => index_rule(source, line, stage, origin),
+            None => &rules::ARRAY_INDEX_CONSTANT,
+        });
     }
     if m.contains("no matching overloaded function found") {
         if other_stages_builtin(token, stage, source, line) {
@@ -486,7 +491,7 @@ pub fn translate(
             stage,
             source,
             line,
-            &page_origin(tier, enabled),
+            Some(&page_origin(tier, enabled)),
         );
         fail(message, log, line, rule)
     })
@@ -525,13 +530,9 @@ pub fn translate_webgl2(
         });
     }
     compile(ShaderSpec::WebGL2, stage, source, res).map_err(|(message, log, line, token)| {
-        // An ESSL 3.00 source is not read by `interface` (WebGL 1's), so an index error cites
-        // the caller's rule; only the message-decided rules below are kept.
-        let origin = Origin::Page {
-            fragment_precision_high: true,
-            extension_macros: Vec::new(),
-        };
-        let kept = rule_for(&token, &message, stage, source, line, &origin).filter(|r| {
+        // An ESSL 3.00 source is not read (`interface` is WebGL 1's): only the rules decided by
+        // the message alone are kept.
+        let kept = rule_for(&token, &message, stage, source, line, None).filter(|r| {
             [rules::RESERVED_IDENTIFIERS.id, rules::SHADER_COMPLEXITY.id].contains(&r.id)
         });
         ShaderError {
