@@ -35,7 +35,7 @@ pub(super) fn traced_run(out: &Path, scene: &str, tier: &str, width: u32, height
 }
 
 /// [`traced_run`] of `profile` (webgl1 or webgl2, `tier` that profile's).
-fn traced_run_of(
+pub(super) fn traced_run_of(
     profile: ProfileChoice,
     out: &Path,
     scene: &str,

@@ -7,10 +7,12 @@
 //! The tests that start Firefox are compiled as ignored, with the reason, where build.rs found
 //! no Firefox or no Xvfb (`cfg(portloss_no_firefox)`; `bash scripts/setup.sh` installs them).
 
-use super::browser::{check_a_refused_call, expected_marks, over_bar, traced_run};
+use super::browser::{check_a_refused_call, expected_marks, over_bar, traced_run, traced_run_of};
 use portloss::browser::firefox::{self, Firefox};
 use portloss::browser::server::{Event, Server};
 use portloss::browser::{check, Browser, BrowserOptions, Outcome, FLIP_MEAN_BAR};
+use portloss::profile::ProfileChoice;
+use portloss::webgl1::trace::WebglVersion;
 use std::process::Command;
 use std::time::Duration;
 
@@ -69,6 +71,37 @@ fn a_small_ao_run_replays_in_firefox_within_the_bar_without_webgl_errors() {
     let json: serde_json::Value = serde_json::to_value(&report).expect("the report serializes");
     assert_eq!(json["browser"], "firefox");
     assert!(json.get("backend").is_none(), "{json}");
+}
+
+/// A webgl2 trace replays in Firefox's WebGL 2 context: every call, no error, every pass (the
+/// texture arrays and one-channel targets of HBAO+ included) within the bars.
+#[test]
+#[cfg_attr(
+    portloss_no_firefox,
+    ignore = "Firefox or Xvfb is not installed: bash scripts/setup.sh installs them"
+)]
+fn a_small_webgl2_ao_run_replays_in_firefox_within_the_bar_without_webgl_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    traced_run_of(ProfileChoice::Webgl2, &out, "blob-ao", "desktop", 160, 90);
+    let report = check(&out, &firefox()).unwrap();
+    assert_eq!(report.webgl, WebglVersion::Webgl2);
+    assert_eq!(report.outcome, Outcome::NoWebglErrors, "{report:#?}");
+    assert_eq!(report.calls_replayed, report.calls_in_trace);
+    let version = report.context["VERSION"].as_str().unwrap_or_default();
+    assert!(version.starts_with("WebGL 2.0"), "{}", report.context);
+    assert_eq!(
+        report.passes.len(),
+        1 + expected_marks(&["ssao", "hbao", "hbao+"]).len()
+    );
+    assert!(
+        report.passes.iter().all(|r| r.figures.is_some()),
+        "{report:#?}"
+    );
+    assert!(over_bar(&report).is_empty(), "{:?}", over_bar(&report));
+    assert_eq!(report.final_png(), "webgl2/final.png");
+    let fin = report.final_image.as_ref().expect("final image compared");
+    assert!(fin.flip_mean <= FLIP_MEAN_BAR, "{fin:?}");
 }
 
 #[test]
