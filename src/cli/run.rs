@@ -7,7 +7,7 @@ use crate::measure::ao::{find, OcclusionFigures};
 use crate::measure::timing::PassTime;
 use crate::passes::ao::AoParams;
 use crate::profile::{ProfileChoice, Tier};
-pub use crate::rig::run::{compare, plan, run, RunComparison, RunOptions, RunPlan, RunSummary};
+pub use crate::rig::run::{plan, run, RunComparison, RunOptions, RunPlan, RunSummary};
 use crate::scene::{AoMethod, Scene, Size};
 use crate::webgl1::precision::PrecisionSwitch;
 use crate::webgl2::tier::Webgl2Tier;

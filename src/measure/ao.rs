@@ -22,10 +22,11 @@
 //! scene defines regions (the hall's floor, walls, columns, arches, pews).
 
 use super::image_diff::Image;
-use super::metrics::{compare, compare_grey, ErrorMetrics};
+use super::metrics::{compare_grey_with_heat, compare_with_heat, on_cores, ErrorMetrics, FlipHeat};
 use crate::scene::Region;
 use anyhow::{bail, Result};
 use serde::Serialize;
+use std::sync::Arc;
 
 /// The two truths agree at a pixel when their shaded AO differ by at most this: there the
 /// on-screen truth has every occluder the full truth has (the truth's own standard error is
@@ -115,6 +116,20 @@ pub struct AoComparison {
     /// The final image against the composite of the blurred truth.
     pub final_vs_truth: Option<ErrorMetrics>,
     pub occlusion: Option<OcclusionFigures>,
+    /// The FLIP heat maps of the grey pairs above, from the error maps their figures came
+    /// from (for the run folder's pictures; not in the JSON).
+    #[serde(skip)]
+    pub heat: AoHeatMaps,
+}
+
+/// The heat maps of an [`AoComparison`]'s grey pairs, field for field.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AoHeatMaps {
+    pub vs_gl4: Option<Arc<FlipHeat>>,
+    pub vs_truth: Option<Arc<FlipHeat>>,
+    pub vs_truth_onscreen: Option<Arc<FlipHeat>>,
+    pub vs_converged: Option<Arc<FlipHeat>>,
+    pub blurred_vs_truth_blurred: Option<Arc<FlipHeat>>,
 }
 
 impl OcclusionError {
@@ -132,23 +147,55 @@ pub fn find<'a>(errors: &'a [OcclusionError], pixels: &str) -> Option<&'a Occlus
 }
 
 impl AoComparison {
-    pub fn new(ao: &AoOutputs<'_>, refs: &AoReferences<'_>) -> Result<AoComparison> {
+    pub fn new<'a>(ao: &AoOutputs<'a>, refs: &AoReferences<'a>) -> Result<AoComparison> {
         let (w, h) = (refs.width, refs.height);
-        let grey = |reference: Option<&[f32]>, test: &[f32]| {
-            reference.map(|r| compare_grey(w, h, r, test)).transpose()
-        };
         let t = refs.truth.as_ref();
-        let final_vs_truth = match (t.and_then(|t| t.final_image), ao.final_image) {
-            (Some(r), Some(f)) => Some(compare(r, f)?),
-            _ => None,
+        // The pairs, compared side by side (`on_cores`): the grey ones with their heat maps,
+        // then the final image against the truth's composite.
+        type Pair<'p> = Box<dyn FnOnce() -> Result<Option<(ErrorMetrics, FlipHeat)>> + Send + 'p>;
+        let grey = move |reference: Option<&'a [f32]>, test: &'a [f32]| -> Pair<'a> {
+            Box::new(move || {
+                reference
+                    .map(|r| compare_grey_with_heat(w, h, r, test))
+                    .transpose()
+            })
         };
+        let final_pair = t.and_then(|t| t.final_image).zip(ao.final_image);
+        let jobs: Vec<Pair<'a>> = vec![
+            grey(refs.gl4, ao.blurred),
+            grey(t.map(|t| t.full), ao.raw),
+            grey(t.map(|t| t.onscreen), ao.raw),
+            grey(refs.converged, ao.raw),
+            grey(t.and_then(|t| t.full_blurred), ao.blurred),
+            Box::new(move || final_pair.map(|(r, f)| compare_with_heat(r, f)).transpose()),
+        ];
+        let mut pairs = on_cores(jobs).into_iter();
+        let mut next = || -> Result<(Option<ErrorMetrics>, Option<Arc<FlipHeat>>)> {
+            Ok(match pairs.next().expect("one result a pair")? {
+                Some((m, heat)) => (Some(m), Some(Arc::new(heat))),
+                None => (None, None),
+            })
+        };
+        let (vs_gl4, gl4_heat) = next()?;
+        let (vs_truth, truth_heat) = next()?;
+        let (vs_truth_onscreen, onscreen_heat) = next()?;
+        let (vs_converged, converged_heat) = next()?;
+        let (blurred_vs_truth_blurred, blurred_heat) = next()?;
+        let (final_vs_truth, _) = next()?;
         Ok(AoComparison {
-            vs_gl4: grey(refs.gl4, ao.blurred)?,
-            vs_truth: grey(t.map(|t| t.full), ao.raw)?,
-            vs_truth_onscreen: grey(t.map(|t| t.onscreen), ao.raw)?,
-            vs_converged: grey(refs.converged, ao.raw)?,
-            blurred_vs_truth_blurred: grey(t.and_then(|t| t.full_blurred), ao.blurred)?,
+            vs_gl4,
+            vs_truth,
+            vs_truth_onscreen,
+            vs_converged,
+            blurred_vs_truth_blurred,
             final_vs_truth,
+            heat: AoHeatMaps {
+                vs_gl4: gl4_heat,
+                vs_truth: truth_heat,
+                vs_truth_onscreen: onscreen_heat,
+                vs_converged: converged_heat,
+                blurred_vs_truth_blurred: blurred_heat,
+            },
             occlusion: match t {
                 Some(t) if refs.intensity > 0.0 => Some(occlusion_figures(ao.raw, t, refs)?),
                 _ => None,

@@ -156,18 +156,29 @@ fn flip_map(width: u32, height: u32, r: &[f32], t: &[f32]) -> nv_flip::FlipImage
 }
 
 /// The `p`-quantile (p in [0, 1]) of `values`, linear interpolation between order statistics
-/// (the "R-7" / numpy default definition). Non-finite values are ignored; 0 when none remain.
+/// (non-finite values left out; 0 when none is finite). The two order statistics are selected,
+/// not the whole slice sorted: a 1080p error map is two million values.
 pub fn percentile(values: &[f32], p: f64) -> f64 {
     let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return 0.0;
     }
-    v.sort_by(f32::total_cmp);
     let pos = p.clamp(0.0, 1.0) * (v.len() - 1) as f64;
     let lo = pos.floor() as usize;
     let hi = pos.ceil() as usize;
     let frac = pos - lo as f64;
-    v[lo] as f64 * (1.0 - frac) + v[hi] as f64 * frac
+    let (_, &mut at_lo, above) = v.select_nth_unstable_by(lo, f32::total_cmp);
+    // The next order statistic is the least of those above `lo`.
+    let at_hi = if hi == lo {
+        at_lo
+    } else {
+        above
+            .iter()
+            .copied()
+            .min_by(f32::total_cmp)
+            .unwrap_or(at_lo)
+    };
+    at_lo as f64 * (1.0 - frac) + at_hi as f64 * frac
 }
 
 /// Normalized 1-D Gaussian taps of the SSIM window.
@@ -181,34 +192,62 @@ fn gaussian_taps() -> Vec<f64> {
 }
 
 /// Separable Gaussian filter with the window truncated at the borders and renormalized.
+///
+/// Every output is `Σ w_k v_k / Σ w_k` over the taps inside the image, both sums in tap order;
+/// where the whole window is inside, the loops run tap by tap over a row so that they vectorize,
+/// with the same operations in the same order for each pixel.
 fn blur(width: usize, height: usize, src: &[f64], taps: &[f64]) -> Vec<f64> {
-    let half = (taps.len() / 2) as i64;
-    let mut tmp = vec![0.0; src.len()];
-    for y in 0..height {
-        for x in 0..width {
-            let (mut s, mut wsum) = (0.0, 0.0);
-            for (k, w) in taps.iter().enumerate() {
-                let xx = x as i64 + k as i64 - half;
-                if xx >= 0 && (xx as usize) < width {
-                    s += w * src[y * width + xx as usize];
-                    wsum += w;
-                }
+    let half = taps.len() / 2;
+    let whole: f64 = taps.iter().fold(0.0, |sum, w| sum + w);
+    // One output at `at` of a line of `len` values read through `value`, window truncated.
+    let edge = |at: usize, len: usize, value: &dyn Fn(usize) -> f64| {
+        let (mut s, mut wsum) = (0.0, 0.0);
+        for (k, w) in taps.iter().enumerate() {
+            if let Some(i) = (at + k).checked_sub(half).filter(|&i| i < len) {
+                s += w * value(i);
+                wsum += w;
             }
-            tmp[y * width + x] = s / wsum;
+        }
+        s / wsum
+    };
+    // The outputs whose window is whole: from `half` to `len - half`, none in a short line.
+    let inner = |len: usize| {
+        let start = half.min(len);
+        start..len.saturating_sub(half).max(start)
+    };
+
+    let mut tmp = vec![0.0; src.len()];
+    for (row, out) in src.chunks_exact(width).zip(tmp.chunks_exact_mut(width)) {
+        let xs = inner(width);
+        let acc = &mut out[xs.clone()];
+        let whole_window = !acc.is_empty();
+        for (k, w) in taps.iter().enumerate().filter(|_| whole_window) {
+            for (a, v) in acc.iter_mut().zip(&row[k..]) {
+                *a += w * v;
+            }
+        }
+        acc.iter_mut().for_each(|a| *a /= whole);
+        for x in (0..width).filter(|x| !xs.contains(x)) {
+            out[x] = edge(x, width, &|i| row[i]);
         }
     }
+
     let mut out = vec![0.0; src.len()];
+    let ys = inner(height);
     for y in 0..height {
-        for x in 0..width {
-            let (mut s, mut wsum) = (0.0, 0.0);
+        let line = &mut out[y * width..(y + 1) * width];
+        if ys.contains(&y) {
             for (k, w) in taps.iter().enumerate() {
-                let yy = y as i64 + k as i64 - half;
-                if yy >= 0 && (yy as usize) < height {
-                    s += w * tmp[yy as usize * width + x];
-                    wsum += w;
+                let from = &tmp[(y + k - half) * width..][..width];
+                for (a, v) in line.iter_mut().zip(from) {
+                    *a += w * v;
                 }
             }
-            out[y * width + x] = s / wsum;
+            line.iter_mut().for_each(|a| *a /= whole);
+        } else {
+            for (x, o) in line.iter_mut().enumerate() {
+                *o = edge(y, height, &|i| tmp[i * width + x]);
+            }
         }
     }
     out
@@ -225,14 +264,16 @@ pub fn ssim_luma(width: usize, height: usize, x: &[f64], y: &[f64]) -> f64 {
     let n = width * height;
     assert!(x.len() == n && y.len() == n && n > 0);
     let taps = gaussian_taps();
-    let xx: Vec<f64> = x.iter().map(|v| v * v).collect();
-    let yy: Vec<f64> = y.iter().map(|v| v * v).collect();
-    let xy: Vec<f64> = x.iter().zip(y).map(|(a, b)| a * b).collect();
+    // Each product plane lives only until it is filtered (a 1080p plane is 16 MB).
+    let moment = |product: &dyn Fn(f64, f64) -> f64| {
+        let plane: Vec<f64> = x.iter().zip(y).map(|(&a, &b)| product(a, b)).collect();
+        blur(width, height, &plane, &taps)
+    };
     let mx = blur(width, height, x, &taps);
     let my = blur(width, height, y, &taps);
-    let sxx = blur(width, height, &xx, &taps);
-    let syy = blur(width, height, &yy, &taps);
-    let sxy = blur(width, height, &xy, &taps);
+    let sxx = moment(&|a, _| a * a);
+    let syy = moment(&|_, b| b * b);
+    let sxy = moment(&|a, b| a * b);
     let c1 = (SSIM_K1 * SSIM_L).powi(2);
     let c2 = (SSIM_K2 * SSIM_L).powi(2);
     let mut sum = 0.0;
@@ -249,18 +290,28 @@ pub fn ssim_luma(width: usize, height: usize, x: &[f64], y: &[f64]) -> f64 {
 
 /// Compare `test` against `reference` with every metric of this module.
 pub fn compare(reference: &Image, test: &Image) -> Result<ErrorMetrics> {
+    Ok(compare_with_heat(reference, test)?.0)
+}
+
+/// [`compare`], with the FLIP error map kept as its heat map's colour indices: FLIP runs once
+/// for the figures and the picture.
+pub fn compare_with_heat(reference: &Image, test: &Image) -> Result<(ErrorMetrics, FlipHeat)> {
     check_pair(reference, test)?;
     let (w, h) = (reference.width, reference.height);
 
     // Pixel-wise figures over pixels finite in both: the profiles' difference's own.
     let pixels = image_diff::diff(reference, test)?;
     let (r, t) = sanitized_rgb(reference, test);
+    let (luma_r, luma_t) = (luminance(&r), luminance(&t));
     let errors = flip_map(w, h, &r, &t).to_vec();
+    drop((r, t));
     let flip_mean = errors.iter().map(|&e| e as f64).sum::<f64>() / errors.len() as f64;
     let flip_p99 = percentile(&errors, 0.99);
-    let ssim = ssim_luma(w as usize, h as usize, &luminance(&r), &luminance(&t));
+    let heat = FlipHeat::of(w, h, &errors);
+    drop(errors);
+    let ssim = ssim_luma(w as usize, h as usize, &luma_r, &luma_t);
 
-    Ok(ErrorMetrics {
+    let metrics = ErrorMetrics {
         flip_mean,
         flip_p99,
         flip_pixels_per_degree: FLIP_PIXELS_PER_DEGREE,
@@ -271,7 +322,44 @@ pub fn compare(reference: &Image, test: &Image) -> Result<ErrorMetrics> {
         rmse: pixels.rmse,
         nonfinite_ref: pixels.nonfinite_a,
         nonfinite_test: pixels.nonfinite_b,
-    })
+    };
+    Ok((metrics, heat))
+}
+
+/// A FLIP error map as the index of each pixel's colour in nv-flip's magma table, the lookup
+/// its `colorMap` makes (`int(e * 255 + 0.5) % 256`): one byte a pixel, to draw the heat map
+/// later without running FLIP again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlipHeat {
+    pub width: u32,
+    pub height: u32,
+    index: Vec<u8>,
+}
+
+impl FlipHeat {
+    fn of(width: u32, height: u32, errors: &[f32]) -> FlipHeat {
+        let index = errors
+            .iter()
+            .map(|&e| ((e * 255.0 + 0.5) as i32).rem_euclid(256) as u8)
+            .collect();
+        FlipHeat {
+            width,
+            height,
+            index,
+        }
+    }
+
+    /// The heat map through nv-flip's magma colour map: RGBA8, rows top-down, alpha 255
+    /// (black = no error, light yellow = error 1).
+    pub fn rgba(&self) -> Vec<u8> {
+        let lut = nv_flip::magma_lut().to_vec();
+        let mut out = Vec::with_capacity(self.index.len() * 4);
+        for &i in &self.index {
+            let c = &lut[i as usize * 3..i as usize * 3 + 3];
+            out.extend_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+        out
+    }
 }
 
 /// FLIP's mean and 99th percentile over the pixels where `keep` is true (rows top-down, as the
@@ -308,6 +396,16 @@ pub fn compare_grey(
     reference: &[f32],
     test: &[f32],
 ) -> Result<ErrorMetrics> {
+    Ok(compare_grey_with_heat(width, height, reference, test)?.0)
+}
+
+/// [`compare_with_heat`] of two single-channel buffers, as [`compare_grey`] takes them.
+pub fn compare_grey_with_heat(
+    width: u32,
+    height: u32,
+    reference: &[f32],
+    test: &[f32],
+) -> Result<(ErrorMetrics, FlipHeat)> {
     let n = width as usize * height as usize;
     if reference.len() != n || test.len() != n {
         bail!(
@@ -316,29 +414,137 @@ pub fn compare_grey(
             test.len()
         );
     }
-    compare(
+    compare_with_heat(
         &grey_image(width, height, reference),
         &grey_image(width, height, test),
     )
 }
 
-/// The FLIP error map of `test` against `reference` through nv-flip's magma colour map: RGBA8,
-/// rows top-down, alpha 255 (black = no error, light yellow = error 1).
+/// The FLIP error map of `test` against `reference` through nv-flip's magma colour map
+/// ([`FlipHeat::rgba`]).
 pub fn flip_heat_map(reference: &Image, test: &Image) -> Result<Vec<u8>> {
     check_pair(reference, test)?;
     let (r, t) = sanitized_rgb(reference, test);
-    let map = flip_map(reference.width, reference.height, &r, &t);
-    let rgb = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
-    let mut out = Vec::with_capacity(rgb.len() / 3 * 4);
-    for px in rgb.chunks_exact(3) {
-        out.extend_from_slice(&[px[0], px[1], px[2], 255]);
-    }
-    Ok(out)
+    let (w, h) = (reference.width, reference.height);
+    Ok(FlipHeat::of(w, h, &flip_map(w, h, &r, &t).to_vec()).rgba())
+}
+
+/// Run each job, as many at a time as the machine has cores, and give their results in the
+/// jobs' order: comparisons are independent and each keeps one core busy (FLIP and SSIM are
+/// single-threaded), so a run's pairs are compared side by side, two at a time here.
+pub fn on_cores<'a, T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + 'a>>) -> Vec<T> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, jobs.len().max(1));
+    let queue = std::sync::Mutex::new(jobs.into_iter().enumerate());
+    let done = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| loop {
+                let next = queue.lock().expect("the job queue").next();
+                let Some((i, job)) = next else { break };
+                let result = job();
+                done.lock().expect("the results").push((i, result));
+            });
+        }
+    });
+    let mut done = done.into_inner().expect("the results");
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The filter as its definition reads, pixel by pixel.
+    fn blur_by_definition(width: usize, height: usize, src: &[f64], taps: &[f64]) -> Vec<f64> {
+        let half = (taps.len() / 2) as i64;
+        let pass = |src: &[f64], horizontal: bool| {
+            let mut out = vec![0.0; src.len()];
+            for y in 0..height as i64 {
+                for x in 0..width as i64 {
+                    let (mut s, mut wsum) = (0.0, 0.0);
+                    for (k, w) in taps.iter().enumerate() {
+                        let (xx, yy) = if horizontal {
+                            (x + k as i64 - half, y)
+                        } else {
+                            (x, y + k as i64 - half)
+                        };
+                        if (0..width as i64).contains(&xx) && (0..height as i64).contains(&yy) {
+                            s += w * src[yy as usize * width + xx as usize];
+                            wsum += w;
+                        }
+                    }
+                    out[y as usize * width + x as usize] = s / wsum;
+                }
+            }
+            out
+        };
+        pass(&pass(src, true), false)
+    }
+
+    #[test]
+    fn the_ssim_filter_is_its_definition_to_the_bit() {
+        let taps = gaussian_taps();
+        for (w, h) in [(37usize, 23usize), (11, 11), (5, 40), (1, 1), (64, 3)] {
+            let src: Vec<f64> = noise(w as u32, h as u32, 5, 1.0)
+                .iter()
+                .map(|&v| v as f64 * 1.7 - 0.3)
+                .collect();
+            let fast = blur(w, h, &src, &taps);
+            let slow = blur_by_definition(w, h, &src, &taps);
+            assert!(
+                fast.iter()
+                    .zip(&slow)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{w}x{h}"
+            );
+        }
+    }
+
+    #[test]
+    fn jobs_on_cores_give_their_results_in_order() {
+        let jobs: Vec<Box<dyn FnOnce() -> usize + Send>> = (0..9usize)
+            .map(|i| Box::new(move || i * i) as Box<dyn FnOnce() -> usize + Send>)
+            .collect();
+        assert_eq!(on_cores(jobs), (0..9).map(|i| i * i).collect::<Vec<_>>());
+        assert!(on_cores::<u8>(Vec::new()).is_empty());
+    }
+
+    #[test]
+    fn the_kept_heat_map_is_nv_flips_own_colour_mapping_to_the_byte() {
+        let (w, h) = (64, 48);
+        let a = grey_image(w, h, &noise(w, h, 3, 0.6));
+        let b = grey_image(w, h, &ramp(w, h));
+        let (r, t) = sanitized_rgb(&a, &b);
+        let map = flip_map(w, h, &r, &t);
+        let theirs = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
+        let (m, heat) = compare_with_heat(&a, &b).unwrap();
+        let ours = heat.rgba();
+        assert!(m.flip_mean > 0.0);
+        assert_eq!(ours.len(), theirs.len() / 3 * 4);
+        for (o, t) in ours.chunks_exact(4).zip(theirs.chunks_exact(3)) {
+            assert_eq!(&o[..3], t);
+            assert_eq!(o[3], 255);
+        }
+        // Not one colour: the pair differs by a spread of errors.
+        assert!(ours.chunks_exact(4).any(|p| p != &ours[..4]));
+    }
+
+    #[test]
+    fn the_selected_percentile_is_the_sorted_one() {
+        let v = noise(97, 31, 11, 1.0);
+        let mut sorted = v.clone();
+        sorted.sort_by(f32::total_cmp);
+        for p in [0.0, 0.01, 0.5, 0.99, 0.999, 1.0] {
+            let pos = p * (sorted.len() - 1) as f64;
+            let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+            let frac = pos - lo as f64;
+            let want = sorted[lo] as f64 * (1.0 - frac) + sorted[hi] as f64 * frac;
+            assert_eq!(percentile(&v, p), want, "p {p}");
+        }
+    }
     use crate::measure::rng::SplitMix64;
 
     fn noise(w: u32, h: u32, seed: u64, amp: f32) -> Vec<f32> {

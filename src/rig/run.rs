@@ -13,6 +13,7 @@ use super::scene::SceneSetup;
 use super::truth::{self, TruthInput, TruthOptions, TruthRun};
 use super::{OpenOptions, Progress, Recording, Renders, Rig, Under};
 use crate::faults::{ThesisFault, ThesisFaults};
+use crate::measure::ao::AoHeatMaps;
 use crate::measure::image_diff::ImageDiff;
 use crate::measure::{AoComparison, AoOutputs, AoReferences, TruthReferences};
 use crate::passes::ao::footprint::Footprint;
@@ -225,16 +226,23 @@ pub fn run_tiers(args: &RunOptions, tiers: &[TierOut]) -> Result<TiersSummary> {
         .collect::<Result<Vec<_>>>()?;
     let cache_dir = args.truth.cache_dir_for(&tiers[0].out);
     let refs = references(&plan, args, &cache_dir, &profiles, &mut rigs, progress)?;
+    // Each profile's AO compared once, for every tier's run it is in (gl4's is in all).
+    let gl4 = profiles.iter().find(|r| r.under.profile().is_reference());
+    let ao_of = profiles
+        .iter()
+        .map(|r| compare_ao(&plan, args, gl4, r, &refs))
+        .collect::<Result<Vec<_>>>()?;
     let mut written = Vec::new();
     for (i, t) in tiers.iter().enumerate() {
         // This tier's run: the shared profiles and its own webgl1, in the plan's order.
-        let group: Vec<Rc<ProfileRun>> = profiles
-            .iter()
-            .zip(&plan.tier_of)
-            .filter(|(_, of)| of.is_none_or(|of| of == i))
-            .map(|(p, _)| Rc::clone(p))
+        let members: Vec<usize> = (0..profiles.len())
+            .filter(|&p| plan.tier_of[p].is_none_or(|of| of == i))
             .collect();
-        let comparison = compare(&plan, args, &group, &refs)?;
+        let group: Vec<Rc<ProfileRun>> = members.iter().map(|&p| Rc::clone(&profiles[p])).collect();
+        let mut comparison = RunComparison {
+            ao: members.iter().map(|&p| ao_of[p].clone()).collect(),
+            differences: differences(&plan, args, gl4, &group)?,
+        };
         progress.say(format!("writing {}", t.out.display()));
         let out = run_folder::write(
             &t.out,
@@ -251,6 +259,10 @@ pub fn run_tiers(args: &RunOptions, tiers: &[TierOut]) -> Result<TiersSummary> {
                 faults: args.faults(),
             },
         )?;
+        // The pictures are in the folder: what the summary keeps is the figures.
+        for c in comparison.ao.iter_mut().flatten() {
+            c.heat = AoHeatMaps::default();
+        }
         written.push((out, group, comparison));
     }
     let truth = refs.truth.map(|t| Rc::new(t.truth));
@@ -455,16 +467,13 @@ pub fn references<'a>(
     })
 }
 
-/// Every other profile of `profiles` against gl4 (final image, G-buffer); every AO image
-/// against gl4's of the same method, the truths and its method's converged estimate
-/// ([`AoComparison`]).
-pub fn compare(
+/// Each profile of `profiles` other than gl4 against gl4 (`gl4`, when it ran).
+fn differences(
     plan: &RunPlan,
     args: &RunOptions,
+    gl4: Option<&Rc<ProfileRun>>,
     profiles: &[Rc<ProfileRun>],
-    refs: &RunReferences<'_>,
-) -> Result<RunComparison> {
-    let gl4 = profiles.iter().find(|r| r.under.profile().is_reference());
+) -> Result<Vec<(ProfileKind, ProfileDiff)>> {
     let mut differences = Vec::new();
     for (g, r) in profiles
         .iter()
@@ -478,6 +487,18 @@ pub fn compare(
         )?;
         differences.push((r.under.profile(), diff));
     }
+    Ok(differences)
+}
+
+/// One profile's AO, per method, against the references: gl4's (`gl4`, for the other
+/// profiles), the truth and the converged estimates.
+fn compare_ao(
+    plan: &RunPlan,
+    args: &RunOptions,
+    gl4: Option<&Rc<ProfileRun>>,
+    r: &ProfileRun,
+    refs: &RunReferences<'_>,
+) -> Result<Vec<AoComparison>> {
     let references = refs.references.as_ref();
     let truth_refs = match (&refs.truth, &refs.truth_gbuffer) {
         (Some(t), Some(base)) => Some(TruthReferences {
@@ -491,31 +512,27 @@ pub fn compare(
         _ => None,
     };
     let (width, height) = plan.setup.size();
-    let mut ao = Vec::new();
-    for r in profiles {
-        let mut per_method = Vec::new();
-        for m in &r.ao {
-            let gl4_ao = gl4
-                .filter(|_| !r.under.profile().is_reference())
-                .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
-            let refs = AoReferences {
-                width,
-                height,
-                intensity: args.ao_params.intensity,
-                gl4: gl4_ao.map(|g| g.ao.as_slice()),
-                truth: truth_refs,
-                converged: references.and_then(|r| r.converged_of(m.method)),
-            };
-            let outputs = AoOutputs {
-                raw: &m.raw_ao,
-                blurred: &m.ao,
-                final_image: Some(&m.final_image),
-            };
-            per_method.push(AoComparison::new(&outputs, &refs)?);
-        }
-        ao.push(per_method);
+    let mut per_method = Vec::new();
+    for m in &r.ao {
+        let gl4_ao = gl4
+            .filter(|_| !r.under.profile().is_reference())
+            .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
+        let refs = AoReferences {
+            width,
+            height,
+            intensity: args.ao_params.intensity,
+            gl4: gl4_ao.map(|g| g.ao.as_slice()),
+            truth: truth_refs,
+            converged: references.and_then(|r| r.converged_of(m.method)),
+        };
+        let outputs = AoOutputs {
+            raw: &m.raw_ao,
+            blurred: &m.ao,
+            final_image: Some(&m.final_image),
+        };
+        per_method.push(AoComparison::new(&outputs, &refs)?);
     }
-    Ok(RunComparison { ao, differences })
+    Ok(per_method)
 }
 
 fn frame_images(r: &ProfileRun) -> FrameImages<'_> {

@@ -8,7 +8,7 @@
 use crate::faults::ThesisFaults;
 use crate::measure::ao::{OcclusionFigures, AGREE_TOLERANCE};
 use crate::measure::image_diff::{self, Image};
-use crate::measure::metrics::{self, ErrorMetrics};
+use crate::measure::metrics::{self, ErrorMetrics, FlipHeat};
 use crate::measure::timing::{self, frame_median, OutsideFrameTime, PassTime};
 use crate::measure::AoComparison;
 use crate::output::{png_bytes, side_by_side, StagedDir};
@@ -31,6 +31,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
+use std::sync::Arc;
 
 /// Where `run --trace` writes the trace in the run's folder, and its trace.json.
 pub const TRACE_DIR: &str = "trace";
@@ -472,29 +473,18 @@ fn ao_record<'a>(
         &final_png,
         &png_bytes(size.0, size.1, &m.final_image.to_rgba8())?,
     )?;
-    let gl4_ao = report
-        .profiles
-        .iter()
-        .find(|r| r.under.profile().is_reference())
-        .and_then(|g| g.ao.iter().find(|x| x.method == m.method));
-    let truth = report.truth.map(|t| &t.truth);
     let heat = |metrics: &Option<ErrorMetrics>,
-                reference: Option<&[f32]>,
-                test: &[f32],
+                heat: &Option<Arc<FlipHeat>>,
                 suffix: &str,
                 what: String|
      -> Result<Option<MetricRecord>> {
-        let (Some(metrics), Some(reference)) = (metrics, reference) else {
+        let (Some(metrics), Some(heat)) = (metrics, heat) else {
             return Ok(None);
         };
         let heat_map = format!("diff/{}-{dir}-vs-{suffix}.png", m.method);
-        let (r, t) = (
-            metrics::grey_image(size.0, size.1, reference),
-            metrics::grey_image(size.0, size.1, test),
-        );
         staged.write(
             &heat_map,
-            &png_bytes(size.0, size.1, &metrics::flip_heat_map(&r, &t)?)?,
+            &png_bytes(heat.width, heat.height, &heat.rgba())?,
         )?;
         Ok(Some(MetricRecord {
             reference: what,
@@ -512,22 +502,19 @@ fn ao_record<'a>(
         images: vec![ao_png, raw_png, final_png],
         vs_gl4: heat(
             &comparison.vs_gl4,
-            gl4_ao.map(|g| g.ao.as_slice()),
-            &m.ao,
+            &comparison.heat.vs_gl4,
             "gl4",
             format!("gl4 {} AO", m.method),
         )?,
         vs_truth: heat(
             &comparison.vs_truth,
-            truth.map(|t| t.ao.as_slice()),
-            &m.raw_ao,
+            &comparison.heat.vs_truth,
             "truth",
             "ray-traced ground truth (truth/ao.png), against the AO before the blur".into(),
         )?,
         vs_truth_onscreen: heat(
             &comparison.vs_truth_onscreen,
-            truth.map(|t| t.ao_onscreen.as_slice()),
-            &m.raw_ao,
+            &comparison.heat.vs_truth_onscreen,
             "truth-onscreen",
             "on-screen ray-traced truth: hits inside the view frustum (truth/ao-onscreen.png), \
              against the AO before the blur"
@@ -535,8 +522,7 @@ fn ao_record<'a>(
         )?,
         vs_converged: heat(
             &comparison.vs_converged,
-            report.references.and_then(|r| r.converged_of(m.method)),
-            &m.raw_ao,
+            &comparison.heat.vs_converged,
             "converged",
             format!(
                 "gl4's converged {} (gl4/ao/{}-converged.png), against the AO before the blur",
@@ -545,8 +531,7 @@ fn ao_record<'a>(
         )?,
         blurred_vs_truth_blurred: heat(
             &comparison.blurred_vs_truth_blurred,
-            report.references.and_then(|r| r.truth_blurred.as_deref()),
-            &m.ao,
+            &comparison.heat.blurred_vs_truth_blurred,
             "truth-blurred",
             "the truth through the same blur (truth/ao-blurred.png), against the blurred AO".into(),
         )?,
