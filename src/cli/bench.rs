@@ -23,9 +23,10 @@ use crate::passes::PassId;
 use crate::profile::{ProfileKind, Tier};
 use crate::rig::frames::{self, AoTiming, FrameOptions};
 use crate::rig::scene::{DrawnScene, SceneSetup};
-use crate::rig::{Progress, Rig, Under};
+use crate::rig::{OpenOptions, Progress, Rig, Under};
 use crate::scene::{AoMethod, Scene, Size};
 use crate::tess::bench;
+use crate::webgl1::precision::PrecisionSwitch;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -135,6 +136,10 @@ pub struct BenchAoArgs {
     /// Time webgpu too, at this WebGPU tier (repeatable; `default`, or a tier TOML file).
     #[arg(long, value_parser = args::webgpu_tier)]
     pub webgpu_tier: Vec<crate::webgpu::tier::WebgpuTier>,
+    /// How the webgl1 rows compute floats: `tier` (the tier's formats, fp16 where they say so)
+    /// or `fp32` (every qualifier fp32: the tier's API path alone, without the emulated fp16).
+    #[arg(long, value_enum, default_value_t = PrecisionSwitch::Tier)]
+    pub precision: PrecisionSwitch,
     /// Timed frames per (profile, method) and round.
     #[arg(long, default_value_t = 3)]
     pub frames: usize,
@@ -198,6 +203,8 @@ pub struct BenchAoReport {
     pub warmup_frames: usize,
     pub frames: usize,
     pub rounds: usize,
+    /// The webgl1 rows' float model (`--precision`).
+    pub precision: PrecisionSwitch,
     pub ao_params: AoParams,
     pub rows: Vec<BenchAoRow>,
     pub ratios: Vec<BenchAoRatio>,
@@ -324,12 +331,19 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
     scene.size = args.size.into();
     let setup = SceneSetup::new(scene)?;
     let mut subjects = Vec::new();
-    for mut rig in Rig::open_all(Under::each(
-        &ProfileKind::ALL,
-        &args.tier,
-        &args.webgl2_tier,
-        &args.webgpu_tier,
-    ))? {
+    let options = OpenOptions {
+        precision: args.precision,
+        ..OpenOptions::default()
+    };
+    for mut rig in Rig::open_all_with(
+        Under::each(
+            &ProfileKind::ALL,
+            &args.tier,
+            &args.webgl2_tier,
+            &args.webgpu_tier,
+        ),
+        options,
+    )? {
         let drawn = DrawnScene::new(&mut rig, &setup).with_context(|| rig.label())?;
         subjects.push(Subject {
             rig,
@@ -353,6 +367,7 @@ pub fn bench_ao(args: &BenchAoArgs) -> Result<BenchAoReport> {
         warmup_frames: args.warmup,
         frames: args.frames,
         rounds: args.rounds,
+        precision: args.precision,
         ao_params: args.ao_params,
         rows,
         ratios,
@@ -491,6 +506,11 @@ pub fn format_bench_ao(report: &BenchAoReport) -> String {
         report.frames,
         report.warmup_frames
     );
+    if report.precision == PrecisionSwitch::Fp32 {
+        s.push_str(
+            "webgl1 rows at --precision fp32: every qualifier fp32, the tier's fp16 not emulated\n",
+        );
+    }
     s.push_str(&format!(
         "{:<6} {:<7} {:<8} {:>9} {:>10} {:>9} {:>9} {:>10} {:>11}\n",
         "method",
