@@ -136,13 +136,10 @@ pub fn compare(every: u64, runs: &Runs, out: &StagedDir) -> Result<Comparison> {
             };
             match (&gate_image, &native_image) {
                 (Some((_, t)), Some((_, r))) if (t.width, t.height) == (r.width, r.height) => {
-                    let m = metrics::compare(r, t)?;
+                    let (m, heat) = metrics::compare_with_heat(r, t)?;
                     let d = image_diff::diff(r, t)?;
                     let rel = format!("{stem}-flip.png");
-                    out.write(
-                        &rel,
-                        &png_bytes(r.width, r.height, &metrics::flip_heat_map(r, t)?)?,
-                    )?;
+                    out.write(&rel, &png_bytes(r.width, r.height, &heat.rgba())?)?;
                     f.flip_map = Some(rel);
                     f.figures = Some(FrameFigures {
                         width: r.width,

@@ -156,8 +156,9 @@ fn flip_map(width: u32, height: u32, r: &[f32], t: &[f32]) -> nv_flip::FlipImage
 }
 
 /// The `p`-quantile (p in [0, 1]) of `values`, linear interpolation between order statistics
-/// (non-finite values left out; 0 when none is finite). The two order statistics are selected,
-/// not the whole slice sorted: a 1080p error map is two million values.
+/// (the "R-7" / numpy default definition). Non-finite values are ignored; 0 when none remain.
+/// The two order statistics are selected, not the whole slice sorted: a 1080p error map is two
+/// million values.
 pub fn percentile(values: &[f32], p: f64) -> f64 {
     let mut v: Vec<f32> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
@@ -264,16 +265,13 @@ pub fn ssim_luma(width: usize, height: usize, x: &[f64], y: &[f64]) -> f64 {
     let n = width * height;
     assert!(x.len() == n && y.len() == n && n > 0);
     let taps = gaussian_taps();
-    // Each product plane lives only until it is filtered (a 1080p plane is 16 MB).
-    let moment = |product: &dyn Fn(f64, f64) -> f64| {
-        let plane: Vec<f64> = x.iter().zip(y).map(|(&a, &b)| product(a, b)).collect();
-        blur(width, height, &plane, &taps)
-    };
     let mx = blur(width, height, x, &taps);
     let my = blur(width, height, y, &taps);
-    let sxx = moment(&|a, _| a * a);
-    let syy = moment(&|_, b| b * b);
-    let sxy = moment(&|a, b| a * b);
+    // Each product plane lives only until it is filtered (a 1080p plane is 16 MB).
+    let filtered = |plane: Vec<f64>| blur(width, height, &plane, &taps);
+    let sxx = filtered(x.iter().map(|v| v * v).collect());
+    let syy = filtered(y.iter().map(|v| v * v).collect());
+    let sxy = filtered(x.iter().zip(y).map(|(a, b)| a * b).collect());
     let c1 = (SSIM_K1 * SSIM_L).powi(2);
     let c2 = (SSIM_K2 * SSIM_L).powi(2);
     let mut sum = 0.0;
