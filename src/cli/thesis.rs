@@ -26,7 +26,7 @@ pub struct ThesisArgs {
     /// Size of the copies search (Tables 4/6; each count needs a dozen timed frames).
     #[arg(long, value_name = "WxH", default_value = "960x540")]
     pub budget_size: Size,
-    /// Size of the fault runs (11 runs a scene, webgl1 at the min tier, whose emulated fp16 is
+    /// Size of the fault runs (11 fault sets a scene, webgl1 at the min tier, whose emulated fp16 is
     /// slow on a CPU rasterizer).
     #[arg(long, value_name = "WxH", default_value = "480x270")]
     pub fault_size: Size,

@@ -303,7 +303,7 @@ pub fn compare_with_heat(reference: &Image, test: &Image) -> Result<(ErrorMetric
     let (luma_r, luma_t) = (luminance(&r), luminance(&t));
     let errors = flip_map(w, h, &r, &t).to_vec();
     drop((r, t));
-    let flip_mean = errors.iter().map(|&e| e as f64).sum::<f64>() / errors.len() as f64;
+    let flip_mean = mean_of(&errors);
     let flip_p99 = percentile(&errors, 0.99);
     let heat = FlipHeat::of(w, h, &errors);
     drop(errors);
@@ -322,6 +322,23 @@ pub fn compare_with_heat(reference: &Image, test: &Image) -> Result<(ErrorMetric
         nonfinite_test: pixels.nonfinite_b,
     };
     Ok((metrics, heat))
+}
+
+/// [`compare`]'s `flip_mean` alone, the same value, for callers that need no other figure (FLIP
+/// is most of a comparison's cost; the SSIM and the pixel-wise figures are skipped).
+pub fn flip_mean(reference: &Image, test: &Image) -> Result<f64> {
+    check_pair(reference, test)?;
+    let (r, t) = sanitized_rgb(reference, test);
+    Ok(mean_of(
+        flip_map(reference.width, reference.height, &r, &t)
+            .to_vec()
+            .as_slice(),
+    ))
+}
+
+/// The mean of a FLIP error map, in f64.
+fn mean_of(errors: &[f32]) -> f64 {
+    errors.iter().map(|&e| e as f64).sum::<f64>() / errors.len() as f64
 }
 
 /// A FLIP error map as the index of each pixel's colour in nv-flip's magma table, the lookup
@@ -528,6 +545,20 @@ mod tests {
         }
         // Not one colour: the pair differs by a spread of errors.
         assert!(ours.chunks_exact(4).any(|p| p != &ours[..4]));
+    }
+
+    #[test]
+    fn flip_mean_alone_is_the_comparisons_flip_mean_to_the_bit() {
+        let (w, h) = (64, 48);
+        let a = grey_image(w, h, &noise(w, h, 5, 0.8));
+        let b = grey_image(w, h, &ramp(w, h));
+        let alone = flip_mean(&a, &b).unwrap();
+        assert!(alone > 0.0);
+        assert_eq!(
+            alone.to_bits(),
+            compare(&a, &b).unwrap().flip_mean.to_bits()
+        );
+        assert!(flip_mean(&a, &grey_image(w, h + 1, &ramp(w, h + 1))).is_err());
     }
 
     #[test]

@@ -9,6 +9,9 @@ pub const STIFF_FORMAT: &str = "portloss-stiff";
 
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 
 /// A staging directory beside `final_dir`; [`StagedDir::commit`] replaces `final_dir` with it.
 /// Dropped without commit, it is removed and `final_dir` is untouched.
@@ -16,6 +19,8 @@ pub struct StagedDir {
     staging: PathBuf,
     final_dir: PathBuf,
     committed: bool,
+    /// The PNGs of [`StagedDir::write_png`] being encoded (started with the first).
+    pngs: Mutex<Option<PngEncoders>>,
 }
 
 impl StagedDir {
@@ -45,6 +50,7 @@ impl StagedDir {
             staging,
             final_dir: final_dir.to_path_buf(),
             committed: false,
+            pngs: Mutex::new(None),
         })
     }
 
@@ -68,9 +74,43 @@ impl StagedDir {
         std::fs::write(&p, bytes).with_context(|| format!("cannot write {}", p.display()))
     }
 
+    /// RGBA8 pixels (rows top-down) as a PNG file, encoded on another thread: encoding is most of
+    /// what writing a run folder costs (a 1920×1080 one holds ~60 images), and the images are
+    /// independent, so they are encoded side by side on the machine's cores while the caller
+    /// goes on. At most a few wait (memory stays bounded); [`StagedDir::wait_for_pngs`] and
+    /// [`StagedDir::commit`] wait for them all and report the first failure.
+    pub fn write_png(&self, rel: &str, width: u32, height: u32, rgba: Vec<u8>) -> Result<()> {
+        let path = self.path(rel)?;
+        let mut pngs = self.pngs.lock().expect("the PNG encoders");
+        let job = PngJob {
+            path,
+            width,
+            height,
+            rgba,
+        };
+        let sent = pngs.get_or_insert_with(PngEncoders::start).send(job);
+        if sent.is_err() {
+            // An encoder stopped at an error: that error is the one to report.
+            pngs.take().map_or(Ok(()), PngEncoders::finish)?;
+            anyhow::bail!(
+                "cannot write {}: the PNG encoders stopped",
+                self.path(rel)?.display()
+            );
+        }
+        Ok(())
+    }
+
+    /// Wait until every PNG of [`StagedDir::write_png`] is in the folder (before reading them
+    /// back), and report the first that could not be written.
+    pub fn wait_for_pngs(&self) -> Result<()> {
+        let pending = self.pngs.lock().expect("the PNG encoders").take();
+        pending.map_or(Ok(()), PngEncoders::finish)
+    }
+
     /// Replace the final folder with the staged one: old folder moved aside, new one renamed in,
     /// old one removed. Both renames are within one parent folder.
     pub fn commit(mut self) -> Result<PathBuf> {
+        self.wait_for_pngs()?;
         let aside = self.staging.with_extension("previous");
         if self.final_dir.exists() {
             if aside.exists() {
@@ -140,6 +180,8 @@ fn clear_abandoned_staging(parent: &Path, name: &str, final_dir: &Path) {
 
 impl Drop for StagedDir {
     fn drop(&mut self) {
+        // No encoder may write into the folder after it is removed.
+        let _ = self.wait_for_pngs();
         if !self.committed {
             std::fs::remove_dir_all(&self.staging).ok();
         }
@@ -162,6 +204,67 @@ pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         std::fs::remove_file(&temp).ok();
         anyhow::anyhow!("cannot write {}: {e}", path.display())
     })
+}
+
+/// One PNG for [`PngEncoders`] to encode and write.
+struct PngJob {
+    path: PathBuf,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+}
+
+/// One encoder thread per core, taking [`PngJob`]s from a short queue.
+struct PngEncoders {
+    queue: SyncSender<PngJob>,
+    workers: Vec<JoinHandle<Result<()>>>,
+}
+
+impl PngEncoders {
+    fn start() -> PngEncoders {
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let (queue, jobs) = mpsc::sync_channel::<PngJob>(threads);
+        let jobs = Arc::new(Mutex::new(jobs));
+        let workers = (0..threads)
+            .map(|_| {
+                let jobs = Arc::clone(&jobs);
+                std::thread::spawn(move || PngEncoders::work(&jobs))
+            })
+            .collect();
+        PngEncoders { queue, workers }
+    }
+
+    /// Encode and write jobs until the queue closes, or stop at the first failure.
+    fn work(jobs: &Mutex<Receiver<PngJob>>) -> Result<()> {
+        loop {
+            let next = jobs.lock().expect("the PNG queue").recv();
+            let Ok(job) = next else { return Ok(()) };
+            let bytes = png_bytes(job.width, job.height, &job.rgba)
+                .with_context(|| format!("cannot encode {}", job.path.display()))?;
+            std::fs::write(&job.path, bytes)
+                .with_context(|| format!("cannot write {}", job.path.display()))?;
+        }
+    }
+
+    /// Queue a job; an error when every encoder has stopped.
+    fn send(&self, job: PngJob) -> Result<(), mpsc::SendError<PngJob>> {
+        self.queue.send(job)
+    }
+
+    /// Close the queue, wait for the encoders, and give the first failure.
+    fn finish(self) -> Result<()> {
+        drop(self.queue);
+        let mut first = Ok(());
+        for w in self.workers {
+            let done = w
+                .join()
+                .unwrap_or_else(|_| Err(anyhow::anyhow!("a PNG encoder panicked")));
+            if first.is_ok() {
+                first = done;
+            }
+        }
+        first
+    }
 }
 
 /// Encode RGBA8 (rows top-down) as PNG bytes.
@@ -197,6 +300,39 @@ pub fn side_by_side(images: &[(u32, u32, &[u8])]) -> (u32, u32, Vec<u8>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The PNGs encoded on other threads are all in the folder when it is committed, each the
+    /// image it was given; one that cannot be written fails the commit with its path, and the
+    /// previous output stays.
+    #[test]
+    fn staged_pngs_are_whole_at_commit_and_a_failed_one_fails_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let staged = StagedDir::new(&out).unwrap();
+        let image =
+            |i: u32| -> Vec<u8> { (0..32 * 8 * 4).map(|k| (k as u32 * 7 + i) as u8).collect() };
+        for i in 0..20 {
+            staged
+                .write_png(&format!("sub/{i}.png"), 32, 8, image(i))
+                .unwrap();
+        }
+        staged.commit().unwrap();
+        for i in 0..20 {
+            let read = image::open(out.join(format!("sub/{i}.png")))
+                .unwrap()
+                .to_rgba8();
+            assert_eq!(read.dimensions(), (32, 8));
+            assert_eq!(read.into_raw(), image(i), "{i}.png");
+        }
+
+        let staged = StagedDir::new(&out).unwrap();
+        // A folder where the file should go: it cannot be written.
+        std::fs::create_dir_all(staged.dir().join("blocked.png")).unwrap();
+        staged.write_png("blocked.png", 32, 8, image(0)).unwrap();
+        let err = format!("{:#}", staged.commit().unwrap_err());
+        assert!(err.contains("blocked.png"), "{err}");
+        assert!(out.join("sub/0.png").is_file(), "the previous output stays");
+    }
 
     #[test]
     fn failed_run_leaves_previous_output_and_commit_replaces_it() {

@@ -11,7 +11,7 @@ use crate::measure::image_diff::{self, Image};
 use crate::measure::metrics::{self, ErrorMetrics, FlipHeat};
 use crate::measure::timing::{self, frame_median, OutsideFrameTime, PassTime};
 use crate::measure::AoComparison;
-use crate::output::{png_bytes, side_by_side, StagedDir};
+use crate::output::{side_by_side, StagedDir};
 use crate::passes::ao::AoParams;
 use crate::passes::geometry::GBufferDiff;
 use crate::passes::{PassId, PassPlan, PassRecord};
@@ -313,17 +313,21 @@ pub fn write(out: &Path, report: &RunReport<'_>) -> Result<PathBuf> {
     let json = serde_json::to_string_pretty(&record).context("cannot serialize run.json")?;
     staged.write("run.json", json.as_bytes())?;
     // The report reads the images staged above and the record as run.json has it.
+    staged.wait_for_pngs()?;
     let html = crate::report::for_run(&crate::report::label_of(out), staged.dir(), &json)?;
     staged.write(crate::report::REPORT_HTML, html.as_bytes())?;
     staged.commit()
 }
 
-fn grey_png((width, height): (u32, u32), values: &[f32]) -> Result<Vec<u8>> {
-    png_bytes(
-        width,
-        height,
-        &metrics::grey_image(width, height, values).to_rgba8(),
-    )
+/// A grey image of `values` (0 black, 1 white) as the PNG `rel`.
+fn write_grey(
+    staged: &StagedDir,
+    rel: &str,
+    (width, height): (u32, u32),
+    values: &[f32],
+) -> Result<()> {
+    let rgba = metrics::grey_image(width, height, values).to_rgba8();
+    staged.write_png(rel, width, height, rgba)
 }
 
 fn write_truth_images(staged: &StagedDir, size: (u32, u32), t: &TruthRun) -> Result<()> {
@@ -333,36 +337,36 @@ fn write_truth_images(staged: &StagedDir, size: (u32, u32), t: &TruthRun) -> Res
             .collect()
     };
     let truth = &t.truth;
-    staged.write("truth/ao.png", &grey_png(size, &truth.ao)?)?;
-    staged.write(
+    write_grey(staged, "truth/ao.png", size, &truth.ao)?;
+    write_grey(
+        staged,
         "truth/std-error.png",
-        &grey_png(size, &se_image(&truth.std_error))?,
+        size,
+        &se_image(&truth.std_error),
     )?;
-    staged.write(
-        "truth/ao-onscreen.png",
-        &grey_png(size, &truth.ao_onscreen)?,
-    )?;
-    staged.write(
+    write_grey(staged, "truth/ao-onscreen.png", size, &truth.ao_onscreen)?;
+    write_grey(
+        staged,
         "truth/std-error-onscreen.png",
-        &grey_png(size, &se_image(&truth.std_error_onscreen))?,
+        size,
+        &se_image(&truth.std_error_onscreen),
     )
 }
 
 fn write_reference_images(staged: &StagedDir, size: (u32, u32), r: &References) -> Result<()> {
     for (method, _, converged) in &r.converged {
-        staged.write(
+        write_grey(
+            staged,
             &format!("gl4/ao/{method}-converged.png"),
-            &grey_png(size, converged)?,
+            size,
+            converged,
         )?;
     }
     if let Some(b) = &r.truth_blurred {
-        staged.write("truth/ao-blurred.png", &grey_png(size, b)?)?;
+        write_grey(staged, "truth/ao-blurred.png", size, b)?;
     }
     if let Some(f) = &r.truth_final {
-        staged.write(
-            "truth/final.png",
-            &png_bytes(f.width, f.height, &f.to_rgba8())?,
-        )?;
+        staged.write_png("truth/final.png", f.width, f.height, f.to_rgba8())?;
     }
     Ok(())
 }
@@ -405,7 +409,7 @@ fn profile_record<'a>(
     // image (f32 RGBA).
     let mut write = |name: &str, img: &Image| -> Result<()> {
         let rel = format!("{dir}/{name}");
-        staged.write(&rel, &png_bytes(img.width, img.height, &img.to_rgba8())?)?;
+        staged.write_png(&rel, img.width, img.height, img.to_rgba8())?;
         images.push(rel);
         Ok(())
     };
@@ -465,14 +469,11 @@ fn ao_record<'a>(
     let size = report.setup.size();
     let dir = run.under.profile().name();
     let ao_png = format!("{dir}/ao/{}.png", m.method);
-    staged.write(&ao_png, &grey_png(size, &m.ao)?)?;
+    write_grey(staged, &ao_png, size, &m.ao)?;
     let raw_png = format!("{dir}/ao/{}-unblurred.png", m.method);
-    staged.write(&raw_png, &grey_png(size, &m.raw_ao)?)?;
+    write_grey(staged, &raw_png, size, &m.raw_ao)?;
     let final_png = final_png(run.under.profile(), m.method);
-    staged.write(
-        &final_png,
-        &png_bytes(size.0, size.1, &m.final_image.to_rgba8())?,
-    )?;
+    staged.write_png(&final_png, size.0, size.1, m.final_image.to_rgba8())?;
     let heat = |metrics: &Option<ErrorMetrics>,
                 heat: &Option<Arc<FlipHeat>>,
                 suffix: &str,
@@ -482,10 +483,7 @@ fn ao_record<'a>(
             return Ok(None);
         };
         let heat_map = format!("diff/{}-{dir}-vs-{suffix}.png", m.method);
-        staged.write(
-            &heat_map,
-            &png_bytes(heat.width, heat.height, &heat.rgba())?,
-        )?;
+        staged.write_png(&heat_map, heat.width, heat.height, heat.rgba())?;
         Ok(Some(MetricRecord {
             reference: what,
             metrics: metrics.clone(),
@@ -553,7 +551,7 @@ fn write_side_by_side(
         (width, height, &pb),
         (width, height, heat),
     ]);
-    staged.write("side-by-side.png", &png_bytes(w, h, &sbs)?)
+    staged.write_png("side-by-side.png", w, h, sbs)
 }
 
 /// `b`'s final image, and the normals and depth of its G-buffer as the images show them (depth on
@@ -566,12 +564,12 @@ fn write_heat_maps(
     to: &HeatMaps,
 ) -> Result<Vec<u8>> {
     let final_heat = image_diff::heat_map(&a.final_image, &b.final_image, HEAT_FULL_SCALE);
-    staged.write(&to.final_image, &png_bytes(width, height, &final_heat)?)?;
+    staged.write_png(&to.final_image, width, height, final_heat.clone())?;
     let range = a.gbuffer.depth_range();
     // One pair of G-buffer images made at a time (each as large as a final image).
     let heat = |rel: &str, ia: Image, ib: Image| -> Result<()> {
         let heat = image_diff::heat_map(&ia, &ib, HEAT_FULL_SCALE);
-        staged.write(rel, &png_bytes(width, height, &heat)?)
+        staged.write_png(rel, width, height, heat)
     };
     heat(
         &to.normals,

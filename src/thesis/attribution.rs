@@ -5,19 +5,26 @@
 //! thesis' survey compared by eye), and the time ratio webgl1 / gl4 of the frame (geometry and
 //! the method's AO passes). A fault's share is its own change of the difference over the change
 //! all faults make together (shares need not sum to 100 %: faults interact).
+//!
+//! A fault acts on one profile only ([`ThesisFault::profile`]), so each rig renders a scene once
+//! per set of the faults that act on it: gl4 twice (none, doubled passes), webgl1 ten times (it
+//! is the same with none and with doubled passes alone). Two rigs serve every scene, and nothing
+//! is written: the section needs the figures, not run folders.
 
 use super::faults::{ThesisFault, ThesisFaults};
 use super::grid::GridScene;
+use crate::measure::image_diff::Image;
 use crate::measure::metrics;
 use crate::measure::timing::{frame_median, OutsideFrame};
-use crate::output::StagedDir;
-use crate::profile::{ProfileChoice, ProfileKind};
+use crate::profile::ProfileKind;
 use crate::rig::frames::FrameOptions;
-use crate::rig::run::{self, RunOptions, RunSummary};
-use crate::rig::Progress;
+use crate::rig::render::{self, AoMethodRun, ProfileRun, RenderOptions};
+use crate::rig::run::{self, RigRenders, RunOptions};
+use crate::rig::{Progress, Rig, Under};
 use crate::scene::{AoMethod, Size};
 use anyhow::{Context, Result};
 use serde::Serialize;
+use std::rc::Rc;
 
 /// One scene under one fault set (none, one fault, or all).
 #[derive(Debug, Clone, Serialize)]
@@ -56,6 +63,8 @@ pub struct Attribution {
     pub tier: &'static str,
     pub runs: Vec<FaultRun>,
     pub effects: Vec<FaultEffect>,
+    /// What each rig rendered over all scenes and fault sets, as the rigs counted it.
+    pub renders: Vec<RigRenders>,
 }
 
 /// The fault sets run: none, each fault, all.
@@ -70,68 +79,115 @@ fn fault_sets() -> Vec<(String, ThesisFaults)> {
     sets
 }
 
-/// Run every scene under every fault set at `size` (no truth: the section compares the profiles)
-/// into `staged`'s `faults/` folder, which is removed once read (the runs' records stay in
-/// thesis.json).
+/// One rig's renderings of one scene, by the faults that acted on them.
+struct Rendered {
+    rig: Rig,
+    of_scene: Vec<(ThesisFaults, Rc<ProfileRun>)>,
+}
+
+impl Rendered {
+    /// The scene under `faults` as this rig's profile sees them: rendered the first time that
+    /// set acts on it, else the rendering already made.
+    fn under(
+        &mut self,
+        faults: ThesisFaults,
+        setup: &crate::rig::scene::SceneSetup,
+        opts: &RenderOptions<'_>,
+    ) -> Result<Rc<ProfileRun>> {
+        let acting = faults.on(self.rig.profile());
+        if let Some((_, done)) = self.of_scene.iter().find(|(f, _)| *f == acting) {
+            return Ok(Rc::clone(done));
+        }
+        self.rig.gpu().set_thesis_faults(acting);
+        let done = Rc::new(render::render_profile(&mut self.rig, setup, opts)?);
+        self.of_scene.push((acting, Rc::clone(&done)));
+        Ok(done)
+    }
+}
+
+/// Run every scene under every fault set at `size` (no truth: the section compares the
+/// profiles) on one gl4 and one webgl1 rig.
 pub fn attribute(
     scenes: &[GridScene],
     size: Size,
     frames: FrameOptions,
     progress: Progress,
-    staged: &StagedDir,
 ) -> Result<Attribution> {
     let tier = crate::profile::Tier::min();
+    let mut rigs: Vec<Rendered> = Rig::open_all([Under::Gl4, Under::Webgl1(tier.clone())])?
+        .into_iter()
+        .map(|rig| Rendered {
+            rig,
+            of_scene: Vec::new(),
+        })
+        .collect();
     let mut runs = Vec::new();
     for s in scenes {
+        let args = RunOptions {
+            scene: Some(s.scene.clone()),
+            profile: crate::profile::ProfileChoice::Both,
+            tier: tier.clone(),
+            size: Some(size),
+            frames,
+            ..RunOptions::default()
+        };
+        let plan = run::plan(&args).with_context(|| format!("thesis faults, {}", s.name))?;
+        let opts = RenderOptions {
+            frames,
+            ao_methods: &plan.ao_methods,
+            ao_params: &args.ao_params,
+            progress: Progress { on: false },
+        };
+        for r in rigs.iter_mut() {
+            r.of_scene.clear();
+        }
         for (name, faults) in fault_sets() {
             progress.say(format!("thesis faults: {} with {name}", s.name));
-            let rel = format!("faults/{}-{name}", s.name);
-            let mut args = RunOptions {
-                scene: Some(s.scene.clone()),
-                profile: ProfileChoice::Both,
-                tier: tier.clone(),
-                size: Some(size),
-                out: staged.path(&rel)?,
-                frames,
-                quiet: !progress.on,
-                thesis_faults: vec![faults],
-                ..RunOptions::default()
+            let mut of = |k: ProfileKind| -> Result<Rc<ProfileRun>> {
+                let r = rigs
+                    .iter_mut()
+                    .find(|r| r.rig.profile() == k)
+                    .with_context(|| format!("the fault runs have a {k} rig"))?;
+                r.under(faults, &plan.setup, &opts)
+                    .with_context(|| format!("thesis faults, {} with {name}", s.name))
             };
-            args.truth.no_truth = true;
-            let summary = run::run(&args).with_context(|| format!("thesis faults, {rel}"))?;
-            runs.push(fault_run(&s.name, &name, &summary)?);
-            std::fs::remove_dir_all(staged.path(&rel)?)
-                .with_context(|| format!("cannot remove the fault run {rel}"))?;
+            let gl4 = of(crate::profile::REFERENCE)?;
+            let webgl1 = of(ProfileKind::Webgl1)?;
+            runs.push(fault_run(&s.name, &name, &gl4, &webgl1)?);
         }
     }
-    let _ = std::fs::remove_dir(staged.path("faults")?);
     Ok(Attribution {
         size: [size.width, size.height],
         tier: "min",
         effects: effects(&runs),
         runs,
+        renders: rigs
+            .iter()
+            .map(|r| RigRenders {
+                rig: r.rig.label(),
+                renders: r.rig.renders(),
+            })
+            .collect(),
     })
 }
 
-fn fault_run(scene: &str, faults: &str, summary: &RunSummary) -> Result<FaultRun> {
-    let find = |k: ProfileKind| {
-        summary
-            .profiles
-            .iter()
-            .find(|p| p.under.profile() == k)
-            .with_context(|| format!("the fault run has no {k} profile"))
-    };
-    let (gl4, webgl1) = (find(crate::profile::REFERENCE)?, find(ProfileKind::Webgl1)?);
+fn fault_run(scene: &str, faults: &str, gl4: &ProfileRun, webgl1: &ProfileRun) -> Result<FaultRun> {
+    // The methods' FLIPs side by side on the cores.
+    type Job<'a> = Box<dyn FnOnce() -> Result<f64> + Send + 'a>;
+    let pairs = gl4.ao.iter().zip(&webgl1.ao);
+    let jobs: Vec<Job<'_>> = pairs
+        .clone()
+        .map(|(a, b)| {
+            let (a, b): (&Image, &Image) = (&a.final_image, &b.final_image);
+            Box::new(move || metrics::flip_mean(a, b)) as Job<'_>
+        })
+        .collect();
     let mut flip_vs_gl4 = Vec::new();
     let mut time_ratio = Vec::new();
-    for (a, b) in gl4.ao.iter().zip(&webgl1.ao) {
-        flip_vs_gl4.push((
-            a.method,
-            metrics::compare(&a.final_image, &b.final_image)?.flip_mean,
-        ));
-        let frame = |p: &crate::rig::render::ProfileRun, m: &crate::rig::render::AoMethodRun| {
-            frame_median(p.times.iter().chain(m.times.iter()))
-        };
+    for ((a, b), flip) in pairs.zip(metrics::on_cores(jobs)) {
+        flip_vs_gl4.push((a.method, flip?));
+        let frame =
+            |p: &ProfileRun, m: &AoMethodRun| frame_median(p.times.iter().chain(m.times.iter()));
         time_ratio.push((a.method, frame(webgl1, b) / frame(gl4, a)));
     }
     Ok(FaultRun {

@@ -18,6 +18,7 @@ use crate::rig::{frames::FrameOptions, Progress};
 use crate::scene::{AoMethod, Scene, SceneError, Size};
 use anyhow::{Context, Result};
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// One scene of the grid: the thesis' row and the portloss scene standing for it.
@@ -184,13 +185,15 @@ pub fn run_grid(
         };
         let run = run::run_tiers(&args, &outs)
             .with_context(|| format!("thesis grid, {}", rels.join(" and ")))?;
+        let flips = flips_vs_gl4(&run.runs)?;
         for (i, (summary, rel)) in run.runs.iter().zip(&rels).enumerate() {
             // Every tier's run holds the one gl4 rendering; its cells are taken from the first.
             let profiles: Vec<usize> = (0..summary.profiles.len())
                 .filter(|&p| i == 0 || !summary.profiles[p].under.profile().is_reference())
                 .collect();
             for p in profiles {
-                cells.extend(cells_of(s, summary, p, rel, staged)?);
+                let flip_of = |m: usize| flips.get(&(i, p, m)).copied();
+                cells.extend(cells_of(s, summary, p, rel, staged, flip_of)?);
             }
         }
         renders.push(SceneRenders {
@@ -201,18 +204,49 @@ pub fn run_grid(
     Ok((cells, renders))
 }
 
+/// Every profile's final images but gl4's against gl4's of the same method (FLIP mean), by
+/// (run, profile, method) index: the port loss of each webgl1 cell, computed side by side on
+/// the cores (FLIP is single-threaded, and a 1920×1080 pair takes seconds).
+fn flips_vs_gl4(runs: &[RunSummary]) -> Result<HashMap<(usize, usize, usize), f64>> {
+    type Job<'a> = Box<dyn FnOnce() -> Result<f64> + Send + 'a>;
+    let mut jobs: Vec<Job<'_>> = Vec::new();
+    let mut keys = Vec::new();
+    for (i, summary) in runs.iter().enumerate() {
+        let Some(gl4) = summary
+            .profiles
+            .iter()
+            .find(|r| r.under.profile().is_reference())
+        else {
+            continue;
+        };
+        for (p, profile) in summary.profiles.iter().enumerate() {
+            if profile.under.profile().is_reference() {
+                continue;
+            }
+            for (m, ao) in profile.ao.iter().enumerate() {
+                if let Some(x) = gl4.ao.iter().find(|x| x.method == ao.method) {
+                    let (a, b): (&Image, &Image) = (&x.final_image, &ao.final_image);
+                    jobs.push(Box::new(move || metrics::flip_mean(a, b)));
+                    keys.push((i, p, m));
+                }
+            }
+        }
+    }
+    keys.into_iter()
+        .zip(metrics::on_cores(jobs))
+        .map(|(k, flip)| Ok((k, flip?)))
+        .collect()
+}
+
 fn cells_of(
     s: &GridScene,
     summary: &RunSummary,
     p: usize,
     run: &str,
     staged: &StagedDir,
+    flip_vs_gl4: impl Fn(usize) -> Option<f64>,
 ) -> Result<Vec<GridCell>> {
     let profile = &summary.profiles[p];
-    let gl4 = summary
-        .profiles
-        .iter()
-        .find(|r| r.under.profile().is_reference());
     let cpu_tessellation_ms = profile
         .outside_frame
         .iter()
@@ -231,15 +265,6 @@ fn cells_of(
         let comparison = &summary.ao[p][m];
         let occ = comparison.occlusion.as_ref();
         let onscreen = |pixels: &str| occ.and_then(|o| find(&o.vs_truth_onscreen, pixels));
-        let flip_vs_gl4 = match gl4 {
-            Some(g) if !profile.under.profile().is_reference() => {
-                match g.ao.iter().find(|x| x.method == ao.method) {
-                    Some(x) => Some(metrics::compare(&x.final_image, &ao.final_image)?.flip_mean),
-                    None => None,
-                }
-            }
-            _ => None,
-        };
         cells.push(GridCell {
             thesis_row: s.thesis_row,
             scene: s.name.clone(),
@@ -254,7 +279,7 @@ fn cells_of(
             occlusion_bias: onscreen("all").map(|e| e.bias),
             occlusion_mae: onscreen("all").map(|e| e.mae),
             occlusion_found: onscreen("agree").and_then(|e| e.share_found),
-            flip_vs_gl4,
+            flip_vs_gl4: flip_vs_gl4(m),
         });
     }
     Ok(cells)

@@ -178,13 +178,7 @@ pub fn reproduce(opts: &ThesisOptions) -> Result<(PathBuf, ThesisRecord)> {
         .find(|s| s.name == "suzanne-tess")
         .context("the grid has suzanne-tess")?;
     let (input_triangles, tess_levels) = tess_levels(suzanne, opts.progress)?;
-    let attribution = attribution::attribute(
-        &scenes,
-        opts.fault_size,
-        opts.frames,
-        opts.progress,
-        &staged,
-    )?;
+    let attribution = attribution::attribute(&scenes, opts.fault_size, opts.frames, opts.progress)?;
     let mut record = ThesisRecord {
         portloss_version: env!("CARGO_PKG_VERSION"),
         clock: timing::CLOCK,
@@ -323,7 +317,7 @@ fn webgl2_hbao_plus(
             let details: Vec<&str> = pass.fallbacks.iter().map(|f| f.detail.as_str()).collect();
             details.join("; ")
         }),
-        flip_vs_gl4: metrics::compare(&gl4_image, &ao.final_image)?.flip_mean,
+        flip_vs_gl4: metrics::flip_mean(&gl4_image, &ao.final_image)?,
     })
 }
 

@@ -183,6 +183,47 @@ fn gl4_and_its_references_render_once_per_scene_for_both_tiers() {
     }
 }
 
+/// The fault runs render each scene once per set of the faults acting on a profile: gl4 twice
+/// (none, doubled passes), webgl1 ten times (doubled passes alone leave it as with none), on one
+/// rig each; and the figures show that the shared renderings are the right ones (doubled passes
+/// change gl4's image, so its FLIP against webgl1 moves; a webgl1 fault moves it too).
+#[test]
+fn the_fault_runs_render_gl4_twice_and_webgl1_ten_times_per_scene() {
+    let r = record();
+    let a = &r["attribution"];
+    let scenes = r["scenes"].as_array().unwrap().len() as u64;
+    let renders = a["renders"].as_array().unwrap();
+    let of = |rig: &str| {
+        renders
+            .iter()
+            .find(|x| x["rig"] == rig)
+            .unwrap_or_else(|| panic!("no {rig} in {a}"))
+    };
+    assert_eq!(renders.len(), 2, "{a}");
+    assert_eq!(of("gl4")["frames"], 2 * scenes);
+    assert_eq!(of("webgl1 (min)")["frames"], 10 * scenes);
+    assert_eq!(of("gl4")["references"], 0);
+    let runs = a["runs"].as_array().unwrap();
+    let flips = |scene: &serde_json::Value, faults: &str| -> Vec<f64> {
+        let run = runs
+            .iter()
+            .find(|x| x["scene"] == *scene && x["faults"] == faults)
+            .unwrap_or_else(|| panic!("no run {scene} with {faults}"));
+        run["flip_vs_gl4"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m[1].as_f64().unwrap())
+            .collect()
+    };
+    for s in r["scenes"].as_array().unwrap() {
+        let scene = &s["name"];
+        let none = flips(scene, "none");
+        assert_ne!(flips(scene, "doubled-passes"), none, "{scene}");
+        assert_ne!(flips(scene, "radius-x4"), none, "{scene}");
+    }
+}
+
 /// Mean of a cell figure over the record's cells of one profile (and scene, and method).
 fn mean(
     cells: &[serde_json::Value],
