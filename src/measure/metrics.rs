@@ -336,6 +336,16 @@ pub fn flip_mean(reference: &Image, test: &Image) -> Result<f64> {
     ))
 }
 
+/// [`flip_mean`] of each pair, in order, the pairs side by side on the cores ([`on_cores`]).
+pub fn flip_means(pairs: &[(&Image, &Image)]) -> Result<Vec<f64>> {
+    type Job<'a> = Box<dyn FnOnce() -> Result<f64> + Send + 'a>;
+    let jobs: Vec<Job<'_>> = pairs
+        .iter()
+        .map(|&(a, b)| Box::new(move || flip_mean(a, b)) as Job<'_>)
+        .collect();
+    on_cores(jobs).into_iter().collect()
+}
+
 /// The mean of a FLIP error map, in f64.
 fn mean_of(errors: &[f32]) -> f64 {
     errors.iter().map(|&e| e as f64).sum::<f64>() / errors.len() as f64
@@ -559,6 +569,15 @@ mod tests {
             compare(&a, &b).unwrap().flip_mean.to_bits()
         );
         assert!(flip_mean(&a, &grey_image(w, h + 1, &ramp(w, h + 1))).is_err());
+        let c = grey_image(w, h, &noise(w, h, 9, 0.3));
+        assert_eq!(
+            flip_means(&[(&a, &b), (&a, &c), (&c, &b)]).unwrap(),
+            [
+                alone,
+                flip_mean(&a, &c).unwrap(),
+                flip_mean(&c, &b).unwrap()
+            ]
+        );
     }
 
     #[test]

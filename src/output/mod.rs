@@ -81,6 +81,7 @@ impl StagedDir {
     /// [`StagedDir::commit`] wait for them all and report the first failure.
     pub fn write_png(&self, rel: &str, width: u32, height: u32, rgba: Vec<u8>) -> Result<()> {
         let path = self.path(rel)?;
+        let shown = path.display().to_string();
         let mut pngs = self.pngs.lock().expect("the PNG encoders");
         let job = PngJob {
             path,
@@ -88,14 +89,15 @@ impl StagedDir {
             height,
             rgba,
         };
-        let sent = pngs.get_or_insert_with(PngEncoders::start).send(job);
-        if sent.is_err() {
-            // An encoder stopped at an error: that error is the one to report.
+        if pngs
+            .get_or_insert_with(PngEncoders::start)
+            .queue
+            .send(job)
+            .is_err()
+        {
+            // Every encoder stopped at an error: that error is the one to report.
             pngs.take().map_or(Ok(()), PngEncoders::finish)?;
-            anyhow::bail!(
-                "cannot write {}: the PNG encoders stopped",
-                self.path(rel)?.display()
-            );
+            anyhow::bail!("cannot write {shown}: the PNG encoders stopped");
         }
         Ok(())
     }
@@ -244,11 +246,6 @@ impl PngEncoders {
             std::fs::write(&job.path, bytes)
                 .with_context(|| format!("cannot write {}", job.path.display()))?;
         }
-    }
-
-    /// Queue a job; an error when every encoder has stopped.
-    fn send(&self, job: PngJob) -> Result<(), mpsc::SendError<PngJob>> {
-        self.queue.send(job)
     }
 
     /// Close the queue, wait for the encoders, and give the first failure.

@@ -172,20 +172,15 @@ pub fn attribute(
 }
 
 fn fault_run(scene: &str, faults: &str, gl4: &ProfileRun, webgl1: &ProfileRun) -> Result<FaultRun> {
-    // The methods' FLIPs side by side on the cores.
-    type Job<'a> = Box<dyn FnOnce() -> Result<f64> + Send + 'a>;
-    let pairs = gl4.ao.iter().zip(&webgl1.ao);
-    let jobs: Vec<Job<'_>> = pairs
-        .clone()
-        .map(|(a, b)| {
-            let (a, b): (&Image, &Image) = (&a.final_image, &b.final_image);
-            Box::new(move || metrics::flip_mean(a, b)) as Job<'_>
-        })
+    let pairs: Vec<(&AoMethodRun, &AoMethodRun)> = gl4.ao.iter().zip(&webgl1.ao).collect();
+    let finals: Vec<(&Image, &Image)> = pairs
+        .iter()
+        .map(|(a, b)| (&*a.final_image, &*b.final_image))
         .collect();
     let mut flip_vs_gl4 = Vec::new();
     let mut time_ratio = Vec::new();
-    for ((a, b), flip) in pairs.zip(metrics::on_cores(jobs)) {
-        flip_vs_gl4.push((a.method, flip?));
+    for ((a, b), flip) in pairs.into_iter().zip(metrics::flip_means(&finals)?) {
+        flip_vs_gl4.push((a.method, flip));
         let frame =
             |p: &ProfileRun, m: &AoMethodRun| frame_median(p.times.iter().chain(m.times.iter()));
         time_ratio.push((a.method, frame(webgl1, b) / frame(gl4, a)));

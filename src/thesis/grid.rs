@@ -208,8 +208,7 @@ pub fn run_grid(
 /// (run, profile, method) index: the port loss of each webgl1 cell, computed side by side on
 /// the cores (FLIP is single-threaded, and a 1920×1080 pair takes seconds).
 fn flips_vs_gl4(runs: &[RunSummary]) -> Result<HashMap<(usize, usize, usize), f64>> {
-    type Job<'a> = Box<dyn FnOnce() -> Result<f64> + Send + 'a>;
-    let mut jobs: Vec<Job<'_>> = Vec::new();
+    let mut pairs: Vec<(&Image, &Image)> = Vec::new();
     let mut keys = Vec::new();
     for (i, summary) in runs.iter().enumerate() {
         let Some(gl4) = summary
@@ -225,17 +224,13 @@ fn flips_vs_gl4(runs: &[RunSummary]) -> Result<HashMap<(usize, usize, usize), f6
             }
             for (m, ao) in profile.ao.iter().enumerate() {
                 if let Some(x) = gl4.ao.iter().find(|x| x.method == ao.method) {
-                    let (a, b): (&Image, &Image) = (&x.final_image, &ao.final_image);
-                    jobs.push(Box::new(move || metrics::flip_mean(a, b)));
+                    pairs.push((&x.final_image, &ao.final_image));
                     keys.push((i, p, m));
                 }
             }
         }
     }
-    keys.into_iter()
-        .zip(metrics::on_cores(jobs))
-        .map(|(k, flip)| Ok((k, flip?)))
-        .collect()
+    Ok(keys.into_iter().zip(metrics::flip_means(&pairs)?).collect())
 }
 
 fn cells_of(
