@@ -1314,10 +1314,12 @@ impl Printer<'_> {
             // Selecting and copying fp16 components is exact; converting ints is not.
             args.iter().all(|a| a.ty.is_float())
         } else {
-            // Functions whose result is exactly one of their fp16 inputs or a small integer.
+            // Functions whose result is exactly one of their fp16 inputs, an integer no larger
+            // than one, or -1, 0 or 1. Not `fract`: of a negative x it is 1 - |frac(x)|, which
+            // needs more bits than x (fract(-2^-14) = 1 - 2^-14, 1.0 in binary16).
             matches!(
                 name,
-                "abs" | "sign" | "floor" | "ceil" | "fract" | "min" | "max" | "clamp" | "step"
+                "abs" | "sign" | "floor" | "ceil" | "min" | "max" | "clamp" | "step"
             )
         };
         Ok(if exact { text } else { self.round(&e.ty, text) })
@@ -1436,6 +1438,12 @@ mod tests {
         }
         assert!(out.contains("highp float pl_add(inout highp float x, in highp float y)"));
         assert!(out.contains("highp vec4 pl_h(in highp vec4 x)"), "{out}");
+        // fract is not exact: of a negative value it needs more bits than its input.
+        let out = fragment(
+            "precision mediump float; uniform float u; void main() { gl_FragColor = vec4(fract(u)); }",
+            &FP16,
+        );
+        assert!(out.contains("pl_h(fract(pl_in_uu))"), "{out}");
         // highp stays fp32 where the stage has it: a highp expression is not rounded, only its
         // store into gl_FragColor, which GLSL ES 1.00 declares mediump.
         let out = fragment(

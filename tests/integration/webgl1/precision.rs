@@ -322,6 +322,35 @@ fn subnormals_are_kept_and_ties_go_to_even() {
     );
 }
 
+#[test]
+fn fract_of_a_negative_value_is_rounded_to_binary16() {
+    // fract(x) = x - floor(x) of a negative binary16 x needs more bits than x: fract(-2^-14) =
+    // 1 - 2^-14 rounds to 1.0, fract(-0.30004883) = 0.69995117 is a tie between two binary16
+    // neighbours and goes to the even one, 0.7001953; fract(2.75) is exact.
+    let ctx = context(ProfileKind::Webgl1);
+    let mut g = probe_gate(&ctx, with_float_targets(Tier::min()), PrecisionSwitch::Tier);
+    let fs = "precision mediump float; uniform float a, b, c;
+        void main() { gl_FragColor = vec4(fract(a), fract(b), fract(c), 0.0); }";
+    let inputs = [-(2f32.powi(-14)), -0.3, 2.75];
+    let got = probe(
+        &mut g,
+        VS,
+        fs,
+        &[
+            ("a", &inputs[..1]),
+            ("b", &inputs[1..2]),
+            ("c", &inputs[2..3]),
+        ],
+        &[],
+    );
+    let want = inputs.map(|x| {
+        let x = round_fp16(x);
+        round_fp16(x - x.floor())
+    });
+    assert_eq!(want, [1.0, 0.7001953, 0.75]);
+    assert_eq!(got, [want[0], want[1], want[2], 0.0]);
+}
+
 /// The geometry pass's linear depth of `hall` at 320x180 under a webgl1 tier, and under gl4.
 fn geometry_depths(tier: Tier) -> (Vec<f32>, Vec<f32>) {
     let (w, h) = (320, 180);
