@@ -1334,7 +1334,10 @@ fn machine_section(inputs: &[Input]) -> String {
         notes.push(
             "The GL driver is Mesa's llvmpipe: it rasterizes on the CPU, so times are \
              CPU-rasterizer times. Read the ratios between profiles, not the absolutes; a GPU \
-             gives other absolutes, and its ratios may differ too."
+             gives other absolutes, and its ratios may differ too. On Mesa 22.3's llvmpipe a \
+             texelFetch costs more than a texture2D at a texel centre (gl4's blur, 18 texel \
+             reads a pixel, measured ~18 % slower than with texture()), so a gl4 pass can time \
+             slower than its webgl1 port: the driver's cost, not a WebGL gain."
                 .to_string(),
         );
     }
