@@ -130,6 +130,15 @@ fn probe(
     [px[0], px[1], px[2], px[3]]
 }
 
+/// [`probe`] with the float uniforms `a`, `b`, `c`, `d` set to `values`, in that order.
+fn probe_floats(g: &mut Gate, fs: &str, values: &[f32]) -> [f32; 4] {
+    let floats: Vec<(&str, &[f32])> = ["a", "b", "c", "d"]
+        .into_iter()
+        .zip(values.chunks(1))
+        .collect();
+    probe(g, VS, fs, &floats, &[])
+}
+
 const VS: &str = "attribute vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }";
 
 /// The probes of issue 9 in one mediump fragment shader, each value computed from uniforms
@@ -298,18 +307,7 @@ fn subnormals_are_kept_and_ties_go_to_even() {
         1.0 + 3.0 * 2f32.powi(-11),
         -70000.0,
     ];
-    let got = probe(
-        &mut g,
-        VS,
-        fs,
-        &[
-            ("a", &inputs[..1]),
-            ("b", &inputs[1..2]),
-            ("c", &inputs[2..3]),
-            ("d", &inputs[3..4]),
-        ],
-        &[],
-    );
+    let got = probe_floats(&mut g, fs, &inputs);
     assert_eq!(
         got,
         [2f32.powi(-20), 1.0, 1.0 + 2f32.powi(-9), -65504.0],
@@ -332,17 +330,7 @@ fn fract_of_a_negative_value_is_rounded_to_binary16() {
     let fs = "precision mediump float; uniform float a, b, c;
         void main() { gl_FragColor = vec4(fract(a), fract(b), fract(c), 0.0); }";
     let inputs = [-(2f32.powi(-14)), -0.3, 2.75];
-    let got = probe(
-        &mut g,
-        VS,
-        fs,
-        &[
-            ("a", &inputs[..1]),
-            ("b", &inputs[1..2]),
-            ("c", &inputs[2..3]),
-        ],
-        &[],
-    );
+    let got = probe_floats(&mut g, fs, &inputs);
     let want = inputs.map(|x| {
         let x = round_fp16(x);
         round_fp16(x - x.floor())
