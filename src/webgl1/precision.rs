@@ -1314,9 +1314,10 @@ impl Printer<'_> {
             // Selecting and copying fp16 components is exact; converting ints is not.
             args.iter().all(|a| a.ty.is_float())
         } else {
-            // Functions whose result is exactly one of their fp16 inputs, an integer no larger
-            // than one, or -1, 0 or 1. Not `fract`: of a negative x it is 1 - |frac(x)|, which
-            // needs more bits than x (fract(-2^-14) = 1 - 2^-14, 1.0 in binary16).
+            // Functions whose result is one of their fp16 inputs (abs, min, max, clamp), an
+            // integer binary16 holds (floor, ceil of an fp16 value) or -1, 0, 1 (sign, step).
+            // Not `fract`: of a negative x it is 1 - |frac(x)|, which needs more bits than x
+            // (fract(-2^-14) = 1 - 2^-14, 1.0 in binary16).
             matches!(
                 name,
                 "abs" | "sign" | "floor" | "ceil" | "min" | "max" | "clamp" | "step"
